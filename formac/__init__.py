@@ -1,0 +1,78 @@
+"""formac: a FORMAC-like term-rewriting engine.
+
+>>> from formac import parse, expand, coeff
+>>> e = parse("C*(A+B)**3")
+>>> str(coeff(expand(e), parse("C")))
+'A**3+3*A**2*B+3*A*B**2+B**3'
+"""
+
+from formac.core import _hooks
+from formac.core.canon import ONE, ZERO, add, div, fn, impl, mul, neg, num, power, sub, sym
+from formac.core.graph import node_count, postorder
+from formac.core.term import Term
+from formac.errors import (
+    FormacError,
+    FormacEvalError,
+    FormacSyntaxError,
+    FormacZeroDivisionError,
+    NoRuleError,
+    NotAKernelError,
+    ReplaceLimitError,
+    UnknownFunctionError,
+)
+from formac.lang.parse import parse
+from formac.ops import (
+    ChainRules,
+    coeff,
+    denominator,
+    deriv,
+    evaluate,
+    expand,
+    highpow,
+    lowpow,
+    numerator,
+    replace,
+)
+from formac.printing.linear import linear
+
+__version__ = "0.1.0"
+
+_hooks.install(linear, parse)
+
+__all__ = [
+    "ONE",
+    "ZERO",
+    "ChainRules",
+    "FormacError",
+    "FormacEvalError",
+    "FormacSyntaxError",
+    "FormacZeroDivisionError",
+    "NoRuleError",
+    "NotAKernelError",
+    "ReplaceLimitError",
+    "Term",
+    "UnknownFunctionError",
+    "add",
+    "coeff",
+    "denominator",
+    "deriv",
+    "div",
+    "evaluate",
+    "expand",
+    "fn",
+    "highpow",
+    "impl",
+    "linear",
+    "lowpow",
+    "mul",
+    "neg",
+    "node_count",
+    "num",
+    "numerator",
+    "parse",
+    "postorder",
+    "power",
+    "replace",
+    "sub",
+    "sym",
+]

@@ -1,0 +1,392 @@
+"""Automatic simplification: the canonicalising constructors (FORMAC's AUTSIM).
+
+Every term formac builds goes through these functions, so every term is in
+canonical form.  What they do, and what they deliberately do not do:
+
+* flatten nested sums and products; fold numbers exactly (``int``/``Fraction``;
+  ``float`` only if the input had one);
+* collect like terms (``A+A`` -> ``2*A``) and like factors (``CQ*CQ`` ->
+  ``CQ**2``, ``X*X**-1`` -> ``1``); ``X**0`` -> 1, ``0*X`` -> 0;
+* a number times a single sum is distributed (``-(A+B)`` -> ``-A-B``), as
+  FORMAC printed it (Appendix B's ``Y(2) = -T(2)+...``); a sum times anything
+  else is *not* (``MR*(A+B)`` stays, ``(A+B)**3`` stays): there is no automatic
+  expansion, that is :func:`formac.ops.expand.expand`'s job;
+* exact values of functions at exact points (``SIN(0)`` -> 0, ``COS(0)`` -> 1),
+  parity (``SIN(-X)`` -> ``-SIN(X)``, ``COS(-X)`` -> ``COS(X)``), and float
+  arguments folded to floats.
+
+Valid and invalid forms (see :mod:`formac.core.term` for the data model)::
+
+    ADD(0, ((A, 1),))            invalid -> A
+    ADD(0, ((A, 2),))            invalid -> MUL(2, ((A, 1),))
+    MUL(1, ((A, 1),))            invalid -> A
+    MUL(3, ((ADD(..), 1),))      invalid -> the sum with every coefficient times 3
+    MUL(2, ((A, 1), (B, 2)))     valid: 2*A*B**2
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+from formac.core import numbers
+from formac.core.functions import spec
+from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, make, set_coeff_rest
+from formac.errors import FormacEvalError
+
+__all__ = [
+    "ONE",
+    "ZERO",
+    "add",
+    "add_seq",
+    "as_term",
+    "coeff_rest",
+    "div",
+    "fn",
+    "impl",
+    "is_negative",
+    "mul",
+    "mul_seq",
+    "neg",
+    "num",
+    "power",
+    "sub",
+    "sym",
+]
+
+
+def num(v) -> Term:
+    """The NUM term for a Python number (int, Fraction or float)."""
+    return make(NUM, (numbers.normalize(v),))
+
+
+ZERO = num(0)
+ONE = num(1)
+MINUS_ONE = num(-1)
+
+
+def sym(name: str, idx: tuple = ()) -> Term:
+    """An atom (``sym("MR")``) or a subscripted name (``sym("B", (1,))``)."""
+    if not isinstance(name, str) or not name:
+        raise TypeError(f"a name must be a non-empty string, not {name!r}")
+    idx = tuple(idx)
+    for i in idx:
+        if type(i) is not int:
+            raise TypeError(f"subscripts must be ints, not {i!r}")
+    return make(SYM, (name, idx))
+
+
+def as_term(x) -> Term:
+    """Coerce a Python number to a NUM term; a Term is returned as is."""
+    if type(x) is Term:
+        return x
+    if isinstance(x, int | float | Fraction):
+        return num(x)
+    raise TypeError(f"cannot use {x!r} as a term")
+
+
+def _norm(c):
+    return c.numerator if type(c) is Fraction and c.denominator == 1 else c
+
+
+def coeff_rest(t: Term) -> tuple:
+    """Split ``t`` into ``(number, coefficient-free term)``: ``3*A*B`` -> ``(3, A*B)``."""
+    cr = t._cr
+    if cr is not None:
+        return cr
+    if t.head is MUL and t.args[0] != 1:
+        pairs = t.args[1]
+        if len(pairs) == 1 and pairs[0][1] == 1:
+            rest = pairs[0][0]
+        else:
+            rest = make(MUL, (1, pairs))
+        cr = (t.args[0], rest)
+    else:
+        cr = (1, t)
+    set_coeff_rest(t, cr)
+    return cr
+
+
+def _scaled(c, t: Term) -> Term:
+    """``c*t`` for a coefficient-free, non-sum term ``t``."""
+    if c == 1 and type(c) is not float:
+        return t
+    if t.head is MUL:  # coefficient-free product
+        return make(MUL, (c, t.args[1]))
+    return make(MUL, (c, ((t, 1),)))
+
+
+def _build_add(const, d: dict) -> Term:
+    pairs = []
+    for t, c in d.items():
+        if c != 0:
+            pairs.append((t, _norm(c)))
+    const = _norm(const)
+    if not pairs:
+        return num(const)
+    if len(pairs) == 1 and const == 0:
+        return _scaled(pairs[0][1], pairs[0][0])
+    if const == 0:
+        const = 0
+    pairs.sort(key=_okey)
+    return make(ADD, (const, tuple(pairs)))
+
+
+def _okey(p):
+    return p[0].okey
+
+
+def _fid(p):
+    return p[0].fid
+
+
+def add_seq(xs) -> Term:
+    """Canonical sum of an iterable of terms."""
+    const = 0
+    d: dict = {}
+    get = d.get
+    for x in xs:
+        h = x.head
+        if h is NUM:
+            const += x.args[0]
+        elif h is ADD:
+            const += x.args[0]
+            for t, c in x.args[1]:
+                d[t] = get(t, 0) + c
+        elif h is MUL and x.args[0] != 1:
+            c, t = coeff_rest(x)
+            d[t] = get(t, 0) + c
+        else:
+            d[x] = get(x, 0) + 1
+    return _build_add(const, d)
+
+
+def add(*xs) -> Term:
+    """Canonical sum: ``add(a, b, c)``."""
+    if len(xs) == 2:
+        a, b = xs
+        if a is ZERO:
+            return as_term(b)
+        if b is ZERO:
+            return as_term(a)
+    return add_seq([as_term(x) for x in xs])
+
+
+def _distribute(c, s: Term) -> Term:
+    """``c * s`` for a number ``c`` and a sum ``s``: every coefficient times c."""
+    const = _norm(c * s.args[0])
+    pairs = tuple((t, _norm(c * ci)) for t, ci in s.args[1])
+    if any(ci == 0 for _, ci in pairs):  # float underflow
+        return add_seq([num(const)] + [_scaled(ci, t) for t, ci in pairs])
+    return make(ADD, (const if const != 0 else 0, pairs))
+
+
+def _int_exp(e):
+    if type(e) is float and e.is_integer():
+        return int(e)
+    return _norm(e)
+
+
+def _build_mul(coeff, d: dict) -> Term:
+    if coeff == 0:
+        return num(coeff) if type(coeff) is float else ZERO
+    pairs = []
+    for b, e in d.items():
+        if e == 0:
+            continue
+        e = _int_exp(e)
+        if b.head is NUM:
+            # a numeric base left symbolic by power(): 2**(1/2), (-3)**(1/3)
+            v = numbers.power(b.args[0], e)
+            if v is not None:
+                coeff = coeff * v
+                continue
+            if type(e) is Fraction and abs(e) > 1:
+                whole = e.numerator // e.denominator
+                coeff = coeff * numbers.power(b.args[0], whole)
+                e = e - whole
+        pairs.append((b, e))
+    coeff = _norm(coeff)
+    if not pairs:
+        return num(coeff)
+    if len(pairs) == 1 and pairs[0][1] == 1 and type(pairs[0][1]) is int:
+        b = pairs[0][0]
+        if coeff == 1 and type(coeff) is int:
+            return b
+        if b.head is ADD:
+            return _distribute(coeff, b)
+    pairs.sort(key=_fid)
+    return make(MUL, (coeff, tuple(pairs)))
+
+
+def mul_seq(xs) -> Term:
+    """Canonical product of an iterable of terms."""
+    coeff = 1
+    d: dict = {}
+    get = d.get
+    for x in xs:
+        h = x.head
+        if h is NUM:
+            coeff = coeff * x.args[0]
+        elif h is MUL:
+            coeff = coeff * x.args[0]
+            for b, e in x.args[1]:
+                d[b] = get(b, 0) + e
+        else:
+            d[x] = get(x, 0) + 1
+    return _build_mul(coeff, d)
+
+
+def mul(*xs) -> Term:
+    """Canonical product: ``mul(a, b, c)``."""
+    if len(xs) == 2:
+        a, b = xs
+        if a is ONE:
+            return as_term(b)
+        if b is ONE:
+            return as_term(a)
+    return mul_seq([as_term(x) for x in xs])
+
+
+def neg(x) -> Term:
+    return mul_seq([MINUS_ONE, as_term(x)])
+
+
+def sub(a, b) -> Term:
+    return add_seq([as_term(a), neg(b)])
+
+
+def div(a, b) -> Term:
+    b = as_term(b)
+    if b.head is NUM:
+        return mul_seq([as_term(a), num(numbers.div(1, b.args[0]))])
+    return mul_seq([as_term(a), power(b, MINUS_ONE)])
+
+
+def power(b, e) -> Term:
+    """Canonical ``b**e``."""
+    b = as_term(b)
+    e = as_term(e)
+    if e.head is not NUM:
+        if b is ONE:
+            return ONE
+        return make(POW, (b, e))
+    v = _int_exp(e.args[0])
+    if v == 0:
+        return ONE if type(v) is int else num(1.0)
+    if v == 1 and type(v) is int:
+        return b
+    h = b.head
+    if h is NUM:
+        r = numbers.power(b.args[0], v)
+        if r is not None:
+            return num(r)
+        return _build_mul(1, {b: v})
+    if h is MUL:
+        c = b.args[0]
+        if type(v) is int:
+            cv = numbers.power(c, v)
+            return _build_mul(cv, {bb: ee * v for bb, ee in b.args[1]})
+        # (A*B)**(1/2) is not A**(1/2)*B**(1/2) for negative A: keep the power whole.
+        return make(POW, (b, num(v)))
+    if h is POW and type(v) is int:
+        return power(b.args[0], mul(b.args[1], num(v)))
+    return _build_mul(1, {b: v})
+
+
+def is_negative(t: Term) -> bool:
+    """True when ``t`` "looks negative" in canonical form: a negative number, a
+    product with a negative coefficient, or a sum whose leading coefficient
+    (the constant if nonzero, else the first term's) is negative."""
+    h = t.head
+    if h is NUM:
+        return t.args[0] < 0
+    if h is MUL:
+        return t.args[0] < 0
+    if h is ADD:
+        const = t.args[0]
+        if const != 0:
+            return const < 0
+        return t.args[1][0][1] < 0
+    return False
+
+
+def fn(name: str, *args) -> Term:
+    """A function reference ``NAME(args)`` with the registry's simplifications."""
+    sp = spec(name)
+    args = tuple(as_term(a) for a in args)
+    if len(args) != sp.nargs:
+        raise FormacEvalError(f"{name} takes {sp.nargs} argument(s), got {len(args)}")
+    a = args[0]
+    if a.head is NUM:
+        v = a.args[0]
+        if type(v) is float:
+            return num(float(sp.fl(v)))
+        if v in sp.exact:
+            return num(sp.exact[v])
+    if sp.parity is not None and is_negative(a):
+        inner = make(FN, (name, neg(a)))
+        return neg(inner) if sp.parity == "odd" else inner
+    return make(FN, (name, *args))
+
+
+def impl(base: Term, args, orders=None) -> Term:
+    """An implicit function ``BASE.(args)`` or one of its derivative kernels.
+
+    ``impl(sym("Q"), [T])`` is ``Q.(T)``; ``impl(sym("Q"), [T], (1,))`` is
+    ``Q(1).(T)``; ``impl(sym("U", (3,)), [T], (1,))`` is ``U(3)(1).(T)``.
+    """
+    if type(base) is not Term or base.head is not SYM:
+        raise TypeError("the base of an implicit function must be a name")
+    args = tuple(as_term(a) for a in args)
+    if not args:
+        raise FormacEvalError("an implicit function needs at least one argument")
+    orders = (0,) * len(args) if orders is None else tuple(orders)
+    if len(orders) != len(args) or any(type(o) is not int or o < 0 for o in orders):
+        raise FormacEvalError("derivative orders must be one non-negative int per argument")
+    return make(IMPL, (base, orders, *args))
+
+
+# Python operators, so the API reads like algebra: (a + b)**3 * c.
+def _radd(a, b):
+    return add(b, a)
+
+
+def _rsub(a, b):
+    return sub(b, a)
+
+
+def _rmul(a, b):
+    return mul(b, a)
+
+
+def _rtruediv(a, b):
+    return div(b, a)
+
+
+def _rpow(a, b):
+    return power(b, a)
+
+
+def _wrap(f):
+    def op(a, b):
+        try:
+            b = as_term(b)
+        except TypeError:
+            return NotImplemented
+        return f(a, b)
+
+    return op
+
+
+Term.__add__ = _wrap(add)
+Term.__radd__ = _wrap(_radd)
+Term.__sub__ = _wrap(sub)
+Term.__rsub__ = _wrap(_rsub)
+Term.__mul__ = _wrap(mul)
+Term.__rmul__ = _wrap(_rmul)
+Term.__truediv__ = _wrap(div)
+Term.__rtruediv__ = _wrap(_rtruediv)
+Term.__pow__ = _wrap(power)
+Term.__rpow__ = _wrap(_rpow)
+Term.__neg__ = neg
+Term.__pos__ = lambda a: a

@@ -1,0 +1,78 @@
+"""The registry of elementary functions the kernel knows.
+
+One entry per function: its arity, its parity (so ``SIN(-X)`` becomes
+``-SIN(X)``), its exact values at exact points (``SIN(0) = 0``), and its
+floating-point implementation (used to fold float arguments and by EVAL).
+Derivative rules live in :mod:`formac.ops.deriv`, printer names in the
+printers; each is one table row keyed by the same name.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from formac.errors import FormacEvalError, UnknownFunctionError
+
+
+@dataclass(frozen=True)
+class FunctionSpec:
+    name: str
+    nargs: int
+    parity: str | None  # "odd", "even" or None
+    exact: dict = field(default_factory=dict)  # exact argument -> exact value
+    fl: object = None  # float implementation
+    domain: object = None  # predicate on float args; False -> domain error
+
+
+def _log(x: float) -> float:
+    if x <= 0:
+        raise FormacEvalError(f"LOG of a non-positive number ({x!r})")
+    return math.log(x)
+
+
+def _sqrt(x: float) -> float:
+    if x < 0:
+        raise FormacEvalError(f"SQRT of a negative number ({x!r})")
+    return math.sqrt(x)
+
+
+def _asin(x: float) -> float:
+    if not -1.0 <= x <= 1.0:
+        raise FormacEvalError(f"ASIN outside [-1, 1] ({x!r})")
+    return math.asin(x)
+
+
+def _acos(x: float) -> float:
+    if not -1.0 <= x <= 1.0:
+        raise FormacEvalError(f"ACOS outside [-1, 1] ({x!r})")
+    return math.acos(x)
+
+
+FUNCTIONS: dict[str, FunctionSpec] = {
+    spec.name: spec
+    for spec in (
+        FunctionSpec("SIN", 1, "odd", {0: 0}, math.sin),
+        FunctionSpec("COS", 1, "even", {0: 1}, math.cos),
+        FunctionSpec("TAN", 1, "odd", {0: 0}, math.tan),
+        FunctionSpec("EXP", 1, None, {0: 1}, math.exp),
+        FunctionSpec("LOG", 1, None, {1: 0}, _log),
+        FunctionSpec("SQRT", 1, None, {0: 0, 1: 1}, _sqrt),
+        FunctionSpec("ATAN", 1, "odd", {0: 0}, math.atan),
+        FunctionSpec("ASIN", 1, "odd", {0: 0}, _asin),
+        FunctionSpec("ACOS", 1, None, {1: 0}, _acos),
+        FunctionSpec("SINH", 1, "odd", {0: 0}, math.sinh),
+        FunctionSpec("COSH", 1, "even", {0: 1}, math.cosh),
+        FunctionSpec("TANH", 1, "odd", {0: 0}, math.tanh),
+        FunctionSpec("ABS", 1, "even", {0: 0}, abs),
+    )
+}
+
+
+def spec(name: str) -> FunctionSpec:
+    """The registry entry for ``name``; :class:`UnknownFunctionError` if none."""
+    try:
+        return FUNCTIONS[name]
+    except KeyError:
+        known = ", ".join(sorted(FUNCTIONS))
+        raise UnknownFunctionError(f"unknown function {name} (known: {known})") from None

@@ -1,0 +1,81 @@
+"""Graph walks over the term DAG, with an explicit stack (no recursion limit).
+
+Because terms are interned, a term is a DAG: a subterm used many times is one
+node.  :func:`postorder` visits each node once, children before parents, so a
+pass that memoises on nodes (derivative, substitution, evaluation, printing
+with common subexpressions) does its work once per distinct subterm.
+"""
+
+from __future__ import annotations
+
+from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term
+
+__all__ = ["children", "node_count", "postorder", "rebuild"]
+
+
+def children(t: Term) -> tuple:
+    """The sub-terms of ``t`` (a ``MUL``'s bases, an ``ADD``'s terms, a
+    function's arguments).  The name of an implicit function is not a child:
+    replacing the atom ``U(3)`` does not rename ``U(3).(T)``."""
+    h = t.head
+    if h is NUM or h is SYM:
+        return ()
+    if h is ADD or h is MUL:
+        return tuple(x for x, _ in t.args[1])
+    if h is FN:
+        return t.args[1:]
+    if h is IMPL:
+        return t.args[2:]
+    if h is POW:
+        return t.args
+    raise AssertionError(h)
+
+
+def postorder(root: Term) -> list:
+    """Every distinct node of ``root``, each after all of its children."""
+    seen: set = set()
+    out: list = []
+    stack = [(root, False)]
+    push = stack.append
+    pop = stack.pop
+    while stack:
+        t, done = pop()
+        if done:
+            out.append(t)
+            continue
+        if t in seen:
+            continue
+        seen.add(t)
+        push((t, True))
+        for c in children(t):
+            if c not in seen:
+                push((c, False))
+    return out
+
+
+def node_count(root: Term) -> int:
+    """Number of distinct nodes (the size of the DAG)."""
+    return len(postorder(root))
+
+
+def rebuild(t: Term, new_children: list) -> Term:
+    """``t`` with its children replaced by ``new_children`` (same order as
+    :func:`children`), re-canonicalised."""
+    from formac.core import canon
+
+    h = t.head
+    if h is ADD:
+        pairs = zip(new_children, t.args[1], strict=True)
+        return canon.add_seq(
+            [canon.num(t.args[0])] + [canon.mul(canon.num(c), x) for x, (_, c) in pairs])
+    if h is MUL:
+        pairs = zip(new_children, t.args[1], strict=True)
+        return canon.mul_seq(
+            [canon.num(t.args[0])] + [canon.power(x, canon.num(e)) for x, (_, e) in pairs])
+    if h is FN:
+        return canon.fn(t.args[0], *new_children)
+    if h is IMPL:
+        return canon.impl(t.args[0], new_children, t.args[1])
+    if h is POW:
+        return canon.power(new_children[0], new_children[1])
+    return t

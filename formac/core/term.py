@@ -1,0 +1,213 @@
+"""The one term type: immutable, interned (hash-consed) expression nodes.
+
+Every expression is a :class:`Term` with a ``head`` and a tuple ``args``.
+Terms are interned: building the same head and args twice returns the same
+object, so ``a is b`` is structural equality and the hash is computed once.
+
+Heads and their ``args`` (this is the whole data model)::
+
+    NUM   (value,)                    int, Fraction (never with denominator 1) or float
+    SYM   (name, idx)                 atom ``A`` is ("A", ()); ``X(3,4)`` is ("X", (3, 4))
+    FN    (name, a1, ..., an)         SIN(X), COS(Q.(T)), ...
+    IMPL  (base, orders, a1, ..., an) implicit function: base is a SYM, orders a tuple of
+                                      ints, one per argument: ``Q.(T)`` has orders (0,),
+                                      ``Q(1).(T)`` (dQ/dT) has (1,), ``U(3)(1).(T)`` base U(3)
+    POW   (base, exp)                 a power that is not a numeric power of a kernel:
+                                      symbolic exponent (``A**N``) or a non-integer
+                                      power of a product
+    MUL   (coeff, ((b1, e1), ...))    coeff * b1**e1 * ...; coeff a number, e numbers,
+                                      bases sorted by ``fid``; no base is NUM-1, MUL or 0
+    ADD   (const, ((t1, c1), ...))    const + c1*t1 + ...; no ti is a NUM or ADD, and a
+                                      MUL ti has coeff 1; terms sorted by ``okey``
+
+Nothing here simplifies: these are the raw constructors, and they trust their
+input.  ``formac.core.canon`` holds the canonicalising ``add``, ``mul``, ``power``
+and friends, which every other module uses.
+
+The canonical order never depends on ``hash()``, ``id()`` or creation order.
+Each term has a deterministic 61-bit structural ``digest`` and a flat
+identifier ``fid = (rank, name, idx, digest)``; products sort their bases by
+``fid`` and sums sort their terms by ``okey`` (the term seen as a monomial, a
+tuple of ``(base.fid, exponent)``).  Keys are flat (depth bounded), so deep
+terms never make tuple comparison recurse.  Two different terms could share a
+digest only by a 2**-61 accident.
+"""
+
+from __future__ import annotations
+
+import struct
+from fractions import Fraction
+from weakref import WeakValueDictionary
+
+__all__ = ["ADD", "FN", "IMPL", "MUL", "NUM", "POW", "SYM", "Term", "number_digest"]
+
+NUM = "NUM"
+SYM = "SYM"
+FN = "FN"
+IMPL = "IMPL"
+POW = "POW"
+MUL = "MUL"
+ADD = "ADD"
+
+RANK = {NUM: 0, SYM: 1, FN: 2, IMPL: 3, POW: 4, MUL: 5, ADD: 6}
+
+_P = (1 << 61) - 1  # a Mersenne prime: digests live in [0, _P)
+_M = 1_000_003
+
+
+def _mix(d: int, x: int) -> int:
+    return (d * _M + x) % _P
+
+
+def _str_digest(s: str) -> int:
+    # FNV-1a over UTF-8: stable across runs, unlike hash(str).
+    d = 0xCBF29CE484222325
+    for byte in s.encode():
+        d = ((d ^ byte) * 0x100000001B3) & 0xFFFFFFFFFFFFFFFF
+    return d % _P
+
+
+def number_digest(v: int | Fraction | float) -> int:
+    """Deterministic digest of a number; ints, Fractions and floats never collide
+    by type (``1`` and ``1.0`` differ)."""
+    if type(v) is int:
+        return _mix(1, v % _P)
+    if type(v) is Fraction:
+        return _mix(_mix(2, v.numerator % _P), v.denominator % _P)
+    return _mix(3, int.from_bytes(struct.pack("<d", v), "little"))
+
+
+# The intern table.  Values are weak: a term nobody holds is freed, so long
+# derivations do not keep every intermediate alive.
+_table: WeakValueDictionary = WeakValueDictionary()
+_set = object.__setattr__
+
+
+class Term:
+    """An immutable, interned expression node.  Build terms with the functions
+    of :mod:`formac.core.canon` (or :func:`formac.parse`), not with ``Term()``.
+    """
+
+    __slots__ = ("__weakref__", "_cr", "_hash", "_okey", "args", "digest", "fid", "head")
+
+    head: str
+    args: tuple
+    digest: int
+    fid: tuple
+
+    def __new__(cls, *a, **k):  # pragma: no cover - guard
+        raise TypeError("build terms with formac.core.canon (num, sym, add, mul, ...)")
+
+    def __setattr__(self, name, value):
+        raise AttributeError("Term is immutable")
+
+    def __delattr__(self, name):
+        raise AttributeError("Term is immutable")
+
+    def __hash__(self) -> int:
+        return self._hash
+
+    def __reduce__(self):
+        # Pickle through the one-line form so unpickling re-interns.
+        from formac.core import _hooks
+
+        return (_hooks.unpickle, (_hooks.to_text(self),))
+
+    def __repr__(self) -> str:
+        return f"Term({str(self)!r})"
+
+    def __str__(self) -> str:
+        from formac.core import _hooks
+
+        return _hooks.to_text(self)
+
+    # --- cheap structural queries -------------------------------------------------
+
+    @property
+    def is_number(self) -> bool:
+        return self.head is NUM
+
+    @property
+    def value(self):
+        """The number of a NUM term."""
+        if self.head is not NUM:
+            raise TypeError(f"{self} is not a number")
+        return self.args[0]
+
+    @property
+    def okey(self) -> tuple:
+        """Sort key of this term as a member of a sum."""
+        k = self._okey
+        if k is None:
+            if self.head is MUL and self.args[0] == 1:
+                k = tuple((b.fid, e) for b, e in self.args[1])
+            else:
+                k = ((self.fid, 1),)
+            _set(self, "_okey", k)
+        return k
+
+
+def make(head: str, args: tuple) -> Term:
+    """Intern ``Term(head, args)`` without any simplification (raw constructor)."""
+    if head is NUM:
+        key = (head, type(args[0]), args)
+    elif (head is MUL or head is ADD) and (
+        type(args[0]) is float or any(type(c) is float for _, c in args[1])
+    ):
+        # 1.0 == 1 and 0.5 == Fraction(1, 2) in Python: keep float terms apart.
+        key = (head, args, type(args[0]), tuple(type(c) for _, c in args[1]))
+    else:
+        key = (head, args)
+    t = _table.get(key)
+    if t is not None:
+        return t
+    t = object.__new__(Term)
+    _set(t, "head", head)
+    _set(t, "args", args)
+    _set(t, "_hash", hash(key))
+    _set(t, "_okey", None)
+    _set(t, "_cr", None)
+    rank = RANK[head]
+    if head is NUM:
+        d = number_digest(args[0])
+        fid = (0, "", (), d)
+    elif head is SYM:
+        d = _mix(_str_digest(args[0]), len(args[1]))
+        for i in args[1]:
+            d = _mix(d, i % _P)
+        fid = (1, args[0], args[1], d)
+    elif head is FN:
+        d = _mix(_str_digest(args[0]) + 7, len(args))
+        for a in args[1:]:
+            d = _mix(d, a.digest)
+        fid = (2, args[0], (), d)
+    elif head is IMPL:
+        base = args[0]
+        d = _mix(base.digest + 11, len(args))
+        for o in args[1]:
+            d = _mix(d, o)
+        for a in args[2:]:
+            d = _mix(d, a.digest)
+        fid = (3, base.args[0], base.args[1], d)
+    elif head is POW:
+        d = _mix(_mix(13, args[0].digest), args[1].digest)
+        fid = (4, "", (), d)
+    else:  # MUL, ADD
+        d = _mix(rank * 17, number_digest(args[0]))
+        for x, c in args[1]:
+            d = _mix(_mix(d, x.digest), number_digest(c))
+        fid = (rank, "", (), d)
+    _set(t, "digest", d)
+    _set(t, "fid", fid)
+    _table[key] = t
+    return t
+
+
+def set_coeff_rest(t: Term, value: tuple) -> None:
+    """Cache ``(coeff, rest)`` of a term (used by :mod:`formac.core.canon`)."""
+    _set(t, "_cr", value)
+
+
+def intern_table_size() -> int:
+    """Number of live interned terms (for benchmarks and tests)."""
+    return len(_table)

@@ -1,0 +1,200 @@
+"""Running a parsed expression: the value stack, and the built-in calls.
+
+:class:`Resolver` decides what a name means.  The base class knows the
+elementary functions and the FORMAC operations and treats every other name
+as an atom; the interpreter's subclass adds LET bindings, SAVEd values and
+F_FUNCTION procedures.
+"""
+
+from __future__ import annotations
+
+from formac.core import canon
+from formac.core.canon import impl, num, sym
+from formac.core.functions import FUNCTIONS
+from formac.core.term import NUM, SYM, Term
+from formac.errors import FormacError, FormacEvalError
+from formac.lang.expr import Expr
+from formac.lang.lexer import line_col
+from formac.ops import (
+    ChainRules,
+    coeff,
+    denominator,
+    deriv,
+    evaluate,
+    expand,
+    highpow,
+    lowpow,
+    numerator,
+    replace,
+)
+
+__all__ = ["Resolver", "run"]
+
+
+def _as_int(t: Term, what: str) -> int:
+    if t.head is NUM and type(t.args[0]) is int:
+        return t.args[0]
+    hint = ""
+    if t.head is SYM and not t.args[1]:
+        hint = f' (a loop variable must be imported first: LET({t.args[0]}="{t.args[0]}"))'
+    raise FormacEvalError(f"{what} must be an integer, got {t}{hint}")
+
+
+def _nargs(name, args, lo, hi=None):
+    hi = lo if hi is None else hi
+    if not lo <= len(args) <= hi:
+        want = str(lo) if lo == hi else f"{lo} to {hi}" if hi < 99 else f"at least {lo}"
+        raise FormacEvalError(f"{name} takes {want} argument(s), got {len(args)}")
+
+
+def _eval_call(args):
+    e, rest = args[0], args[1:]
+    if len(rest) % 2:
+        raise FormacEvalError("EVAL takes the expression, then pairs of name and value")
+    values = {}
+    for k in range(0, len(rest), 2):
+        v = rest[k + 1]
+        if v.head is not NUM:
+            raise FormacEvalError(f"EVAL: the value for {rest[k]} must be a number, got {v}")
+        values[rest[k]] = v.args[0]
+    return num(evaluate(e, values))
+
+
+class Resolver:
+    """Meaning of names for expressions with no bindings (``formac.parse``)."""
+
+    def __init__(self, src: str = "", source: str | None = None, subscripted=frozenset(),
+                 rules: ChainRules | None = None) -> None:
+        self.src = src
+        self.source = source
+        self.subscripted = set(subscripted)
+        self.rules = rules
+
+    # -- hooks for subclasses ------------------------------------------------------
+    def lookup(self, name: Term) -> Term:
+        """The value of a (possibly subscripted) name: itself unless bound."""
+        return name
+
+    def user_call(self, name: str, args: list, pos: int):
+        """A call to a user procedure; None if ``name`` is not one."""
+        return None
+
+    def string(self, text: str, pos: int) -> Term:
+        raise FormacEvalError(f'a string ("{text}") is only allowed as LET(NAME="NAME")')
+
+    # -- calls ---------------------------------------------------------------------
+    def call(self, name: str, args: list, pos: int) -> Term:
+        r = self.user_call(name, args, pos)
+        if r is not None:
+            return r
+        if name in FUNCTIONS:
+            return canon.fn(name, *args)
+        if name == "EXPAND":
+            _nargs(name, args, 1)
+            return expand(args[0])
+        if name == "COEFF":
+            _nargs(name, args, 2, 3)
+            n = _as_int(args[2], "the power in COEFF") if len(args) == 3 else None
+            return coeff(args[0], args[1], n)
+        if name == "DERIV":
+            _nargs(name, args, 2, 99)
+            return deriv(args[0], *args[1:], rules=self.rules)
+        if name == "REPLACE":
+            _nargs(name, args, 1, 999)
+            return replace(args[0], *args[1:])
+        if name == "HIGHPOW":
+            _nargs(name, args, 2)
+            return num(highpow(args[0], args[1]))
+        if name == "LOWPOW":
+            _nargs(name, args, 2)
+            return num(lowpow(args[0], args[1]))
+        if name == "NUM":
+            _nargs(name, args, 1)
+            return numerator(args[0])
+        if name == "DEN":
+            _nargs(name, args, 1)
+            return denominator(args[0])
+        if name == "EVAL":
+            _nargs(name, args, 1, 999)
+            return _eval_call(args)
+        if name in ("CHAIN", "DIFF"):
+            raise FormacEvalError(f"{name} is only allowed in LET(DIFF(name)=CHAIN(expr))")
+        raise FormacEvalError(f"unknown function {name}")  # pragma: no cover
+
+    def is_callable(self, name: str) -> bool:
+        from formac.lang.names import CALLABLE_NAMES
+
+        return name in CALLABLE_NAMES
+
+    def ref(self, name: str, sizes: tuple, literal: tuple, groups: list, iargs, pos: int):
+        if iargs is not None:
+            base_idx = ()
+            orders = None
+            if len(sizes) == 1:
+                g = groups[0]
+                if literal[0] and len(g) == len(iargs) and name not in self.subscripted:
+                    orders = tuple(_as_int(x, "a derivative order") for x in g)
+                else:
+                    base_idx = tuple(_as_int(x, f"a subscript of {name}") for x in g)
+            elif len(sizes) == 2:
+                base_idx = tuple(_as_int(x, f"a subscript of {name}") for x in groups[0])
+                orders = tuple(_as_int(x, "a derivative order") for x in groups[1])
+            return impl(sym(name, base_idx), iargs, orders)
+        if sizes and self.is_callable(name):
+            return self.call(name, groups[0], pos)
+        if not sizes and self.is_callable(name) and name not in FUNCTIONS:
+            pass  # a bare NUM, EXPAND, ... is an atom like any other name
+        idx = tuple(_as_int(x, f"a subscript of {name}") for x in groups[0]) if sizes else ()
+        return self.lookup(sym(name, idx))
+
+    def locate(self, err: FormacError, pos: int) -> FormacError:
+        if err.line is not None:
+            return err
+        line, col = line_col(self.src, pos)
+        return err.located(self.source, line, col)
+
+
+def run(expr: Expr, res: Resolver) -> Term:
+    """The value of ``expr`` (a :class:`~formac.lang.expr.Expr`) under ``res``."""
+    st: list = []
+    push = st.append
+    pop = st.pop
+    for ins in expr.code:
+        op = ins[0]
+        try:
+            if op == "num":
+                push(num(ins[2]))
+            elif op == "ref":
+                _, pos, name, sizes, literal, nimpl = ins
+                iargs = None
+                if nimpl >= 0:
+                    iargs = st[len(st) - nimpl:]
+                    del st[len(st) - nimpl:]
+                groups: list = []
+                for size in reversed(sizes):
+                    groups.append(st[len(st) - size:])
+                    del st[len(st) - size:]
+                groups.reverse()
+                push(res.ref(name, sizes, literal, groups, iargs, pos))
+            elif op == "neg":
+                st[-1] = canon.neg(st[-1])
+            elif op == "str":
+                push(res.string(ins[2], ins[1]))
+            else:
+                b = pop()
+                a = pop()
+                if op == "+":
+                    push(canon.add(a, b))
+                elif op == "-":
+                    push(canon.sub(a, b))
+                elif op == "*":
+                    push(canon.mul(a, b))
+                elif op == "/":
+                    push(canon.div(a, b))
+                else:
+                    push(canon.power(a, b))
+        except FormacError as e:
+            raise res.locate(e, ins[1]) from None
+        except RecursionError:  # pragma: no cover - defensive
+            raise res.locate(FormacEvalError("expression too deep"), ins[1]) from None
+    return st[0]

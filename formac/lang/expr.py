@@ -1,0 +1,237 @@
+"""Expressions: parsed into a postfix program, evaluated with a value stack.
+
+The parser is an operator-precedence loop with an explicit stack of open
+parenthesis frames, and evaluation runs the postfix code with a value stack,
+so neither recurses: ``parse(str(e))`` works for terms nested 10**5 deep.
+
+Grammar (precedence low to high: ``+ -``, ``* /``, unary ``-``, ``**`` which
+is right-associative)::
+
+    expr    := term (("+" | "-") term)*
+    term    := unary (("*" | "/") unary)*
+    unary   := ("-" | "+") unary | power
+    power   := primary ("**" unary)?
+    primary := NUMBER | STRING | "(" expr ")" | ref
+    ref     := NAME [group [group]] [".(" args ")"]
+    group   := "(" expr ("," expr)* ")"
+
+A ``ref`` is resolved when the program runs, not when it is parsed: ``SIN(X)``
+is a function call, ``B(1)`` a subscripted name, ``Q.(T)`` an implicit
+function, ``Q(1).(T)`` its derivative, ``U(3).(T)`` the implicit function
+``U(3)``, ``U(3)(1).(T)`` its derivative.  A single group before ``.(`` is
+read as derivative orders when it holds one non-negative integer literal per
+argument and the name is not known to be subscripted; otherwise it is a list of
+subscripts.  :func:`subscripted_names` finds the names a text uses with
+subscripts (a non-literal subscript such as ``U(J)``, a second group, or a
+subscripted plain name such as ``U(2)``), so ``U(4).(T)`` in Appendix A is the
+implicit function ``U(4)``.
+
+Instructions are tuples ``(op, pos, ...)``::
+
+    ("num", pos, value)   ("str", pos, text)
+    ("ref", pos, name, sizes, literal, nimpl)   sizes: entries per group;
+                                                literal: per group, all entries
+                                                are integer literals; nimpl: number
+                                                of ".(" arguments or -1
+    ("neg", pos)  ("+", pos)  ("-", pos)  ("*", pos)  ("/", pos)  ("**", pos)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from formac.lang.lexer import Token, syntax_error
+
+__all__ = ["Expr", "parse_expr", "subscripted_names"]
+
+_BINARY = {"+": (1, False), "-": (1, False), "*": (2, False), "/": (2, False), "**": (4, True)}
+_NEG_PREC = 3
+
+
+@dataclass(frozen=True, slots=True)
+class Expr:
+    """A parsed expression: postfix ``code`` and the offset where it starts."""
+
+    code: tuple
+    pos: int
+
+
+class _Frame:
+    __slots__ = ("groups", "item_start", "items", "kind", "literal", "name", "ops", "pos")
+
+    def __init__(self, kind, pos, name=None, groups=()):
+        self.kind = kind  # root, paren, group, group2, impl
+        self.pos = pos
+        self.name = name
+        self.groups = list(groups)  # [(size, literal)] of closed groups
+        self.ops: list = []
+        self.items = 0
+        self.literal = True
+        self.item_start = 0
+
+
+def _is_op(tok: Token, text: str) -> bool:
+    return tok.kind == "OP" and tok.text == text
+
+
+def parse_expr(ts: list, i: int, src: str, source: str | None = None) -> tuple[int, Expr]:
+    """Parse one expression starting at token ``i``; return the index after it."""
+    out: list = []
+    start_pos = ts[i].pos
+    frames = [_Frame("root", start_pos)]
+    expect_operand = True
+
+    def end_item(f: _Frame) -> None:
+        while f.ops:
+            out.append(f.ops.pop()[1])
+        n = len(out) - f.item_start
+        last = out[-1] if out else None
+        if not (n == 1 and last[0] == "num" and type(last[2]) is int and last[2] >= 0):
+            f.literal = False
+        f.items += 1
+
+    def open_frame(kind, pos, name=None, groups=()):
+        f = _Frame(kind, pos, name, groups)
+        f.item_start = len(out)
+        frames.append(f)
+        return f
+
+    def emit_ref(f: _Frame, nimpl: int) -> None:
+        sizes = tuple(g[0] for g in f.groups)
+        literal = tuple(g[1] for g in f.groups)
+        out.append(("ref", f.pos, f.name, sizes, literal, nimpl))
+
+    while True:
+        tok = ts[i]
+        f = frames[-1]
+        if expect_operand:
+            kind = tok.kind
+            if kind == "INT" or kind == "REAL":
+                out.append(("num", tok.pos, tok.value))
+                i += 1
+                expect_operand = False
+            elif kind == "STR":
+                out.append(("str", tok.pos, tok.value))
+                i += 1
+                expect_operand = False
+            elif kind == "NAME":
+                nxt = ts[i + 1]
+                if _is_op(nxt, "("):
+                    open_frame("group", tok.pos, tok.text)
+                    i += 2
+                elif _is_op(nxt, ".") and _is_op(ts[i + 2], "("):
+                    open_frame("impl", tok.pos, tok.text)
+                    i += 3
+                else:
+                    out.append(("ref", tok.pos, tok.text, (), (), -1))
+                    i += 1
+                    expect_operand = False
+            elif _is_op(tok, "-"):
+                f.ops.append((_NEG_PREC, ("neg", tok.pos)))
+                i += 1
+            elif _is_op(tok, "+"):
+                i += 1
+            elif _is_op(tok, "("):
+                open_frame("paren", tok.pos)
+                i += 1
+            else:
+                what = "the end of the input" if tok.kind == "END" else repr(tok.text)
+                raise syntax_error(src, tok.pos, f"expected an expression, found {what}", source)
+            continue
+        # expecting an operator, a separator or the end
+        if tok.kind == "OP" and tok.text in _BINARY:
+            prec, right = _BINARY[tok.text]
+            ops = f.ops
+            while ops and (ops[-1][0] > prec or (ops[-1][0] == prec and not right)):
+                out.append(ops.pop()[1])
+            ops.append((prec, (tok.text, tok.pos)))
+            i += 1
+            expect_operand = True
+            continue
+        if _is_op(tok, ",") and f.kind in ("group", "group2", "impl"):
+            end_item(f)
+            f.item_start = len(out)
+            i += 1
+            expect_operand = True
+            continue
+        if _is_op(tok, ")") and f.kind != "root":
+            end_item(f)
+            frames.pop()
+            i += 1
+            if f.kind == "paren":
+                if f.items != 1:  # pragma: no cover - commas never reach a paren frame
+                    raise syntax_error(src, tok.pos, "expected ')'", source)
+                expect_operand = False
+                continue
+            f.groups.append((f.items, f.literal))
+            nxt = ts[i]
+            if f.kind == "group" and _is_op(nxt, "("):
+                open_frame("group2", f.pos, f.name, f.groups)
+                i += 1
+                expect_operand = True
+            elif f.kind in ("group", "group2") and _is_op(nxt, ".") and _is_op(ts[i + 1], "("):
+                open_frame("impl", f.pos, f.name, f.groups)
+                i += 2
+                expect_operand = True
+            elif f.kind == "group2":
+                raise syntax_error(
+                    src, nxt.pos, f"expected '.(' after the derivative orders of {f.name}", source
+                )
+            elif f.kind == "impl":
+                f.groups.pop()
+                emit_ref(f, f.items)
+                expect_operand = False
+            else:
+                emit_ref(f, -1)
+                expect_operand = False
+            continue
+        # the end of this expression
+        if f.kind != "root":
+            found = "the end of the input" if tok.kind == "END" else repr(tok.text)
+            opener = {"paren": "'('", "group": f"'{f.name}('", "group2": f"'{f.name}(...)('",
+                      "impl": f"'{f.name}.('"}[f.kind]
+            raise syntax_error(
+                src, tok.pos, f"expected ',' or ')' to close {opener}, found {found}", source
+            )
+        while f.ops:
+            out.append(f.ops.pop()[1])
+        return i, Expr(tuple(out), start_pos)
+
+
+def subscripted_names(ts: list) -> set:
+    """Names the token list uses with subscripts: ``NAME(x)`` where ``x`` is not
+    an integer literal, ``NAME(..)(..)``, or ``NAME(..)`` not followed by ``.(``
+    and not a known function.  See the module docstring for why."""
+    from formac.lang.names import CALLABLE_NAMES
+
+    found: set = set()
+    n = len(ts)
+    for k in range(n - 1):
+        t = ts[k]
+        if t.kind != "NAME" or not _is_op(ts[k + 1], "("):
+            continue
+        if t.text in CALLABLE_NAMES:
+            continue
+        # find the matching ')'
+        depth = 0
+        j = k + 1
+        simple = True
+        while j < n:
+            tj = ts[j]
+            if _is_op(tj, "("):
+                depth += 1
+            elif _is_op(tj, ")"):
+                depth -= 1
+                if depth == 0:
+                    break
+            elif depth == 1 and not (tj.kind == "INT" or _is_op(tj, ",")):
+                simple = False
+            j += 1
+        after = ts[j + 1] if j + 1 < n else None
+        if after is None:
+            continue
+        if not simple or _is_op(after, "("):
+            found.add(t.text)
+        elif not (_is_op(after, ".") and j + 2 < n and _is_op(ts[j + 2], "(")):
+            found.add(t.text)
+    return found

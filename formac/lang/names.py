@@ -1,0 +1,9 @@
+"""Names the language treats as calls rather than subscripted variables."""
+
+from formac.core.functions import FUNCTIONS
+
+OPERATIONS = frozenset(
+    {"EXPAND", "COEFF", "DERIV", "REPLACE", "HIGHPOW", "LOWPOW", "NUM", "DEN", "EVAL", "CHAIN",
+     "DIFF"}
+)
+CALLABLE_NAMES = frozenset(FUNCTIONS) | OPERATIONS

@@ -1,0 +1,95 @@
+"""COEFF, HIGHPOW and LOWPOW: questions about powers of one kernel.
+
+All three look at the *expanded* form of their argument: they expand it
+first (as EXPAND would), so ``COEFF((A+B)**2, A)`` is ``2*B`` whether or not
+the caller expanded.  They never return 0 just because the input was not
+expanded (SymPy's ``coeff`` does).
+
+The second argument must be a kernel or an integer power of one: an atom
+(``MR``), a subscripted name (``UD(3)``), a function reference (``SIN(Q)``),
+an implicit function or derivative kernel (``U(3)(1).(T)``), or such a kernel
+raised to an integer (``A**2``, and ``A**0`` for the part free of ``A``).
+Anything else (a number, a sum, a product of two kernels) raises
+:class:`~formac.errors.NotAKernelError`.
+"""
+
+from __future__ import annotations
+
+from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term
+from formac.errors import NotAKernelError
+from formac.ops.poly import PolyContext
+
+__all__ = ["coeff", "highpow", "kernel_and_power", "lowpow"]
+
+KERNEL_HEADS = (SYM, FN, IMPL, POW)
+
+
+def kernel_and_power(k: Term, n=None, what: str = "COEFF") -> tuple[Term, object]:
+    """Split a COEFF-style second argument into ``(kernel, exponent)``."""
+    if k.head in KERNEL_HEADS:
+        return k, (1 if n is None else n)
+    if k.head is MUL and k.args[0] == 1 and len(k.args[1]) == 1:
+        base, e = k.args[1][0]
+        if base.head in KERNEL_HEADS and n is None:
+            return base, e
+    if k.head is NUM and k.args[0] == 1 and n is None:
+        raise NotAKernelError(f"{what}: the second argument is the number 1, not a kernel "
+                              "(write K**0 for the part free of K)")
+    kind = {NUM: "a number", ADD: "a sum", MUL: "a product"}.get(k.head, k.head)
+    raise NotAKernelError(
+        f"{what} needs a kernel or a kernel power as its second argument, got {kind}: {k} "
+        "(a kernel is an atom, a subscripted name, a function reference or an implicit "
+        "function)"
+    )
+
+
+def coeff(t: Term, k: Term, n=None) -> Term:
+    """COEFF(t, k) or COEFF(t, k**n): the coefficient of ``k**n`` in EXPAND(t).
+
+    ``n`` may also be given separately (``coeff(t, k, 2)``).  ``n = 0`` gives the
+    terms free of ``k``.
+    """
+    kern, e = kernel_and_power(k, n)
+    ctx = PolyContext()
+    p = ctx.expand_poly(t)
+    i = ctx.index.get(kern)
+    out: dict = {}
+    for m, c in p.items():
+        found = 0
+        rest = m
+        if i is not None:
+            for j, (kid, ke) in enumerate(m):
+                if kid == i:
+                    found = ke
+                    rest = m[:j] + m[j + 1 :]
+                    break
+        if found == e:
+            out[rest] = out.get(rest, 0) + c
+    return ctx.to_term({m: c for m, c in out.items() if c != 0})
+
+
+def _exponents(t: Term, k: Term, what: str) -> list:
+    kern, _ = kernel_and_power(k, None, what)
+    ctx = PolyContext()
+    p = ctx.expand_poly(t)
+    i = ctx.index.get(kern)
+    exps = []
+    for m in p:
+        e = 0
+        for kid, ke in m:
+            if kid == i:
+                e = ke
+                break
+        exps.append(e)
+    return exps or [0]
+
+
+def highpow(t: Term, k: Term):
+    """HIGHPOW(t, k): the highest exponent of kernel ``k`` in EXPAND(t) (0 if absent)."""
+    return max(_exponents(t, k, "HIGHPOW"))
+
+
+def lowpow(t: Term, k: Term):
+    """LOWPOW(t, k): the lowest exponent of kernel ``k`` in EXPAND(t) (0 if some
+    term is free of it)."""
+    return min(_exponents(t, k, "LOWPOW"))

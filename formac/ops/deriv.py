@@ -1,0 +1,181 @@
+"""DERIV: analytical differentiation, with FORMAC's DIFF/CHAIN dependency rules.
+
+``deriv(t, x)`` applies the sum, product, power and elementary-function rules
+(the table :data:`DERIVATIVES`, one row per function) in one pass over the
+term DAG, each distinct subterm once.  ``x`` must be a kernel: an atom, a
+subscripted name, a function reference or an implicit function.
+
+Implicit functions: ``d/dT Q.(T)`` is the derivative kernel ``Q(1).(T)``;
+``d/dX F.(A,B)`` is ``F(1,0).(A,B)*dA/dX + F(0,1).(A,B)*dB/dX`` (chain rule
+through the arguments).
+
+DIFF/CHAIN rules (:class:`ChainRules`) say what a derivative *is*:
+
+* ``DIFF(Q) = CHAIN(U(4).(T))`` for an implicit function ``Q.(T)`` of one
+  argument: ``dQ/dT`` is ``U(4).(T)`` instead of ``Q(1).(T)``, so
+  ``DERIV(COS(Q.(T)), T)`` is ``-SIN(Q.(T))*U(4).(T)``.  The rule applies to
+  ``Q.(a)`` (order 0) through the chain rule, ``dQ.(a)/dX = rule * da/dX``;
+  ``Q(1).(T)`` itself, if present, still differentiates to ``Q(2).(T)``.
+* ``DIFF(S) = CHAIN(C*Q(1).(T))`` for an atom or subscripted name ``S``:
+  ``S`` depends on the variable ``T`` (the rule's variable, ``T`` unless given
+  as ``DIFF(S, V)``) with ``dS/dT`` the rule's expression; ``dS/dX`` is 0 for
+  every other ``X``.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+from formac.core import canon
+from formac.core.canon import ONE, ZERO, add_seq, fn, impl, mul_seq, num, power
+from formac.core.graph import postorder
+from formac.core.term import ADD, FN, IMPL, MUL, NUM, SYM, Term
+from formac.errors import FormacEvalError, NoRuleError, NotAKernelError
+
+__all__ = ["DERIVATIVES", "ChainRules", "deriv"]
+
+HALF = Fraction(1, 2)
+
+# d/da NAME(a), as a function of the argument term a.  One row per function.
+DERIVATIVES = {
+    "SIN": lambda a: fn("COS", a),
+    "COS": lambda a: canon.neg(fn("SIN", a)),
+    "TAN": lambda a: canon.add(ONE, power(fn("TAN", a), num(2))),
+    "EXP": lambda a: fn("EXP", a),
+    "LOG": lambda a: power(a, num(-1)),
+    "SQRT": lambda a: mul_seq([num(HALF), power(fn("SQRT", a), num(-1))]),
+    "ATAN": lambda a: power(canon.add(ONE, power(a, num(2))), num(-1)),
+    "ASIN": lambda a: power(canon.sub(ONE, power(a, num(2))), num(-HALF)),
+    "ACOS": lambda a: canon.neg(power(canon.sub(ONE, power(a, num(2))), num(-HALF))),
+    "SINH": lambda a: fn("COSH", a),
+    "COSH": lambda a: fn("SINH", a),
+    "TANH": lambda a: canon.sub(ONE, power(fn("TANH", a), num(2))),
+    "ABS": lambda a: mul_seq([fn("ABS", a), power(a, num(-1))]),
+}
+
+DEFAULT_VARIABLE = canon.sym("T")
+
+
+class ChainRules:
+    """The DIFF/CHAIN declarations of a session: ``base name -> (variable, expr)``."""
+
+    def __init__(self) -> None:
+        self._rules: dict[Term, tuple[Term | None, Term]] = {}
+
+    def declare(self, name: Term, expr: Term, variable: Term | None = None) -> None:
+        """``DIFF(name[, variable]) = CHAIN(expr)``."""
+        if name.head is not SYM:
+            raise FormacEvalError(f"DIFF needs a name, got {name}")
+        if variable is not None and variable.head is not SYM:
+            raise FormacEvalError(f"DIFF: the variable must be a name, got {variable}")
+        self._rules[name] = (variable, expr)
+
+    def get(self, name: Term):
+        return self._rules.get(name)
+
+    def __len__(self) -> int:
+        return len(self._rules)
+
+    def __contains__(self, name: Term) -> bool:
+        return name in self._rules
+
+
+def _check_variable(x: Term) -> None:
+    if x.head not in (SYM, FN, IMPL):
+        raise NotAKernelError(f"DERIV: cannot differentiate with respect to {x} "
+                              "(the variable must be a name, a function or an implicit function)")
+
+
+def _d_once(root: Term, x: Term, rules: ChainRules | None) -> Term:
+    memo: dict[Term, Term] = {}
+    for node in postorder(root):
+        memo[node] = _d_node(node, x, memo, rules)
+    return memo[root]
+
+
+def _d_node(node: Term, x: Term, memo: dict, rules) -> Term:
+    if node is x:
+        return ONE
+    h = node.head
+    a = node.args
+    if h is NUM:
+        return ZERO
+    if h is SYM:
+        if rules is not None:
+            r = rules.get(node)
+            if r is not None:
+                var = r[0] if r[0] is not None else DEFAULT_VARIABLE
+                return r[1] if var is x else ZERO
+        return ZERO
+    if h is ADD:
+        parts = [mul_seq([num(c), memo[t]]) for t, c in a[1] if memo[t] is not ZERO]
+        return add_seq(parts) if parts else ZERO
+    if h is MUL:
+        parts = []
+        for b, e in a[1]:
+            db = memo[b]
+            if db is ZERO:
+                continue
+            parts.append(mul_seq([node, power(b, num(-1)), num(e), db]))
+        return add_seq(parts) if parts else ZERO
+    if h is FN:
+        da = memo[a[1]]
+        if da is ZERO:
+            return ZERO
+        rule = DERIVATIVES.get(a[0])
+        if rule is None:
+            raise NoRuleError(f"DERIV: no derivative rule for function {a[0]}")
+        return mul_seq([rule(a[1]), da])
+    if h is IMPL:
+        base, orders, args = a[0], a[1], a[2:]
+        rule = rules.get(base) if rules is not None else None
+        parts = []
+        for i, arg in enumerate(args):
+            da = memo[arg]
+            if da is ZERO:
+                continue
+            if rule is not None and len(args) == 1 and orders[0] == 0:
+                partial = rule[1]
+            else:
+                o = list(orders)
+                o[i] += 1
+                partial = impl(base, args, o)
+            parts.append(mul_seq([partial, da]))
+        return add_seq(parts) if parts else ZERO
+    # POW(b, e): d(b**e) = b**e * (de*LOG(b) + e*db/b)
+    b, e = a
+    db, de = memo[b], memo[e]
+    if db is ZERO and de is ZERO:
+        return ZERO
+    inner = []
+    if de is not ZERO:
+        inner.append(mul_seq([de, fn("LOG", b)]))
+    if db is not ZERO:
+        inner.append(mul_seq([e, db, power(b, num(-1))]))
+    return mul_seq([node, add_seq(inner)])
+
+
+def deriv(t: Term, *spec, rules: ChainRules | None = None) -> Term:
+    """DERIV(t, x[, n][, y[, m]...]): the (mixed) derivative of ``t``.
+
+    ``deriv(t, x)``, ``deriv(t, x, 2)``, ``deriv(t, x, 1, y, 2)``.
+    """
+    if not spec:
+        raise FormacEvalError("DERIV needs a variable")
+    items = list(spec)
+    k = 0
+    while k < len(items):
+        x = canon.as_term(items[k])
+        n = 1
+        if k + 1 < len(items) and not (type(items[k + 1]) is Term and items[k + 1].head is not NUM):
+            nv = items[k + 1]
+            nv = nv.args[0] if type(nv) is Term else nv
+            if type(nv) is not int or nv < 0:
+                raise FormacEvalError(f"DERIV: the order must be a non-negative integer, got {nv}")
+            n = nv
+            k += 1
+        _check_variable(x)
+        for _ in range(n):
+            t = _d_once(t, x, rules)
+        k += 1
+    return t

@@ -1,0 +1,27 @@
+"""EXPAND: full distribution into a sum of monomials over kernels.
+
+Products of sums and non-negative integer powers of sums are multiplied out
+(powers by the multinomial theorem), like terms are collected, and function and
+implicit-function arguments are expanded too: ``SIN(A*(B+C))`` becomes
+``SIN(A*B+A*C)``.  Negative and fractional powers of sums are not expanded:
+the expanded sum becomes a kernel (``(A+B)**-1`` stays a factor), which is
+numerator-level expansion as in FORMAC.
+"""
+
+from __future__ import annotations
+
+from formac.core.term import Term
+from formac.ops.poly import PolyContext
+
+__all__ = ["expand"]
+
+
+def expand(t: Term) -> Term:
+    """EXPAND(t).
+
+    >>> from formac import parse
+    >>> str(expand(parse("(A+B)**3*C")))
+    'A**3*C+3*A**2*B*C+3*A*B**2*C+B**3*C'
+    """
+    ctx = PolyContext()
+    return ctx.to_term(ctx.expand_poly(t))

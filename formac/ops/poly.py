@@ -1,0 +1,272 @@
+"""Sparse polynomials over kernels: the expanded form behind EXPAND and COEFF.
+
+A polynomial is a dict ``{monomial: coefficient}``.  Within one expansion each
+kernel (atom, subscripted name, function reference, implicit function, a
+symbolic power, or a sum raised to a negative or fractional power) gets a small
+integer id; a monomial is a tuple of ``(id, exponent)`` pairs sorted by id,
+and ``()`` is the constant monomial.  Coefficients are Python ``int``,
+``Fraction`` or ``float``.  Only :func:`PolyContext.to_term` turns a polynomial
+back into a canonical :class:`~formac.core.term.Term`, once, at the end.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+from math import factorial
+
+from formac.core import canon
+from formac.core.graph import postorder
+from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, make
+
+__all__ = ["PolyContext", "poly_add_into", "poly_mul", "poly_pow"]
+
+
+def _norm(c):
+    return c.numerator if type(c) is Fraction and c.denominator == 1 else c
+
+
+def mono_mul(a: tuple, b: tuple) -> tuple:
+    if not a:
+        return b
+    if not b:
+        return a
+    d = dict(a)
+    get = d.get
+    for k, e in b:
+        v = get(k, 0) + e
+        if v == 0:
+            del d[k]
+        else:
+            d[k] = v
+    return tuple(sorted(d.items()))
+
+
+def mono_pow(a: tuple, n) -> tuple:
+    return tuple((k, _norm(e * n)) for k, e in a)
+
+
+def poly_add_into(acc: dict, p: dict, scale=1) -> None:
+    """``acc += scale * p`` in place (zero coefficients removed)."""
+    get = acc.get
+    for m, c in p.items():
+        v = get(m, 0) + c * scale
+        if v == 0:
+            acc.pop(m, None)
+        else:
+            acc[m] = v
+
+
+def poly_mul(p: dict, q: dict) -> dict:
+    if len(p) > len(q):
+        p, q = q, p
+    out: dict = {}
+    get = out.get
+    for m1, c1 in p.items():
+        for m2, c2 in q.items():
+            m = mono_mul(m1, m2)
+            v = get(m, 0) + c1 * c2
+            if v == 0:
+                out.pop(m, None)
+            else:
+                out[m] = v
+    return out
+
+
+def _compositions(n: int, k: int):
+    """All k-tuples of non-negative ints summing to n (no recursion)."""
+    c = [0] * k
+    c[0] = n
+    while True:
+        yield c
+        j = k - 2
+        while j >= 0 and c[j] == 0:
+            j -= 1
+        if j < 0:
+            return
+        c[j] -= 1
+        tail = c[k - 1]
+        c[k - 1] = 0
+        c[j + 1] = tail + 1
+
+
+def poly_pow(p: dict, n: int) -> dict:
+    """``p**n`` for an int n >= 0, by the multinomial theorem."""
+    if n == 0:
+        return {(): 1}
+    if n == 1:
+        return dict(p)
+    items = list(p.items())
+    if len(items) == 1:
+        (m, c), = items
+        return {mono_pow(m, n): c**n}
+    k = len(items)
+    fact = [factorial(i) for i in range(n + 1)]
+    pows = [[1] * (n + 1) for _ in range(k)]  # pows[i][j] = c_i**j
+    mpows = [[()] * (n + 1) for _ in range(k)]
+    for i, (m, c) in enumerate(items):
+        for j in range(1, n + 1):
+            pows[i][j] = pows[i][j - 1] * c
+            mpows[i][j] = mono_pow(m, j)
+    # when the terms are distinct single kernels in id order, monomials need no merging
+    simple = all(len(m) == 1 and m[0][1] == 1 for m, _ in items) and all(
+        items[i][0][0][0] < items[i + 1][0][0][0] for i in range(k - 1)
+    )
+    out: dict = {}
+    fn = fact[n]
+    for comp in _compositions(n, k):
+        coeff = fn  # the multinomial coefficient n! / prod(ci!)
+        for ci in comp:
+            coeff //= fact[ci]
+        for i in range(k):
+            ci = comp[i]
+            if ci:
+                coeff = coeff * pows[i][ci]
+        if simple:
+            mono = tuple((items[i][0][0][0], comp[i]) for i in range(k) if comp[i])
+        else:
+            mono = ()
+            for i in range(k):
+                if comp[i]:
+                    mono = mono_mul(mono, mpows[i][comp[i]])
+        if coeff == 0:
+            continue
+        if simple:
+            out[mono] = coeff
+        else:
+            v = out.get(mono, 0) + coeff
+            if v == 0:
+                out.pop(mono, None)
+            else:
+                out[mono] = v
+    return {m: _norm(c) for m, c in out.items()}
+
+
+class PolyContext:
+    """Kernel ids for one expansion, and the conversions Term <-> polynomial."""
+
+    def __init__(self) -> None:
+        self.kernels: list[Term] = []
+        self.index: dict[Term, int] = {}
+        self.has_num_kernel = False
+
+    def kid(self, k: Term) -> int:
+        i = self.index.get(k)
+        if i is None:
+            i = len(self.kernels)
+            self.kernels.append(k)
+            self.index[k] = i
+            if k.head is NUM:
+                self.has_num_kernel = True
+        return i
+
+    def kernel_poly(self, k: Term) -> dict:
+        return {((self.kid(k), 1),): 1}
+
+    def term_poly(self, t: Term) -> dict:
+        """Polynomial of a term that is already a monomial (no sums inside)."""
+        h = t.head
+        if h is NUM:
+            return {(): t.args[0]} if t.args[0] != 0 else {}
+        if h is MUL:
+            ok = all(b.head is not ADD or type(e) is not int or e < 0 for b, e in t.args[1])
+            if ok:
+                m = tuple(sorted((self.kid(b), e) for b, e in t.args[1]))
+                return {m: t.args[0]}
+        if h is ADD:
+            p: dict = {}
+            if t.args[0] != 0:
+                p[()] = t.args[0]
+            for x, c in t.args[1]:
+                poly_add_into(p, self.term_poly(x), c)
+            return p
+        return self.kernel_poly(t)
+
+    # ---- Term -> polynomial, expanding everything ------------------------------
+
+    def expand_poly(self, root: Term) -> dict:
+        """The fully expanded polynomial of ``root`` (sums distributed, integer
+        powers of sums multiplied out, function arguments expanded)."""
+        memo: dict[Term, dict] = {}
+        for node in postorder(root):
+            memo[node] = self._node_poly(node, memo)
+        return memo[root]
+
+    def _node_poly(self, node: Term, memo: dict) -> dict:
+        h = node.head
+        if h is NUM:
+            return {(): node.args[0]} if node.args[0] != 0 else {}
+        if h is SYM:
+            return self.kernel_poly(node)
+        if h is FN:
+            args = [self.to_term(memo[a]) for a in node.args[1:]]
+            return self.term_poly(canon.fn(node.args[0], *args))
+        if h is IMPL:
+            args = [self.to_term(memo[a]) for a in node.args[2:]]
+            return self.kernel_poly(canon.impl(node.args[0], args, node.args[1]))
+        if h is POW:
+            b = self.to_term(memo[node.args[0]])
+            e = self.to_term(memo[node.args[1]])
+            return self.term_poly(canon.power(b, e))
+        if h is ADD:
+            p: dict = {}
+            if node.args[0] != 0:
+                p[()] = node.args[0]
+            for x, c in node.args[1]:
+                poly_add_into(p, memo[x], c)
+            return p
+        # MUL
+        acc: dict = {(): node.args[0]}
+        for b, e in node.args[1]:
+            pb = memo[b]
+            if type(e) is int and e >= 0:
+                factor = poly_pow(pb, e)
+            elif len(pb) == 1:
+                (m, c), = pb.items()
+                cv = canon.power(canon.num(c), canon.num(e))
+                factor = poly_mul(self.term_poly(cv), {mono_pow(m, e): 1})
+            else:
+                kern = self.to_term(pb)  # an expanded sum, kept as a kernel base
+                factor = {((self.kid(kern), _norm(e)),): 1}
+            acc = poly_mul(acc, factor)
+            if not acc:
+                return acc
+        return acc
+
+    # ---- polynomial -> Term -----------------------------------------------------
+
+    def mono_term(self, m: tuple) -> Term:
+        """The coefficient-free term of monomial ``m`` (m non-empty)."""
+        ks = self.kernels
+        if len(m) == 1 and m[0][1] == 1:
+            return ks[m[0][0]]
+        pairs = sorted(((ks[i], e) for i, e in m), key=lambda p: p[0].fid)
+        return make(MUL, (1, tuple(pairs)))
+
+    def _to_term_slow(self, p: dict) -> Term:
+        ks = self.kernels
+        return canon.add_seq(
+            [canon.mul_seq([canon.num(c)] + [canon.power(ks[i], canon.num(e)) for i, e in m])
+             for m, c in p.items()]
+        )
+
+    def to_term(self, p: dict) -> Term:
+        """The canonical term of polynomial ``p``."""
+        if self.has_num_kernel:
+            return self._to_term_slow(p)
+        const = 0
+        pairs = []
+        for m, c in p.items():
+            if not m:
+                const = c
+            elif c != 0:
+                t = self.mono_term(m)
+                if t.head is ADD:  # ((A+B)**(1/2))**2: let the canonicaliser decide
+                    return self._to_term_slow(p)
+                pairs.append((t, _norm(c)))
+        const = _norm(const)
+        if not pairs:
+            return canon.num(const)
+        if len(pairs) == 1 and const == 0:
+            return canon._scaled(pairs[0][1], pairs[0][0])
+        pairs.sort(key=lambda p: p[0].okey)
+        return make(ADD, (const if const != 0 else 0, tuple(pairs)))

@@ -1,0 +1,175 @@
+"""REPLACE: sequential substitution, as the paper defines it.
+
+``REPLACE(E1, A1, B1, A2, B2, ...)``: every occurrence of ``A1`` in ``E1`` is
+replaced by ``B1`` giving ``E2``; then ``A2`` by ``B2`` in ``E2``; and so on.
+Each pair sees the result of the one before (so ``REPLACE(X, A, B, B, C)``
+turns ``A`` into ``C``).  What "occurrence" means depends on the target:
+
+* a **kernel** (atom, subscripted name, function reference, implicit function
+  or derivative kernel): every node equal to it, anywhere, including inside
+  function arguments.  ``REPLACE(E, SIN(Q.(T)), SQ)``.
+* a **power or product of kernels** (``CQ**2``, ``A*B``, ``A**2*B``; numeric
+  coefficient 1): the *divisibility rule*.  In every product whose factors
+  contain the target ``t`` times (the least quotient of exponents, floored),
+  the target is divided out ``t`` times and ``B**t`` multiplied in:
+  ``REPLACE(CQ**3, CQ**2, 1-SQ**2)`` is ``CQ*(1-SQ**2)``, and ``CQ**5`` gives
+  ``CQ*(1-SQ**2)**2``.  The rule is applied again while the result still
+  contains the target (a fixpoint), at most ``max_count`` passes.  SymPy's
+  ``subs`` leaves ``CQ**3`` alone; REDUCE's ``LET`` and Maxima's ``letsimp``
+  behave like this rule.
+* a **sum** (``A+B``): literal sub-sums.  In every sum whose terms include all
+  of the target's terms with one common ratio ``r`` (``2*A+2*B+C`` contains
+  ``A+B`` with ``r = 2``), those terms are replaced by ``r*B1``.  A sum that
+  holds only some of them is left alone; nothing is re-arranged to make a
+  match.
+* a number cannot be a target.
+
+``literal=True`` replaces only nodes identical to the target (no
+divisibility, no sub-sums): ``REPLACE(CQ**3, CQ**2, X, literal)`` leaves
+``CQ**3``.
+"""
+
+from __future__ import annotations
+
+from formac.core import canon
+from formac.core.graph import children, postorder, rebuild
+from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term
+from formac.errors import FormacEvalError, ReplaceLimitError
+
+__all__ = ["replace"]
+
+MAX_COUNT = 100
+
+
+def _substitute(root: Term, f) -> Term:
+    """Rebuild ``root`` bottom-up, where ``f(node, rebuilt)`` may return a
+    replacement for a node (``rebuilt`` is the node with new children)."""
+    memo: dict[Term, Term] = {}
+    for node in postorder(root):
+        kids = children(node)
+        if kids:
+            new = [memo[c] for c in kids]
+            rebuilt = node if all(n is c for n, c in zip(new, kids, strict=True)) else rebuild(
+                node, new)
+        else:
+            rebuilt = node
+        r = f(node, rebuilt)
+        memo[node] = rebuilt if r is None else r
+    return memo[root]
+
+
+def _replace_kernel(t: Term, old: Term, new: Term) -> Term:
+    return _substitute(t, lambda node, rebuilt: new if node is old else None)
+
+
+def _factors(t: Term) -> dict:
+    """``{base: exponent}`` of a coefficient-free product or a kernel."""
+    if t.head is MUL:
+        return dict(t.args[1])
+    return {t: 1}
+
+
+def _times(have, want) -> int:
+    """How many whole times exponent ``want`` fits in ``have`` (same sign only)."""
+    if want > 0:
+        return int(have // want) if have > 0 else 0
+    return int(have // want) if have < 0 else 0
+
+
+def _replace_monomial(t: Term, old: Term, new: Term) -> Term:
+    target = list(old.args[1])
+
+    def f(node, rebuilt):
+        if rebuilt.head is MUL:
+            fac = dict(rebuilt.args[1])
+        elif rebuilt.head in (SYM, FN, IMPL, POW):
+            fac = {rebuilt: 1}
+        else:
+            return None
+        k = None
+        for b, e in target:
+            have = fac.get(b)
+            if have is None:
+                return None
+            n = _times(have, e)
+            k = n if k is None else min(k, n)
+            if k <= 0:
+                return None
+        divided = canon.mul_seq([rebuilt] + [canon.power(b, canon.num(-e * k)) for b, e in target])
+        return canon.mul(divided, canon.power(new, canon.num(k)))
+
+    return _substitute(t, f)
+
+
+def _replace_sum(t: Term, old: Term, new: Term) -> Term:
+    tconst, tpairs = old.args
+
+    def f(node, rebuilt):
+        if rebuilt.head is not ADD:
+            return None
+        const, pairs = rebuilt.args
+        have = dict(pairs)
+        t0, c0 = tpairs[0]
+        if t0 not in have:
+            return None
+        r = have[t0] / c0 if type(have[t0]) is float or type(c0) is float else canon.numbers.div(
+            have[t0], c0)
+        for tt, cc in tpairs:
+            if tt not in have or have[tt] != r * cc:
+                return None
+        if tconst != 0 and const != r * tconst:
+            return None
+        rest = [canon.num(const - r * tconst)]
+        rest += [canon.mul(canon.num(c), x) for x, c in pairs if x not in dict(tpairs)]
+        rest.append(canon.mul(canon.num(r), new))
+        return canon.add_seq(rest)
+
+    return _substitute(t, f)
+
+
+def _contains_any(t: Term, bases) -> bool:
+    nodes = set(postorder(t))
+    return any(b in nodes for b in bases)
+
+
+def _replace_one(t: Term, old: Term, new: Term, literal: bool, max_count: int) -> Term:
+    h = old.head
+    if h is NUM:
+        raise FormacEvalError(f"REPLACE: a number ({old}) cannot be a target")
+    if literal or h in (SYM, FN, IMPL, POW):
+        return _replace_kernel(t, old, new)
+    if h is MUL:
+        if old.args[0] != 1:
+            raise FormacEvalError(
+                f"REPLACE: the target {old} has a numeric coefficient; "
+                "replace the product without it")
+        bases = [b for b, _ in old.args[1]]
+        again = _contains_any(new, bases)
+        for _ in range(max_count):
+            r = _replace_monomial(t, old, new)
+            if r is t or not again:
+                return r
+            t = r
+        raise ReplaceLimitError(
+            f"REPLACE of {old} by {new} still applies after {max_count} passes")
+    if h is ADD:
+        return _replace_sum(t, old, new)
+    raise AssertionError(h)  # pragma: no cover
+
+
+def replace(t: Term, *pairs, literal: bool = False, max_count: int = MAX_COUNT) -> Term:
+    """REPLACE(t, old1, new1, old2, new2, ...), applied one pair after another.
+
+    >>> from formac import parse
+    >>> str(replace(parse("CQ**3"), parse("CQ**2"), parse("1-SQ**2")))
+    'CQ*(1-SQ**2)'
+    """
+    if len(pairs) % 2:
+        raise FormacEvalError(
+            f"REPLACE needs pairs of (old, new) after the expression; got {len(pairs)} "
+            "argument(s) there, an odd number")
+    for k in range(0, len(pairs), 2):
+        old = canon.as_term(pairs[k])
+        new = canon.as_term(pairs[k + 1])
+        t = _replace_one(t, old, new, literal, max_count)
+    return t

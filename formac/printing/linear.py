@@ -1,0 +1,193 @@
+"""The one-line FORMAC/FORTRAN form of a term: what ``str(term)`` gives and what
+:func:`formac.parse` reads back (``parse(str(e)) is e``).
+
+Examples: ``-BETA(1)-RHO(1)+MR*(2*CQ*B(3)*R(3)+...)``, ``A**2/(3*B)``,
+``SIN(Q.(T))``, ``Q(1).(T)`` (dQ/dT), ``U(3)(1).(T)`` (dU(3)/dT).
+
+Notation: the numeric coefficient leads a product (``2*A``); a rational
+coefficient is split into numerator and denominator (``2*A/(3*B)``); negative
+powers go to a denominator.  An implicit function of a *subscripted* name with
+no derivative, ``U(3).(T)`` in a script, prints as ``U(3)(0).(T)`` so that the
+text reads back unambiguously (``U(3).(T)`` alone would read as the third
+derivative of ``U``); pass ``subscripted={"U"}`` to print the short form when
+the reader knows ``U`` is subscripted (the interpreter does).
+
+The printer walks the term with an explicit stack, so a term nested 10**5 deep
+prints without recursion, in time linear in the printed length.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term
+
+__all__ = ["linear", "number_text", "sym_text"]
+
+# contexts: what surrounds the term being printed
+_TOP, _FACTOR, _BASE, _EXP = 0, 1, 2, 3
+
+
+def number_text(v) -> str:
+    if type(v) is int:
+        return str(v)
+    if type(v) is Fraction:
+        return f"{v.numerator}/{v.denominator}"
+    r = repr(float(v))
+    return r
+
+
+def sym_text(name: str, idx: tuple) -> str:
+    if not idx:
+        return name
+    return f"{name}({','.join(str(i) for i in idx)})"
+
+
+def _needs_parens(t: Term, ctx: int) -> bool:
+    if ctx == _TOP:
+        return False
+    h = t.head
+    if h is SYM or h is FN or h is IMPL:
+        return False
+    if h is NUM:
+        v = t.args[0]
+        if ctx == _FACTOR:
+            return v < 0 or type(v) is Fraction
+        return not (type(v) is int and v >= 0)
+    if h is ADD:
+        return True
+    if h is POW:
+        return ctx != _FACTOR
+    # MUL
+    if ctx == _FACTOR:
+        return t.args[0] < 0 or any(e < 0 for _, e in t.args[1]) or type(t.args[0]) is Fraction
+    return True
+
+
+def _exp_text(e) -> str:
+    if type(e) is int and e >= 0:
+        return str(e)
+    return f"({number_text(e)})"
+
+
+def _factor_items(b: Term, e) -> list:
+    """Pieces for ``b**e`` (e a positive number) as a factor of a product."""
+    if e == 1 and type(e) is int:
+        return [(b, _FACTOR)]
+    return [(b, _BASE), "**" + _exp_text(e)]
+
+
+def _product_items(coeff, pairs) -> tuple[bool, list]:
+    """(negative, pieces) for coeff * prod(b**e) printed as a magnitude."""
+    negative = coeff < 0
+    mag = -coeff if negative else coeff
+    if type(mag) is Fraction:
+        cnum, cden = mag.numerator, mag.denominator
+    else:
+        cnum, cden = mag, 1
+    numer = [(b, e) for b, e in pairs if e > 0]
+    denom = [(b, -e) for b, e in pairs if e < 0]
+    items: list = []
+    if cnum != 1 or type(cnum) is float or not numer:
+        items.append(number_text(cnum))
+    for b, e in numer:
+        if items:
+            items.append("*")
+        items.extend(_factor_items(b, e))
+    nden = len(denom) + (cden != 1)
+    if nden:
+        items.append("/")
+        if nden > 1:
+            items.append("(")
+        first = True
+        if cden != 1:
+            items.append(str(cden))
+            first = False
+        for b, e in denom:
+            if not first:
+                items.append("*")
+            first = False
+            if nden == 1:
+                # a lone denominator factor must not be a bare product or a power
+                # that would re-associate: 1/A**2 is fine, 1/(A*B) handled above
+                items.extend(_factor_items(b, e))
+            else:
+                items.extend(_factor_items(b, e))
+        if nden > 1:
+            items.append(")")
+    return negative, items
+
+
+def _items(t: Term, subscripted) -> list:
+    """The pieces of ``t`` (strings and (child, context) pairs), in order."""
+    h = t.head
+    a = t.args
+    if h is NUM:
+        return [number_text(a[0])]
+    if h is SYM:
+        return [sym_text(a[0], a[1])]
+    if h is FN:
+        items: list = [a[0] + "("]
+        for i, x in enumerate(a[1:]):
+            if i:
+                items.append(",")
+            items.append((x, _TOP))
+        items.append(")")
+        return items
+    if h is IMPL:
+        base, orders = a[0], a[1]
+        name, idx = base.args
+        text = sym_text(name, idx)
+        if idx:
+            if any(orders) or name not in subscripted:
+                text += "(" + ",".join(map(str, orders)) + ")"
+        elif any(orders):
+            text += "(" + ",".join(map(str, orders)) + ")"
+        items = [text + ".("]
+        for i, x in enumerate(a[2:]):
+            if i:
+                items.append(",")
+            items.append((x, _TOP))
+        items.append(")")
+        return items
+    if h is POW:
+        return [(a[0], _BASE), "**", (a[1], _EXP)]
+    if h is MUL:
+        negative, items = _product_items(a[0], a[1])
+        return (["-"] if negative else []) + items
+    # ADD
+    items = []
+    if a[0] != 0:
+        items.append(number_text(a[0]))
+    for x, c in a[1]:
+        if x.head is MUL:
+            negative, sub = _product_items(c, x.args[1])
+        else:
+            negative, sub = _product_items(c, ((x, 1),))
+        if negative:
+            items.append("-")
+        elif items:
+            items.append("+")
+        items.extend(sub)
+    return items
+
+
+def linear(t: Term, subscripted=frozenset()) -> str:
+    """The one-line form of ``t``."""
+    out: list[str] = []
+    stack: list = [(t, _TOP)]
+    push = stack.append
+    while stack:
+        item = stack.pop()
+        if type(item) is str:
+            out.append(item)
+            continue
+        x, ctx = item
+        parens = _needs_parens(x, ctx)
+        if parens:
+            push(")")
+        for piece in reversed(_items(x, subscripted)):
+            push(piece)
+        if parens:
+            push("(")
+    return "".join(out)
