@@ -31,8 +31,12 @@ def children(t: Term) -> tuple:
     raise AssertionError(h)
 
 
-def postorder(root: Term) -> list:
-    """Every distinct node of ``root``, each after all of its children."""
+def postorder(root: Term, keep=None) -> list:
+    """Every distinct node of ``root``, each after all of its children.
+
+    With ``keep`` (a predicate), the walk does not enter nodes for which
+    ``keep(node)`` is false: they are listed, but not their children.
+    """
     seen: set = set()
     out: list = []
     stack = [(root, False)]
@@ -47,7 +51,9 @@ def postorder(root: Term) -> list:
             continue
         seen.add(t)
         push((t, True))
-        for c in children(t):
+        if keep is not None and not keep(t):
+            continue
+        for c in reversed(children(t)):  # so children come out in their own order
             if c not in seen:
                 push((c, False))
     return out

@@ -2,7 +2,9 @@
 
 Every expression is a :class:`Term` with a ``head`` and a tuple ``args``.
 Terms are interned: building the same head and args twice returns the same
-object, so ``a is b`` is structural equality and the hash is computed once.
+object, so ``a is b`` is structural equality, and the hash is the identity hash
+(computed in C; terms are only ever used as keys, never iterated over in hash
+order).
 
 Heads and their ``args`` (this is the whole data model)::
 
@@ -19,6 +21,9 @@ Heads and their ``args`` (this is the whole data model)::
                                       bases sorted by ``fid``; no base is NUM-1, MUL or 0
     ADD   (const, ((t1, c1), ...))    const + c1*t1 + ...; no ti is a NUM or ADD, and a
                                       MUL ti has coeff 1; terms sorted by ``okey``
+
+Each term also carries ``mask``, a Bloom filter of the kernels it contains
+(see ``MASK_BITS``).
 
 Nothing here simplifies: these are the raw constructors, and they trust their
 input.  ``formac.core.canon`` holds the canonicalising ``add``, ``mul``, ``power``
@@ -37,7 +42,7 @@ from __future__ import annotations
 
 import struct
 from fractions import Fraction
-from weakref import WeakValueDictionary
+from weakref import KeyedRef, WeakValueDictionary
 
 __all__ = ["ADD", "FN", "IMPL", "MUL", "NUM", "POW", "SYM", "Term", "number_digest"]
 
@@ -50,6 +55,12 @@ MUL = "MUL"
 ADD = "ADD"
 
 RANK = {NUM: 0, SYM: 1, FN: 2, IMPL: 3, POW: 4, MUL: 5, ADD: 6}
+
+# Each kernel (name, function reference, implicit function) sets one bit of a
+# 127-bit mask picked by its digest; a compound term's mask is the OR of its
+# children's.  ``(t.mask & k.mask) == 0`` proves that kernel k does not occur
+# in t (a Bloom filter), which lets DERIV and REPLACE skip whole subterms.
+MASK_BITS = 127
 
 _P = (1 << 61) - 1  # a Mersenne prime: digests live in [0, _P)
 _M = 1_000_003
@@ -80,7 +91,12 @@ def number_digest(v: int | Fraction | float) -> int:
 # The intern table.  Values are weak: a term nobody holds is freed, so long
 # derivations do not keep every intermediate alive.
 _table: WeakValueDictionary = WeakValueDictionary()
+_data = _table.data  # the table's own dict of KeyedRefs: used directly, it is faster
+_remove = _table._remove
 _set = object.__setattr__
+# Floats can only reach a coefficient through a float NUM: until one exists,
+# make() need not look for float coefficients.
+_floats_seen = False
 
 
 class Term:
@@ -88,7 +104,7 @@ class Term:
     of :mod:`formac.core.canon` (or :func:`formac.parse`), not with ``Term()``.
     """
 
-    __slots__ = ("__weakref__", "_cr", "_hash", "_okey", "args", "digest", "fid", "head")
+    __slots__ = ("__weakref__", "_cr", "_okey", "_xp", "args", "digest", "fid", "head", "mask")
 
     head: str
     args: tuple
@@ -103,9 +119,6 @@ class Term:
 
     def __delattr__(self, name):
         raise AttributeError("Term is immutable")
-
-    def __hash__(self) -> int:
-        return self._hash
 
     def __reduce__(self):
         # Pickle through the one-line form so unpickling re-interns.
@@ -149,58 +162,81 @@ class Term:
 
 def make(head: str, args: tuple) -> Term:
     """Intern ``Term(head, args)`` without any simplification (raw constructor)."""
-    if head is NUM:
-        key = (head, type(args[0]), args)
-    elif (head is MUL or head is ADD) and (
-        type(args[0]) is float or any(type(c) is float for _, c in args[1])
-    ):
-        # 1.0 == 1 and 0.5 == Fraction(1, 2) in Python: keep float terms apart.
-        key = (head, args, type(args[0]), tuple(type(c) for _, c in args[1]))
-    else:
-        key = (head, args)
-    t = _table.get(key)
-    if t is not None:
-        return t
+    # Terms hash and compare by identity (in C), so (head, args) is a cheap key.
+    global _floats_seen
+    key = (head, args)
+    floats = None
+    if head is MUL or head is ADD:
+        pairs = args[1]
+        if _floats_seen and (type(args[0]) is float or any(type(c) is float for _, c in pairs)):
+            # 1.0 == 1 and 0.5 == Fraction(1, 2) in Python: keep float terms apart.
+            floats = (type(args[0]) is float, *(type(c) is float for _, c in pairs))
+            key = (head, args, floats)
+    elif head is NUM:
+        key = (head, type(args[0]), args[0])
+        if type(args[0]) is float:
+            _floats_seen = True
+    wr = _data.get(key)
+    if wr is not None:
+        t = wr()
+        if t is not None:
+            return t
     t = object.__new__(Term)
     _set(t, "head", head)
     _set(t, "args", args)
-    _set(t, "_hash", hash(key))
     _set(t, "_okey", None)
     _set(t, "_cr", None)
-    rank = RANK[head]
-    if head is NUM:
+    _set(t, "_xp", False)
+    # Digests combine ints only (hash() of ints and tuples of ints does not depend
+    # on PYTHONHASHSEED); names go through the FNV digest of their UTF-8 bytes.
+    if head is MUL or head is ADD:
+        d = hash((RANK[head], tuple([x.digest for x, _ in pairs]), args[0],
+                  tuple([c for _, c in pairs]), floats))
+        fid = (RANK[head], "", (), d)
+        mask = 0
+        for x, _ in pairs:
+            mask |= x.mask
+    elif head is NUM:
         d = number_digest(args[0])
         fid = (0, "", (), d)
+        mask = 0
     elif head is SYM:
-        d = _mix(_str_digest(args[0]), len(args[1]))
-        for i in args[1]:
-            d = _mix(d, i % _P)
+        d = hash((1, _str_digest(args[0]), args[1]))
         fid = (1, args[0], args[1], d)
+        mask = 1 << (d % MASK_BITS)
     elif head is FN:
-        d = _mix(_str_digest(args[0]) + 7, len(args))
-        for a in args[1:]:
-            d = _mix(d, a.digest)
+        d = hash((2, _str_digest(args[0]), tuple([a.digest for a in args[1:]])))
         fid = (2, args[0], (), d)
+        mask = 1 << (d % MASK_BITS)
+        for a in args[1:]:
+            mask |= a.mask
     elif head is IMPL:
         base = args[0]
-        d = _mix(base.digest + 11, len(args))
-        for o in args[1]:
-            d = _mix(d, o)
-        for a in args[2:]:
-            d = _mix(d, a.digest)
+        d = hash((3, base.digest, args[1], tuple([a.digest for a in args[2:]])))
         fid = (3, base.args[0], base.args[1], d)
-    elif head is POW:
-        d = _mix(_mix(13, args[0].digest), args[1].digest)
+        mask = 1 << (d % MASK_BITS)
+        for a in args[2:]:
+            mask |= a.mask
+    else:  # POW
+        d = hash((4, args[0].digest, args[1].digest))
         fid = (4, "", (), d)
-    else:  # MUL, ADD
-        d = _mix(rank * 17, number_digest(args[0]))
-        for x, c in args[1]:
-            d = _mix(_mix(d, x.digest), number_digest(c))
-        fid = (rank, "", (), d)
+        mask = args[0].mask | args[1].mask
+    _set(t, "mask", mask)
     _set(t, "digest", d)
     _set(t, "fid", fid)
-    _table[key] = t
+    _data[key] = KeyedRef(t, _remove, key)
     return t
+
+
+def set_okey(t: Term, value: tuple) -> None:
+    """Cache the sum-order key of a term computed by the caller."""
+    _set(t, "_okey", value)
+
+
+def mark_expanded(t: Term) -> None:
+    """Record that ``t`` is in EXPAND's fully expanded form (an intrinsic
+    property of the term, so a later EXPAND or COEFF can read it directly)."""
+    _set(t, "_xp", True)
 
 
 def set_coeff_rest(t: Term, value: tuple) -> None:

@@ -15,7 +15,8 @@ Anything else (a number, a sum, a product of two kernels) raises
 
 from __future__ import annotations
 
-from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term
+from formac.core.canon import ONE, add_seq, coeff_rest, mul, num
+from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, make, mark_expanded
 from formac.errors import NotAKernelError
 from formac.ops.poly import PolyContext
 
@@ -50,6 +51,8 @@ def coeff(t: Term, k: Term, n=None) -> Term:
     terms free of ``k``.
     """
     kern, e = kernel_and_power(k, n)
+    if t._xp:
+        return _coeff_expanded(t, kern, e)
     ctx = PolyContext()
     p = ctx.expand_poly(t)
     i = ctx.index.get(kern)
@@ -65,11 +68,55 @@ def coeff(t: Term, k: Term, n=None) -> Term:
                     break
         if found == e:
             out[rest] = out.get(rest, 0) + c
-    return ctx.to_term({m: c for m, c in out.items() if c != 0})
+    r = ctx.to_term({m: c for m, c in out.items() if c != 0})
+    mark_expanded(r)  # a coefficient of an expanded form is expanded
+    return r
+
+
+def _expanded_members(t: Term):
+    """(constant, ((monomial, coefficient), ...)) of a term in expanded form."""
+    if t.head is ADD:
+        return t.args[0], t.args[1]
+    if t.head is NUM:
+        return t.args[0], ()
+    c, rest = coeff_rest(t)
+    return 0, ((rest, c),)
+
+
+def _split(x: Term, kern: Term):
+    """(exponent of kern in monomial x, x without kern)."""
+    if x is kern:
+        return 1, ONE
+    if x.head is MUL:
+        pairs = x.args[1]
+        for j, (b, be) in enumerate(pairs):
+            if b is kern:
+                rest = pairs[:j] + pairs[j + 1 :]
+                if len(rest) == 1 and rest[0][1] == 1:
+                    return be, rest[0][0]
+                return be, make(MUL, (1, rest)) if rest else ONE
+    return 0, x
+
+
+def _coeff_expanded(t: Term, kern: Term, e) -> Term:
+    # t is already a sum of distinct monomials: read the coefficient off directly
+    const, members = _expanded_members(t)
+    parts = [num(const)] if e == 0 else []
+    for x, c in members:
+        xe, rest = _split(x, kern)
+        if xe == e:
+            parts.append(mul(num(c), rest))
+    r = add_seq(parts)
+    mark_expanded(r)
+    return r
 
 
 def _exponents(t: Term, k: Term, what: str) -> list:
     kern, _ = kernel_and_power(k, None, what)
+    if t._xp:
+        const, members = _expanded_members(t)
+        exps = [_split(x, kern)[0] for x, _ in members] + ([0] if const != 0 else [])
+        return exps or [0]
     ctx = PolyContext()
     p = ctx.expand_poly(t)
     i = ctx.index.get(kern)

@@ -73,6 +73,15 @@ class ChainRules:
     def get(self, name: Term):
         return self._rules.get(name)
 
+    def atom_mask(self, x: Term) -> int:
+        """OR of the masks of the names (not implicit functions) that depend on
+        ``x`` through a rule."""
+        m = 0
+        for name, (var, _) in self._rules.items():
+            if (var if var is not None else DEFAULT_VARIABLE) is x:
+                m |= name.mask
+        return m
+
     def __len__(self) -> int:
         return len(self._rules)
 
@@ -87,9 +96,18 @@ def _check_variable(x: Term) -> None:
 
 
 def _d_once(root: Term, x: Term, rules: ChainRules | None) -> Term:
+    # Subterms that contain neither x nor a name with a DIFF/CHAIN rule in x
+    # have derivative 0: their masks say so, and the walk skips them.
+    bits = x.mask | (rules.atom_mask(x) if rules is not None else 0)
+
+    def keep(n):
+        return n.mask & bits
+
+    if not keep(root):
+        return ZERO
     memo: dict[Term, Term] = {}
-    for node in postorder(root):
-        memo[node] = _d_node(node, x, memo, rules)
+    for node in postorder(root, keep):
+        memo[node] = _d_node(node, x, memo, rules) if node.mask & bits else ZERO
     return memo[root]
 
 

@@ -10,7 +10,7 @@ numerator-level expansion as in FORMAC.
 
 from __future__ import annotations
 
-from formac.core.term import Term
+from formac.core.term import Term, mark_expanded
 from formac.ops.poly import PolyContext
 
 __all__ = ["expand"]
@@ -23,5 +23,9 @@ def expand(t: Term) -> Term:
     >>> str(expand(parse("(A+B)**3*C")))
     'A**3*C+3*A**2*B*C+3*A*B**2*C+B**3*C'
     """
+    if t._xp:
+        return t
     ctx = PolyContext()
-    return ctx.to_term(ctx.expand_poly(t))
+    r = ctx.to_term(ctx.expand_poly(t))
+    mark_expanded(r)
+    return r

@@ -16,7 +16,7 @@ from math import factorial
 
 from formac.core import canon
 from formac.core.graph import postorder
-from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, make
+from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, make, set_okey
 
 __all__ = ["PolyContext", "poly_add_into", "poly_mul", "poly_pow"]
 
@@ -89,56 +89,81 @@ def _compositions(n: int, k: int):
         c[j + 1] = tail + 1
 
 
+def _pow_distinct_kernels(items: list, n: int, fact: list) -> dict:
+    """Multinomial expansion of (c1*k1 + ... + cm*km)**n for distinct single
+    kernels k1 < ... < km (by id): one leaf of the walk per output monomial."""
+    m = len(items)
+    ids = [mono[0][0] for mono, _ in items]
+    cs = [c for _, c in items]
+    out: dict = {}
+    fn = fact[n]
+    # stack of (index, remaining degree, coefficient product, factorial product, monomial)
+    stack = [(0, n, 1, 1, ())]
+    pop = stack.pop
+    push = stack.append
+    last = m - 1
+    while stack:
+        i, rem, cp, fp, mono = pop()
+        if i == last:
+            if rem:
+                cp = cp * cs[i] ** rem
+                fp = fp * fact[rem]
+                mono = (*mono, (ids[i], rem))
+            out[mono] = cp * (fn // fp)
+            continue
+        ci = cs[i]
+        kid = ids[i]
+        p = 1
+        for j in range(rem + 1):
+            push((i + 1, rem - j, cp * p, fp * fact[j], (*mono, (kid, j)) if j else mono))
+            p = p * ci
+    return out
+
+
 def poly_pow(p: dict, n: int) -> dict:
     """``p**n`` for an int n >= 0, by the multinomial theorem."""
     if n == 0:
         return {(): 1}
     if n == 1:
         return dict(p)
-    items = list(p.items())
+    items = sorted(p.items())
     if len(items) == 1:
         (m, c), = items
         return {mono_pow(m, n): c**n}
     k = len(items)
     fact = [factorial(i) for i in range(n + 1)]
-    pows = [[1] * (n + 1) for _ in range(k)]  # pows[i][j] = c_i**j
+    if all(len(m) == 1 and m[0][1] == 1 for m, _ in items):
+        return {m: _norm(c) for m, c in _pow_distinct_kernels(items, n, fact).items()}
     mpows = [[()] * (n + 1) for _ in range(k)]
+    pows = [[1] * (n + 1) for _ in range(k)]  # pows[i][j] = c_i**j
     for i, (m, c) in enumerate(items):
         for j in range(1, n + 1):
             pows[i][j] = pows[i][j - 1] * c
             mpows[i][j] = mono_pow(m, j)
-    # when the terms are distinct single kernels in id order, monomials need no merging
-    simple = all(len(m) == 1 and m[0][1] == 1 for m, _ in items) and all(
-        items[i][0][0][0] < items[i + 1][0][0][0] for i in range(k - 1)
-    )
     out: dict = {}
     fn = fact[n]
     for comp in _compositions(n, k):
-        coeff = fn  # the multinomial coefficient n! / prod(ci!)
+        coeff = fn  # the multinomial coefficient n! / prod(ci!), times prod(c_i**ci)
         for ci in comp:
             coeff //= fact[ci]
+        mono = ()
         for i in range(k):
             ci = comp[i]
             if ci:
                 coeff = coeff * pows[i][ci]
-        if simple:
-            mono = tuple((items[i][0][0][0], comp[i]) for i in range(k) if comp[i])
-        else:
-            mono = ()
-            for i in range(k):
-                if comp[i]:
-                    mono = mono_mul(mono, mpows[i][comp[i]])
+                mono = mono_mul(mono, mpows[i][ci])
         if coeff == 0:
             continue
-        if simple:
-            out[mono] = coeff
+        v = out.get(mono, 0) + coeff
+        if v == 0:
+            out.pop(mono, None)
         else:
-            v = out.get(mono, 0) + coeff
-            if v == 0:
-                out.pop(mono, None)
-            else:
-                out[mono] = v
+            out[mono] = v
     return {m: _norm(c) for m, c in out.items()}
+
+
+def _first_fid(p):
+    return p[0].fid
 
 
 class PolyContext:
@@ -186,6 +211,8 @@ class PolyContext:
     def expand_poly(self, root: Term) -> dict:
         """The fully expanded polynomial of ``root`` (sums distributed, integer
         powers of sums multiplied out, function arguments expanded)."""
+        if root._xp:
+            return self.term_poly(root)
         memo: dict[Term, dict] = {}
         for node in postorder(root):
             memo[node] = self._node_poly(node, memo)
@@ -214,19 +241,38 @@ class PolyContext:
             for x, c in node.args[1]:
                 poly_add_into(p, memo[x], c)
             return p
-        # MUL
-        acc: dict = {(): node.args[0]}
+        # MUL: single-monomial factors are combined into one monomial directly;
+        # only factors that are (powers of) sums need polynomial products.
+        coeff = node.args[0]
+        mono: dict = {}
+        sums = []
         for b, e in node.args[1]:
             pb = memo[b]
-            if type(e) is int and e >= 0:
-                factor = poly_pow(pb, e)
-            elif len(pb) == 1:
+            if len(pb) == 1:
                 (m, c), = pb.items()
-                cv = canon.power(canon.num(c), canon.num(e))
-                factor = poly_mul(self.term_poly(cv), {mono_pow(m, e): 1})
+                if c != 1:
+                    cv = canon.power(canon.num(c), canon.num(e))
+                    if cv.head is not NUM:  # an irrational power of a number
+                        sums.append(self.term_poly(cv))
+                        c = 1
+                    else:
+                        coeff = coeff * cv.args[0]
+                for k, ke in m:
+                    v = mono.get(k, 0) + ke * e
+                    if v == 0:
+                        del mono[k]
+                    else:
+                        mono[k] = _norm(v)
+            elif not pb:
+                return {}
+            elif type(e) is int and e >= 0:
+                sums.append(poly_pow(pb, e))
             else:
                 kern = self.to_term(pb)  # an expanded sum, kept as a kernel base
-                factor = {((self.kid(kern), _norm(e)),): 1}
+                k = self.kid(kern)
+                mono[k] = _norm(mono.get(k, 0) + e)
+        acc: dict = {tuple(sorted(mono.items())): _norm(coeff)}
+        for factor in sums:
             acc = poly_mul(acc, factor)
             if not acc:
                 return acc
@@ -234,13 +280,20 @@ class PolyContext:
 
     # ---- polynomial -> Term -----------------------------------------------------
 
-    def mono_term(self, m: tuple) -> Term:
-        """The coefficient-free term of monomial ``m`` (m non-empty)."""
+    def mono_term(self, m: tuple, sort: bool = True) -> Term:
+        """The coefficient-free term of monomial ``m`` (m non-empty); ``sort=False``
+        when the kernel ids are known to be in ``fid`` order."""
         ks = self.kernels
         if len(m) == 1 and m[0][1] == 1:
             return ks[m[0][0]]
-        pairs = sorted(((ks[i], e) for i, e in m), key=lambda p: p[0].fid)
-        return make(MUL, (1, tuple(pairs)))
+        if sort:
+            pairs = tuple(sorted(((ks[i], e) for i, e in m), key=_first_fid))
+        else:
+            pairs = tuple([(ks[i], e) for i, e in m])
+        t = make(MUL, (1, pairs))
+        if t._okey is None:
+            set_okey(t, tuple([(b.fid, e) for b, e in pairs]))
+        return t
 
     def _to_term_slow(self, p: dict) -> Term:
         ks = self.kernels
@@ -250,23 +303,44 @@ class PolyContext:
         )
 
     def to_term(self, p: dict) -> Term:
-        """The canonical term of polynomial ``p``."""
+        """The canonical term of polynomial ``p``.
+
+        Kernels are ranked by ``fid``; a monomial rewritten as ``(rank, exp)``
+        pairs sorted by rank then compares exactly as its term's ``okey``
+        does, so the sum is sorted on plain int tuples and built directly.
+        """
         if self.has_num_kernel:
             return self._to_term_slow(p)
+        ks = self.kernels
+        n = len(ks)
+        order = sorted(range(n), key=lambda i: ks[i].fid)
+        ranked = [ks[i] for i in order]
+        if order != list(range(n)):
+            rank = [0] * n
+            for r, i in enumerate(order):
+                rank[i] = r
+            items = [(tuple(sorted([(rank[i], e) for i, e in m])), c) for m, c in p.items()]
+        else:
+            items = list(p.items())
+        items.sort()
         const = 0
         pairs = []
-        for m, c in p.items():
+        for m, c in items:
             if not m:
                 const = c
-            elif c != 0:
-                t = self.mono_term(m)
-                if t.head is ADD:  # ((A+B)**(1/2))**2: let the canonicaliser decide
-                    return self._to_term_slow(p)
-                pairs.append((t, _norm(c)))
+                continue
+            if c == 0:
+                continue
+            if len(m) == 1 and m[0][1] == 1:
+                t = ranked[m[0][0]]
+            else:
+                t = make(MUL, (1, tuple([(ranked[r], e) for r, e in m])))
+            if t.head is ADD:  # ((A+B)**(1/2))**2: let the canonicaliser decide
+                return self._to_term_slow(p)
+            pairs.append((t, _norm(c)))
         const = _norm(const)
         if not pairs:
             return canon.num(const)
         if len(pairs) == 1 and const == 0:
             return canon._scaled(pairs[0][1], pairs[0][0])
-        pairs.sort(key=lambda p: p[0].okey)
         return make(ADD, (const if const != 0 else 0, tuple(pairs)))

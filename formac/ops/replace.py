@@ -41,11 +41,22 @@ __all__ = ["replace"]
 MAX_COUNT = 100
 
 
-def _substitute(root: Term, f) -> Term:
+def _substitute(root: Term, f, bits: int) -> Term:
     """Rebuild ``root`` bottom-up, where ``f(node, rebuilt)`` may return a
-    replacement for a node (``rebuilt`` is the node with new children)."""
+    replacement for a node (``rebuilt`` is the node with new children).
+    Subterms whose mask lacks any of ``bits`` cannot hold the target: they are
+    neither entered nor offered to ``f``."""
+    if root.mask & bits != bits:
+        return root
+
+    def keep(n):
+        return n.mask & bits == bits
+
     memo: dict[Term, Term] = {}
-    for node in postorder(root):
+    for node in postorder(root, keep):
+        if node.mask & bits != bits:
+            memo[node] = node
+            continue
         kids = children(node)
         if kids:
             new = [memo[c] for c in kids]
@@ -59,7 +70,7 @@ def _substitute(root: Term, f) -> Term:
 
 
 def _replace_kernel(t: Term, old: Term, new: Term) -> Term:
-    return _substitute(t, lambda node, rebuilt: new if node is old else None)
+    return _substitute(t, lambda node, rebuilt: new if node is old else None, old.mask)
 
 
 def _factors(t: Term) -> dict:
@@ -98,7 +109,7 @@ def _replace_monomial(t: Term, old: Term, new: Term) -> Term:
         divided = canon.mul_seq([rebuilt] + [canon.power(b, canon.num(-e * k)) for b, e in target])
         return canon.mul(divided, canon.power(new, canon.num(k)))
 
-    return _substitute(t, f)
+    return _substitute(t, f, old.mask)
 
 
 def _replace_sum(t: Term, old: Term, new: Term) -> Term:
@@ -124,7 +135,7 @@ def _replace_sum(t: Term, old: Term, new: Term) -> Term:
         rest.append(canon.mul(canon.num(r), new))
         return canon.add_seq(rest)
 
-    return _substitute(t, f)
+    return _substitute(t, f, old.mask)
 
 
 def _contains_any(t: Term, bases) -> bool:
