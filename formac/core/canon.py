@@ -56,7 +56,16 @@ __all__ = [
 
 def num(v) -> Term:
     """The NUM term for a Python number (int, Fraction or float)."""
+    if type(v) is int:
+        t = _SMALL.get(v)
+        if t is not None:
+            return t
+        return make(NUM, (v,))
     return make(NUM, (numbers.normalize(v),))
+
+
+_SMALL: dict = {}
+_SMALL.update((i, make(NUM, (i,))) for i in range(-16, 65))  # kept alive: interned for good
 
 
 ZERO = num(0)
@@ -193,7 +202,9 @@ def _build_mul(coeff, d: dict) -> Term:
     for b, e in d.items():
         if e == 0:
             continue
-        e = _int_exp(e)
+        te = type(e)
+        if te is not int:
+            e = _int_exp(e)
         if b.head is NUM:
             # a numeric base left symbolic by power(): 2**(1/2), (-3)**(1/3)
             v = numbers.power(b.args[0], e)
@@ -216,6 +227,47 @@ def _build_mul(coeff, d: dict) -> Term:
             return _distribute(coeff, b)
     pairs.sort(key=_fid)
     return make(MUL, (coeff, tuple(pairs)))
+
+
+def mul_into(coeff, d: dict, x: Term):
+    """Multiply the product being collected in ``(coeff, d)`` by ``x``; returns
+    the new coefficient (``d`` is updated in place)."""
+    h = x.head
+    if h is NUM:
+        return coeff * x.args[0]
+    if h is MUL:
+        get = d.get
+        for b, e in x.args[1]:
+            d[b] = get(b, 0) + e
+        return coeff * x.args[0]
+    d[x] = d.get(x, 0) + 1
+    return coeff
+
+
+def build_mul(coeff, d: dict) -> Term:
+    """The canonical product ``coeff * prod(b**e for b, e in d.items())`` (d is
+    consumed); the fast path for algorithms that collect factors themselves."""
+    return _build_mul(coeff, d)
+
+
+def linear_combination(items, const=0) -> Term:
+    """The canonical ``const + sum(c*t for t, c in items)`` (t any terms)."""
+    d: dict = {}
+    get = d.get
+    for x, k in items:
+        h = x.head
+        if h is NUM:
+            const += k * x.args[0]
+        elif h is ADD:
+            const += k * x.args[0]
+            for t, c in x.args[1]:
+                d[t] = get(t, 0) + k * c
+        elif h is MUL and x.args[0] != 1:
+            c, t = coeff_rest(x)
+            d[t] = get(t, 0) + k * c
+        else:
+            d[x] = get(x, 0) + k
+    return _build_add(const, d)
 
 
 def mul_seq(xs) -> Term:

@@ -72,12 +72,13 @@ def rebuild(t: Term, new_children: list) -> Term:
     h = t.head
     if h is ADD:
         pairs = zip(new_children, t.args[1], strict=True)
-        return canon.add_seq(
-            [canon.num(t.args[0])] + [canon.mul(canon.num(c), x) for x, (_, c) in pairs])
+        return canon.linear_combination([(x, c) for x, (_, c) in pairs], t.args[0])
     if h is MUL:
-        pairs = zip(new_children, t.args[1], strict=True)
-        return canon.mul_seq(
-            [canon.num(t.args[0])] + [canon.power(x, canon.num(e)) for x, (_, e) in pairs])
+        coeff = t.args[0]
+        d: dict = {}
+        for x, (_, e) in zip(new_children, t.args[1], strict=True):
+            coeff = canon.mul_into(coeff, d, x if e == 1 else canon.power(x, canon.num(e)))
+        return canon.build_mul(coeff, d)
     if h is FN:
         return canon.fn(t.args[0], *new_children)
     if h is IMPL:

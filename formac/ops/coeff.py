@@ -8,7 +8,8 @@ expanded (SymPy's ``coeff`` does).
 The second argument must be a kernel or an integer power of one: an atom
 (``MR``), a subscripted name (``UD(3)``), a function reference (``SIN(Q)``),
 an implicit function or derivative kernel (``U(3)(1).(T)``), or such a kernel
-raised to an integer (``A**2``, and ``A**0`` for the part free of ``A``).
+raised to an integer (``A**2``; the part free of ``A`` is ``COEFF(E, A, 0)``,
+since ``A**0`` is simplified to 1 before COEFF sees it).
 Anything else (a number, a sum, a product of two kernels) raises
 :class:`~formac.errors.NotAKernelError`.
 """
@@ -34,8 +35,9 @@ def kernel_and_power(k: Term, n=None, what: str = "COEFF") -> tuple[Term, object
         if base.head in KERNEL_HEADS and n is None:
             return base, e
     if k.head is NUM and k.args[0] == 1 and n is None:
-        raise NotAKernelError(f"{what}: the second argument is the number 1, not a kernel "
-                              "(write K**0 for the part free of K)")
+        raise NotAKernelError(
+            f"{what}: the second argument is the number 1, not a kernel (K**0 is 1 before "
+            "COEFF sees it: write COEFF(E, K, 0) for the part free of K)")
     kind = {NUM: "a number", ADD: "a sum", MUL: "a product"}.get(k.head, k.head)
     raise NotAKernelError(
         f"{what} needs a kernel or a kernel power as its second argument, got {kind}: {k} "

@@ -27,7 +27,19 @@ from __future__ import annotations
 from fractions import Fraction
 
 from formac.core import canon
-from formac.core.canon import ONE, ZERO, add_seq, fn, impl, mul_seq, num, power
+from formac.core.canon import (
+    ONE,
+    ZERO,
+    add_seq,
+    build_mul,
+    fn,
+    impl,
+    linear_combination,
+    mul_into,
+    mul_seq,
+    num,
+    power,
+)
 from formac.core.graph import postorder
 from formac.core.term import ADD, FN, IMPL, MUL, NUM, SYM, Term
 from formac.errors import FormacEvalError, NoRuleError, NotAKernelError
@@ -126,16 +138,19 @@ def _d_node(node: Term, x: Term, memo: dict, rules) -> Term:
                 return r[1] if var is x else ZERO
         return ZERO
     if h is ADD:
-        parts = [mul_seq([num(c), memo[t]]) for t, c in a[1] if memo[t] is not ZERO]
-        return add_seq(parts) if parts else ZERO
+        return linear_combination([(memo[t], c) for t, c in a[1] if memo[t] is not ZERO])
     if h is MUL:
+        # product rule: for each factor b**e, coeff * e * b**(e-1) * db * (the rest)
+        c0, pairs = a
         parts = []
-        for b, e in a[1]:
+        for b, e in pairs:
             db = memo[b]
             if db is ZERO:
                 continue
-            parts.append(mul_seq([node, power(b, num(-1)), num(e), db]))
-        return add_seq(parts) if parts else ZERO
+            d = dict(pairs)
+            d[b] = e - 1
+            parts.append((build_mul(mul_into(c0 * e, d, db), d), 1))
+        return linear_combination(parts)
     if h is FN:
         da = memo[a[1]]
         if da is ZERO:

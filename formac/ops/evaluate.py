@@ -46,11 +46,14 @@ def evaluate(t: Term, values=None, exact: bool = True):
     and implicit functions to numbers.  ``exact=False`` computes in floats."""
     vals = {_key(k): v for k, v in (values or {}).items()}
     memo: dict[Term, object] = {}
-    for node in postorder(t):
+    # a node with a given value (an implicit function, say) is not entered
+    for node in postorder(t, lambda n: n not in vals):
         h = node.head
         a = node.args
         if h is NUM:
             v = a[0]
+        elif node in vals:
+            v = vals[node]
         elif h is SYM or h is IMPL:
             if node not in vals:
                 raise FormacEvalError(f"EVAL: no value given for {node}")

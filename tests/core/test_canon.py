@@ -1,0 +1,86 @@
+"""Automatic simplification rules, one by one (hand results)."""
+
+from fractions import Fraction
+
+import pytest
+
+from formac import FormacZeroDivisionError, fn, impl, num, parse, sym
+
+A, B, X = sym("A"), sym("B"), sym("X")
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        ("A+A", "2*A"),
+        ("CQ*CQ", "CQ**2"),
+        ("X**0", "1"),
+        ("0*X", "0"),
+        ("X*X**(-1)", "1"),
+        ("SIN(0)", "0"),
+        ("COS(0)", "1"),
+        ("EXP(0)", "1"),
+        ("LOG(1)", "0"),
+        ("SIN(-X)", "-SIN(X)"),
+        ("COS(-X)", "COS(X)"),
+        ("TAN(-X)", "-TAN(X)"),
+        ("-(A+B)", "-A-B"),  # a number times one sum is distributed (Appendix B, Y(2))
+        ("2*(A+B)", "2*A+2*B"),
+        ("(A*B)**2", "A**2*B**2"),
+        ("4**(1/2)", "2"),
+        ("8**(2/3)", "4"),
+        ("2**(1/2)*2**(1/2)", "2"),
+        ("2**(3/2)", "2*2**(1/2)"),
+        ("A-A", "0"),
+        ("(A+B)-(B+A)", "0"),
+        ("A/A", "1"),
+        ("3*A/6", "A/2"),
+    ],
+)
+def test_rule(text, expected):
+    assert parse(text) is parse(expected)
+    assert str(parse(text)) == expected
+
+
+def test_no_automatic_expansion():
+    # (A+B)**3 and MR*(A+B) stay as written
+    assert str(parse("(A+B)**3")) == "(A+B)**3"
+    assert str(parse("MR*(A+B)")) == "MR*(A+B)"
+    assert parse("(A+B)**2").head == "MUL"
+
+
+def test_interning_and_order_independence():
+    assert parse("A+B+C") is parse("C+B+A") is parse("B+(C+A)")
+    assert parse("A*B*C") is parse("C*(B*A)")
+    assert sym("B", (1,)) is parse("B(1)")
+    assert fn("SIN", X) is parse("SIN(X)")
+    assert impl(sym("Q"), [sym("T")]) is parse("Q.(T)")
+
+
+def test_floats_are_kept_apart_from_exact_numbers():
+    # 0.5 == Fraction(1, 2) in Python, but 0.5*A is not A/2
+    assert parse("0.5*A") is not parse("A/2")
+    assert parse("1.0*A") is not A
+    assert parse("0.5*A") is parse("A*0.5")
+
+
+def test_float_arguments_fold():
+    assert parse("SIN(0.5)").value == pytest.approx(0.479425538604203)
+
+
+def test_division_by_zero():
+    with pytest.raises(FormacZeroDivisionError):
+        parse("A/0")
+    with pytest.raises(FormacZeroDivisionError):
+        parse("0**(-1)")
+
+
+def test_terms_are_immutable():
+    t = parse("A+B")
+    with pytest.raises(AttributeError):
+        t.head = "MUL"
+
+
+def test_exact_big_numbers():
+    assert parse("10**30+1").value == 10**30 + 1
+    assert num(Fraction(6, 4)).value == Fraction(3, 2)

@@ -1,0 +1,57 @@
+"""formac.parse: the one-line form, and its errors with line and column."""
+
+import pytest
+
+from formac import FormacError, FormacSyntaxError, impl, parse, sym
+
+
+@pytest.mark.parametrize(
+    ("text", "column", "fragment"),
+    [
+        ("A+*B", 3, "expected an expression"),
+        ("A+", 3, "end of the input"),
+        ("SIN(A", 6, "to close 'SIN('"),
+        ("(A+B", 5, "to close '('"),
+        ("A+B)", 4, "unexpected ')'"),
+        ("A ? B", 3, "unexpected character"),
+        ("Q(1)(2)", 8, "expected '.('"),
+    ],
+)
+def test_syntax_errors_name_the_column(text, column, fragment):
+    with pytest.raises(FormacSyntaxError) as ei:
+        parse(text)
+    assert ei.value.line == 1 and ei.value.column == column
+    assert fragment in ei.value.msg
+
+
+def test_error_on_second_line():
+    with pytest.raises(FormacSyntaxError) as ei:
+        parse("A+\n  *B")
+    assert (ei.value.line, ei.value.column) == (2, 3)
+
+
+def test_evaluation_errors_are_located():
+    with pytest.raises(FormacError) as ei:
+        parse("A + B(X)")
+    assert ei.value.column == 5 and "integer" in ei.value.msg
+    with pytest.raises(FormacError) as ei:
+        parse("1 + A/0")
+    assert ei.value.column == 6
+
+
+def test_implicit_function_notation():
+    T = sym("T")
+    assert parse("Q.(T)") is impl(sym("Q"), [T])
+    assert parse("Q(1).(T)") is impl(sym("Q"), [T], (1,))  # dQ/dT
+    assert parse("U(3)(1).(T)") is impl(sym("U", (3,)), [T], (1,))
+    assert parse("U(3)(0).(T)") is impl(sym("U", (3,)), [T])
+    # U is known to be subscripted: U(4).(T) is the function U(4), not d4U/dT4
+    assert parse("U(4).(T)", subscripted={"U"}) is impl(sym("U", (4,)), [T])
+
+
+def test_round_trip_of_printed_forms():
+    for text in ["-BETA(1)-RHO(1)+MR*(2*CQ*B(3)*R(3)-B(2)**2)", "A**(1/2)", "1/(A+B)**2",
+                 "2*A/(3*B)", "-A/3", "SIN(Q.(T))*Q(1).(T)", "X(3,4)**N", "0.25*A+1e-05",
+                 "(2*A)**(1/2)", "(-2)**(1/3)", "U(3)(0).(T)*U(3)"]:
+        e = parse(text)
+        assert parse(str(e)) is e, text
