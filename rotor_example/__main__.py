@@ -1,0 +1,5 @@
+import sys
+
+from rotor_example.cli import main
+
+sys.exit(main())
