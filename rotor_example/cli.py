@@ -94,7 +94,7 @@ def cmd_derive(args) -> int:
 def _simulate(args, model, params, **extra):
     t_end = args.t_end
     dt = 0.1 if t_end <= 1000 else t_end / 10000
-    t_eval = np.linspace(0.0, t_end, int(round(t_end / dt)) + 1)
+    t_eval = np.linspace(0.0, t_end, round(t_end / dt) + 1)
     prog = Progress(t_end)
     try:
         res = model.simulate(params, t_end=t_end, method=args.method, rtol=args.rtol,
@@ -160,7 +160,8 @@ def write_plot(res, path: str, title: str = "Simulation results (Fig. 2)") -> No
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
     except ImportError:
-        raise SystemExit("error: --plot needs matplotlib: python -m pip install -e '.[plot]'")
+        raise SystemExit(
+            "error: --plot needs matplotlib: python -m pip install -e '.[plot]'") from None
     fig, ax = plt.subplots(figsize=(7, 3.5), dpi=120)
     ax.plot(res.t, np.degrees(res.theta), lw=1.2, color="k")
     ax.set_xlabel("t (s)")

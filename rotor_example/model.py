@@ -408,7 +408,7 @@ class RotorModel:
                                 np.asarray(H), status, message, r.nfev, conds, method, seconds)
 
 
-class SingularMassMatrix(Exception):  # noqa: N818 - caught by simulate()
+class SingularMassMatrix(Exception):
     """-X stopped being positive definite during an integration."""
 
     def __init__(self, t, info) -> None:
