@@ -165,7 +165,7 @@ def make(head: str, args: tuple) -> Term:
     # Terms hash and compare by identity (in C), so (head, args) is a cheap key.
     global _floats_seen
     key = (head, args)
-    floats = None
+    floats = 0  # not None: hash(None) depends on its address in Python 3.11
     if head is MUL or head is ADD:
         pairs = args[1]
         if _floats_seen and (type(args[0]) is float or any(type(c) is float for _, c in pairs)):

@@ -1,0 +1,389 @@
+"""Common subexpressions from the term DAG, the statement schedule of a routine,
+and operation counts.
+
+Terms are hash-consed, so a subterm that occurs many times in a deck is one
+node of one DAG.  :func:`schedule` turns a list of assignments into the steps
+of a routine; with ``cse=True`` every node that the printed code would
+otherwise spell out more than once becomes a temporary:
+
+* a node is *shared* when it is referenced more than once: as a child of
+  several nodes (each occurrence in :func:`formac.core.graph.children`
+  counts), or as the whole right-hand side of several assignments (the
+  symmetric ``X(1,2)`` and ``X(2,1)`` of Appendix B are one node);
+* leaves (numbers, atoms, subscripted names, implicit functions and their
+  derivative kernels such as ``Q(1).(T)``) are never temporaries; every other
+  node costs at least one operation, so every shared non-leaf is worth one;
+* a node that reads a variable the routine assigns is never a temporary (its
+  value depends on where it is computed);
+* a shared node that is first needed as the whole value of a variable
+  assigned once lives in that variable: ``X(2,1) = X(1,2)``;
+* the other temporaries are named ``T1, T2, ...`` in postorder of the
+  assignments taken in order (children before parents), and each is assigned
+  just before the first statement that uses it.  The prefix ``T`` grows
+  (``TT1``...) if a name of the routine already looks like a temporary.
+  Nothing depends on hashes or ids, so the output is byte-stable.
+
+Products and sums also reuse whole nodes of the DAG (:func:`_covers`): a
+product whose factors include all the factors of another product of the DAG
+(``B(1)*CQ*R(2)`` and ``CQ*R(2)``), or a sum whose terms include all the terms
+of another sum, is printed with that node as one factor or term, which then
+becomes a temporary; a power ``b**n`` (``n >= 2``) found in several products
+is such a node too.  Apart from those powers this only looks up nodes that
+already exist (one subset test per product or sum, against candidates
+indexed by their first factor); it never invents a subexpression.
+
+There is no tree-matching pass over expression trees.
+
+:class:`OpCount` counts what a routine computes, as SD/FAST's comment does:
+additions and subtractions (a unary minus that cannot fold into a constant or
+a subtraction counts as one), multiplications (``X**n`` for an integer ``n``
+counts as the multiplications of repeated squaring: ``X**2`` 1, ``X**3`` 2,
+``X**4`` 2), divisions, function calls (``SQRT``, ``SIN``, a non-integer or
+symbolic power) and assignments.  Numeric constants such as ``1./3.`` are
+folded by every compiler and cost nothing.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, fields
+
+from formac.core import canon
+from formac.core.graph import children
+from formac.core.term import ADD, IMPL, MUL, NUM, SYM, Term
+from formac.errors import NoRuleError
+
+__all__ = ["OpCount", "Plan", "Schedule", "Step", "leaves_of", "lhs_term", "plan", "power_mults",
+           "schedule"]
+
+LEAF_HEADS = (NUM, SYM, IMPL)
+
+
+def power_mults(n: int) -> int:
+    """Multiplications for ``x**n`` (``n >= 1``) by repeated squaring."""
+    return n.bit_length() - 1 + bin(n).count("1") - 1
+
+
+@dataclass
+class OpCount:
+    """Operation counts of a piece of generated code."""
+
+    adds: int = 0
+    mults: int = 0
+    divs: int = 0
+    calls: int = 0
+    assigns: int = 0
+
+    def __add__(self, other: OpCount) -> OpCount:
+        return OpCount(*(getattr(self, f.name) + getattr(other, f.name) for f in fields(self)))
+
+    @property
+    def operations(self) -> int:
+        """Arithmetic operations and calls (everything but assignments)."""
+        return self.adds + self.mults + self.divs + self.calls
+
+    def as_dict(self) -> dict:
+        return {f.name: getattr(self, f.name) for f in fields(self)} | {
+            "operations": self.operations
+        }
+
+    def text(self) -> str:
+        return (
+            f"{self.adds} adds/subtracts, {self.mults} multiplies, {self.divs} divides, "
+            f"{self.calls} function calls, {self.assigns} assignments"
+        )
+
+
+def comment_lines(chosen: OpCount, other: OpCount, cse: bool) -> list[tuple[str, str]]:
+    """The closing operation-count comment as ``(title, counts)`` pairs, with
+    CSE first; the printers wrap and mark them as comments."""
+    with_, without = (chosen, other) if cse else (other, chosen)
+    return [
+        (f"Operation count with CSE{' (this code)' if cse else ''}:", with_.text()),
+        (f"Operation count without CSE{'' if cse else ' (this code)'}:", without.text()),
+    ]
+
+
+@dataclass(frozen=True)
+class Step:
+    """One statement: ``target = rhs``.  ``target`` is an assigned leaf, or
+    ``None`` for a temporary, whose name is ``temp``.  ``expand``: print
+    ``rhs`` itself even though it is shared (the statement that computes it)."""
+
+    target: Term | None
+    temp: str | None
+    rhs: Term
+    expand: bool = False
+
+
+@dataclass
+class Schedule:
+    """The statements of a routine.  ``temps`` maps each shared node to the
+    temporary's name, or to the leaf (a Term) that holds it; ``outputs`` are
+    the assigned leaves in order of first assignment, ``leaves`` the leaves
+    read, in order of first use."""
+
+    steps: list
+    temps: dict
+    outputs: list
+    leaves: list
+    rewrite: dict
+
+    @property
+    def temp_names(self) -> list[str]:
+        """The temporaries, ``T1, T2, ...``."""
+        return [v for v in self.temps.values() if isinstance(v, str)]
+
+    def atomic(self, leaf_name) -> dict:
+        """``temps`` with every holding leaf spelled by ``leaf_name(term)``."""
+        return {t: v if isinstance(v, str) else leaf_name(v) for t, v in self.temps.items()}
+
+
+def lhs_term(lhs) -> Term:
+    """The leaf an assignment assigns: a Term, or its text (``"X(1,2)"``)."""
+    if isinstance(lhs, str):
+        from formac.lang.parse import parse
+
+        lhs = parse(lhs)
+    if not isinstance(lhs, Term) or lhs.head not in (SYM, IMPL):
+        raise NoRuleError(f"the left-hand side {lhs} is not a name")
+    return lhs
+
+
+def _kids(t: Term) -> tuple:
+    """Children as the printers see them: an implicit function is a leaf."""
+    return () if t.head is IMPL else children(t)
+
+
+def _walk(roots, seen: set, kids=_kids) -> list:
+    """Postorder of every node of ``roots`` not yet in ``seen`` (updated)."""
+    out: list = []
+    for root in roots:
+        if root in seen:
+            continue
+        stack = [(root, False)]
+        while stack:
+            t, done = stack.pop()
+            if done:
+                out.append(t)
+                continue
+            if t in seen:
+                continue
+            seen.add(t)
+            stack.append((t, True))
+            for c in reversed(kids(t)):
+                if c not in seen:
+                    stack.append((c, False))
+    return out
+
+
+def _prefix(taken, base: str = "T") -> str:
+    taken = {t.upper() for t in taken}
+    prefix = base
+    while any(re.fullmatch(re.escape(prefix) + r"\d+", t) for t in taken):
+        prefix += base
+    return prefix
+
+
+def _is_power(b: Term, e) -> bool:
+    return type(e) is int and abs(e) >= 2
+
+
+def _covers(nodes: list, dirty: set) -> dict:
+    """Rewrites of products and sums that contain a whole other node.
+
+    Candidates are the DAG's pure products (coefficient 1) with two or more
+    factors, the powers ``b**n`` (integer ``n >= 2``) that occur in two or more
+    products, and the DAG's sums without a constant; none may read an
+    assigned variable.  A product (sum) containing all the factors (terms) of a
+    candidate, exactly or all inverted (negated), is rewritten to use it; the
+    largest candidate is taken first (ties: first in postorder), then again on
+    what remains.  Returns ``{node: (coeff, pairs)}`` in the printed form.
+    """
+    index = {t: i for i, t in enumerate(nodes)}
+    prods = [t for t in nodes if t.head is MUL]
+    occurrences: dict = {}
+    for t in prods:
+        for b, e in t.args[1]:
+            if _is_power(b, e) and b not in dirty:
+                key = (b, abs(e))
+                occurrences[key] = occurrences.get(key, 0) + 1
+    cands: list = [t for t in prods if t.args[0] == 1 and t not in dirty
+                   and (len(t.args[1]) >= 2 or _is_power(*t.args[1][0]))]
+    have = set(cands)
+    for (b, e), k in sorted(occurrences.items(), key=lambda kv: index[kv[0][0]]):
+        p = canon.power(b, e)
+        if k >= 2 and p not in have and p.head is MUL and p.args == (1, ((b, e),)):
+            have.add(p)
+            cands.append(p)
+            index.setdefault(p, len(index))
+    sums = [t for t in nodes if t.head is ADD and t.args[0] == 0 and t not in dirty]
+    rewrite: dict = {}
+    rewrite.update(_cover_all(prods, cands, index, full=True))
+    rewrite.update(_cover_all([t for t in nodes if t.head is ADD], sums, index, full=False))
+    return rewrite
+
+
+def _cover_all(targets: list, cands: list, index: dict, full: bool) -> dict:
+    by_first: dict = {}
+    for n in cands:
+        by_first.setdefault(n.args[1][0][0], []).append(n)
+    for lst in by_first.values():
+        lst.sort(key=lambda n: (-len(n.args[1]), index[n]))
+    out: dict = {}
+    for m in targets:
+        coeff, pairs = m.args
+        rest = dict(pairs)
+        used: list = []
+        while True:
+            best = None
+            for x in rest:
+                for n in by_first.get(x, ()):
+                    if n is m or (best is not None and (-len(n.args[1]), index[n]) >= best[0]):
+                        continue
+                    npairs = n.args[1]
+                    if not full and len(npairs) == len(rest) and not used and coeff == 0:
+                        continue  # a sum is not rewritten as one other sum
+                    for sign in (1, -1):
+                        if all(rest.get(b) == sign * e for b, e in npairs):
+                            best = ((-len(npairs), index[n]), n, sign)
+                            break
+            if best is None:
+                break
+            _, n, sign = best
+            used.append((n, sign))
+            for b, _ in n.args[1]:
+                del rest[b]
+        if used:
+            out[m] = (coeff, tuple(used) + tuple(rest.items()))
+    return out
+
+
+def schedule(assignments, cse: bool = False, taken=()) -> Schedule:
+    """The steps of a routine for ``assignments`` (``(lhs, rhs)`` pairs).
+
+    Parameters
+    ----------
+    assignments : iterable of (lhs, Term)
+        ``lhs`` a leaf Term or its text.  Statements run in order.
+    cse : bool
+        Make shared nodes temporaries (see the module docstring).
+    taken : iterable of str
+        Identifiers of the routine's variables, so temporaries avoid them.
+    """
+    pairs = [(lhs_term(lhs), rhs) for lhs, rhs in assignments]
+    outputs: list = []
+    assigned: set = set()
+    count: dict = {}
+    for lhs, _ in pairs:
+        count[lhs] = count.get(lhs, 0) + 1
+        if lhs not in assigned:
+            assigned.add(lhs)
+            outputs.append(lhs)
+    # leaves read, the read-before-assignment check, nodes that read assigned names
+    leaves: list = []
+    seen_leaf: set = set()
+    done: set = set()
+    seen_nodes: set = set()
+    nodes_all: list = []
+    dirty: set = set()
+    for lhs, rhs in pairs:
+        nodes = _walk([rhs], seen_nodes)
+        nodes_all += nodes
+        for t in nodes:
+            if t.head is SYM or t.head is IMPL:
+                if t not in seen_leaf:
+                    seen_leaf.add(t)
+                    leaves.append(t)
+            if t in assigned or any(c in dirty for c in _kids(t)):
+                dirty.add(t)
+        for t in leaves_of(rhs):
+            if t in assigned and t not in done:
+                raise NoRuleError(f"{t} is read before the routine assigns it")
+        done.add(lhs)
+    if not cse:
+        steps = [Step(lhs, None, rhs) for lhs, rhs in pairs]
+        return Schedule(steps, {}, outputs, leaves, {})
+    rewrite = _covers(nodes_all, dirty)
+
+    def kids(t):
+        r = rewrite.get(t)
+        return _kids(t) if r is None else tuple(x for x, _ in r[1])
+
+    seen_nodes = set()
+    order = [_walk([rhs], seen_nodes, kids) for _, rhs in pairs]
+    uses: dict = {}
+    for nodes in order:
+        for t in nodes:
+            for c in kids(t):
+                uses[c] = uses.get(c, 0) + 1
+    for _, rhs in pairs:
+        uses[rhs] = uses.get(rhs, 0) + 1
+    shared = [t for nodes in order for t in nodes
+              if uses.get(t, 0) > 1 and t.head not in LEAF_HEADS and t not in dirty]
+    shared_set = set(shared)
+    # A shared node first needed as the whole value of a variable assigned
+    # once lives in that variable (X(2,1) = X(1,2)) instead of a temporary.
+    temps: dict = {}
+    for (lhs, rhs), nodes in zip(pairs, order, strict=True):
+        if rhs in shared_set and nodes and nodes[-1] is rhs and count[lhs] == 1:
+            temps[rhs] = lhs
+    prefix = _prefix(taken)
+    n = 0
+    for t in shared:
+        if t not in temps:
+            n += 1
+            temps[t] = f"{prefix}{n}"
+    steps: list = []
+    emitted: set = set()
+    for (lhs, rhs), nodes in zip(pairs, order, strict=True):
+        home = temps.get(rhs) is lhs
+        for t in nodes:
+            if t in temps and t not in emitted and not (home and t is rhs):
+                emitted.add(t)
+                steps.append(Step(None, temps[t], t, True))
+        emitted.add(rhs)
+        steps.append(Step(lhs, None, rhs, home))
+    return Schedule(steps, temps, outputs, leaves, rewrite)
+
+
+def leaves_of(t: Term) -> list:
+    """The distinct leaves (SYM and IMPL) of ``t``."""
+    out = []
+    seen: set = set()
+    stack = [t]
+    while stack:
+        x = stack.pop()
+        if x in seen:
+            continue
+        seen.add(x)
+        if x.head is SYM or x.head is IMPL:
+            out.append(x)
+        else:
+            stack.extend(children(x))
+    return out
+
+
+@dataclass
+class Plan:
+    """Everything a printer needs for one routine: the schedule it prints, the
+    schedule of the other choice (for the operation-count comment) and the
+    routine's variables (:func:`formac.printing.names.variables`)."""
+
+    chosen: Schedule
+    other: Schedule
+    variables: list
+    cse: bool
+
+
+def plan(assignments, namer, cse: bool = False) -> Plan:
+    """Schedules with and without temporaries for ``assignments``, with every
+    leaf named by ``namer`` (a :class:`formac.printing.names.Namer`)."""
+    from formac.printing.names import variables
+
+    assignments = list(assignments)
+    plain = schedule(assignments, cse=False)
+    varis = variables(namer, plain.leaves, plain.outputs)
+    shared = schedule(assignments, cse=True, taken=namer.idents())
+    chosen, other = (shared, plain) if cse else (plain, shared)
+    return Plan(chosen, other, varis, cse)

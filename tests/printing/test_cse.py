@@ -1,0 +1,162 @@
+"""Temporaries from the DAG, their order and names, and operation counts."""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+
+from formac import NoRuleError, parse
+from formac.printing import c as c_printer
+from formac.printing import cse, fortran, numpy_code, pli
+from formac.printing.fortran import dialect
+from formac.printing.infix import Renderer
+from formac.printing.names import Namer
+from tests.printing.helpers import rotor_assignments
+
+
+def ops(text):
+    r = Renderer(dialect(Namer("fortran")))
+    r.tokens(parse(text))
+    return r.ops
+
+
+@pytest.mark.parametrize(
+    ("text", "adds", "mults", "divs", "calls"),
+    [
+        ("A+B-C", 2, 0, 0, 0),
+        ("-A-B", 2, 0, 0, 0),  # a unary minus and a subtraction
+        ("-A+B", 1, 0, 0, 0),
+        ("-A*B", 1, 1, 0, 0),
+        ("-2*A*B", 0, 2, 0, 0),  # the sign folds into the constant
+        ("2*A*B/(C*D**2)", 0, 4, 1, 0),
+        ("X**2", 0, 1, 0, 0),
+        ("X**3", 0, 2, 0, 0),
+        ("X**4", 0, 2, 0, 0),
+        ("X**5", 0, 3, 0, 0),
+        ("1/X", 0, 0, 1, 0),
+        ("1/3*X", 0, 1, 0, 0),
+        ("SIN(A)+SQRT(B)+A**(1/3)+A**N", 3, 0, 0, 4),
+        ("MR*(A+B)*(C-D)", 2, 2, 0, 0),
+    ],
+)
+def test_operation_counts(text, adds, mults, divs, calls):
+    o = ops(text)
+    assert (o.adds, o.mults, o.divs, o.calls) == (adds, mults, divs, calls)
+
+
+def test_power_mults():
+    assert [cse.power_mults(n) for n in range(1, 9)] == [0, 1, 2, 2, 3, 3, 4, 3]
+
+
+def _rotor_fortran(cse_on):
+    return fortran.subroutine(list(rotor_assignments()), cse=cse_on)
+
+
+def test_rotor_counts_and_shape():
+    text = _rotor_fortran(True)
+    temps = re.findall(r"^      (T\d+) = ", text, re.M)
+    assert temps == [f"T{i}" for i in range(1, len(temps) + 1)]  # T1, T2, ... in order
+    assert "      X(2,1) = X(1,2)" in text  # symmetric entries: one node, computed once
+    assert "      X(7,7) = X(5,5)" in text
+    sched = cse.schedule(list(rotor_assignments()), cse=True)
+    plain = cse.schedule(list(rotor_assignments()), cse=False)
+    assert len(sched.temp_names) == len(temps)
+    assert len(plain.steps) == 50 and not plain.temps
+    with_, without = _counts(text)
+    assert with_.operations < without.operations
+    # SymPy 1.14's cse of the same 50 expressions needs 235 operations
+    # (benchmarks/codegen.py); the DAG temporaries must not need more.
+    assert with_.operations <= 235
+
+
+def _counts(text):
+    found = re.findall(r"(\d+) ADDS/SUBTRACTS, (\d+) MULTIPLIES, (\d+) DIVIDES, (\d+) "
+                       r"FUNCTION CALLS,\s*C?\s*(\d+) ASSIGNMENTS", text)
+    assert len(found) == 2
+    return [cse.OpCount(*map(int, f)) for f in found]
+
+
+def test_counts_agree_across_languages():
+    deck = list(rotor_assignments())
+    for on in (False, True):
+        f = _counts(fortran.subroutine(deck, cse=on))
+        want = [x.text().upper() for x in f]
+        for src in (c_printer.function(deck, cse=on), numpy_code.function_source(deck, cse=on),
+                    pli.procedure(deck, cse=on)):
+            flat = " ".join(src.upper().split())
+            for w in want:
+                assert w in flat
+
+
+def test_deterministic():
+    deck = list(rotor_assignments())
+    assert _rotor_fortran(True) == _rotor_fortran(True)
+    assert numpy_code.function_source(deck, cse=True) == numpy_code.function_source(deck,
+                                                                                     cse=True)
+
+
+def test_derivative_kernels_stay_atomic():
+    deck = [("Z", parse("SIN(Q(1).(T))*Q(1).(T)+U(3)(1).(T)**2*Q(1).(T)")),
+            ("W", parse("COS(Q(1).(T))*U(3)(1).(T)+SIN(Q(1).(T))"))]
+    text = fortran.subroutine(deck, cse=True)
+    assert "      T1 = SIN(QD1T)" in text
+    assert not re.search(r"T\d+ = (QD1T|UD1T\(3\))$", text, re.M)
+
+
+def test_powers_are_shared():
+    deck = [("Z", parse("A*SQ**2+B*SQ**2")), ("W", parse("C*SQ**2+A*B"))]
+    text = fortran.subroutine(deck, cse=True)
+    assert "      T1 = SQ**2" in text
+
+
+def test_products_reuse_temporaries():
+    deck = [("Z", parse("SIN(CQ*R)+COS(CQ*R)")), ("W", parse("A*CQ*R+B*CQ*R*S"))]
+    text = fortran.subroutine(deck, cse=True)
+    assert "      T1 = CQ*R" in text
+    assert "      W = T1*A+T1*B*S" in text
+
+
+def test_nodes_reading_assigned_names_are_not_temporaries():
+    deck = [("Z", parse("A+B")), ("W", parse("SIN(Z+A)+COS(Z+A)+SIN(A+B)"))]
+    text = fortran.subroutine(deck, cse=True)
+    (w,) = [line for line in text.splitlines() if line.startswith("      W = ")]
+    calls = sorted(re.findall(r"(SIN|COS)\(([^()]*)\)", w))
+    assert calls == [("COS", "A+Z"), ("SIN", "A+Z"), ("SIN", "Z")]
+    assert "T1" not in text  # Z+A reads Z: computed where it is used
+
+
+def test_read_before_assignment():
+    with pytest.raises(NoRuleError, match="before"):
+        cse.schedule([("Z", parse("W+1")), ("W", parse("A"))])
+    cse.schedule([("Z", parse("A")), ("Z", parse("Z+1"))])  # reading after is fine
+
+
+def test_temporaries_avoid_names_in_use():
+    deck = [("Z", parse("SIN(A+B)+COS(A+B)+T1"))]
+    text = fortran.subroutine(deck, cse=True)
+    assert "      TT1 = A+B" in text
+
+
+def test_every_printer_ends_with_counts():
+    deck = [("Z", parse("SIN(A+B)+COS(A+B)"))]
+    for src in (fortran.subroutine(deck), c_printer.function(deck), pli.procedure(deck),
+                numpy_code.function_source(deck)):
+        flat = src.upper()
+        assert "OPERATION COUNT WITH CSE" in flat and "OPERATION COUNT WITHOUT CSE" in flat
+        assert flat.index("WITHOUT CSE") > max(flat.rfind(" Z = "), flat.rfind("Z = "))
+
+
+def test_inverted_and_sum_covers_compute_the_same():
+    from formac import evaluate
+
+    deck = [("Z", parse("SIN(B*C)+A/(B*C)+COS(A+B)")),
+            ("W", parse("(A+B+C)**2/(B*C**2)+EXP(A+B-D)"))]
+    text = fortran.subroutine(deck, cse=True)
+    assert "      T1 = B*C" in text and "A/T1" in text
+    assert re.search(r"T\d+ = A\+B$", text, re.M)
+    routine = numpy_code.compile_function(deck, cse=True)
+    vals = {parse(k): v for k, v in {"A": 0.7, "B": 1.3, "C": -0.4, "D": 0.2}.items()}
+    z, w = routine.call_terms(vals)
+    assert z == pytest.approx(evaluate(deck[0][1], vals, exact=False), rel=1e-14)
+    assert w == pytest.approx(evaluate(deck[1][1], vals, exact=False), rel=1e-14)
