@@ -13,22 +13,20 @@ from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term
 __all__ = ["children", "node_count", "postorder", "rebuild"]
 
 
-def children(t: Term) -> tuple:
+def children(t: Term):
     """The sub-terms of ``t`` (a ``MUL``'s bases, an ``ADD``'s terms, a
-    function's arguments).  The name of an implicit function is not a child:
-    replacing the atom ``U(3)`` does not rename ``U(3).(T)``."""
+    function's arguments), as a sequence.  The name of an implicit function is
+    not a child: replacing the atom ``U(3)`` does not rename ``U(3).(T)``."""
     h = t.head
-    if h is NUM or h is SYM:
-        return ()
     if h is ADD or h is MUL:
-        return tuple(x for x, _ in t.args[1])
+        return [x for x, _ in t.args[1]]
     if h is FN:
         return t.args[1:]
     if h is IMPL:
         return t.args[2:]
     if h is POW:
         return t.args
-    raise AssertionError(h)
+    return ()
 
 
 def postorder(root: Term, keep=None) -> list:
@@ -39,23 +37,24 @@ def postorder(root: Term, keep=None) -> list:
     """
     seen: set = set()
     out: list = []
-    stack = [(root, False)]
+    stack = [root]  # a term to visit, or the 1-tuple (term,) once its children are pushed
     push = stack.append
     pop = stack.pop
     while stack:
-        t, done = pop()
-        if done:
-            out.append(t)
+        t = pop()
+        if type(t) is tuple:
+            out.append(t[0])
             continue
         if t in seen:
             continue
         seen.add(t)
-        push((t, True))
-        if keep is not None and not keep(t):
+        if t.head is NUM or t.head is SYM or (keep is not None and not keep(t)):
+            out.append(t)
             continue
+        push((t,))
         for c in reversed(children(t)):  # so children come out in their own order
             if c not in seen:
-                push((c, False))
+                push(c)
     return out
 
 
