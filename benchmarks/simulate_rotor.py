@@ -28,7 +28,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from rotor_example import PAPER_PARAMS, load_model  # noqa: E402
+from rotor_example import PAPER_PARAMS, load_model
 
 
 def main(argv=None) -> int:

@@ -97,6 +97,8 @@ def expect(ctx: _Ctx, i: int, text: str, after: str) -> int:
     """Skip the operator ``text`` at token ``i`` or fail saying what it follows."""
     tok = ctx.ts[i]
     if not is_op(tok, text):
+        if is_op(tok, ")"):
+            raise ctx.error(tok.pos, f"unbalanced ')': expected '{text}' {after}")
         raise ctx.error(tok.pos, f"expected '{text}' {after}, found {found(tok)}")
     return i + 1
 
@@ -294,7 +296,8 @@ def parse_labelled(ctx: _Ctx, i: int, blk: _Block) -> tuple[int, ast.Statement]:
             i = expect_word(ctx, i, "MAIN", "in OPTIONS(")
             i = expect(ctx, i, ")", "to close OPTIONS(MAIN")
         i = expect(ctx, i, ";", f"after {label}: PROCEDURE")
-        i, body = parse_block(ctx, i, _Block("main", label, tok.pos, blk.depth + 1, blk.in_proc))
+        i, body, _ = parse_block(ctx, i,
+                                 _Block("main", label, tok.pos, blk.depth + 1, blk.in_proc))
         return i, ast.MainProcedure(label, body, tok.pos)
     if is_word(word, "F_PROCEDURE"):
         if blk.kind not in ("top", "main"):
@@ -303,8 +306,7 @@ def parse_labelled(ctx: _Ctx, i: int, blk: _Block) -> tuple[int, ast.Statement]:
         i, params = parse_names(ctx, i + 3, "F_PROCEDURE")
         i = expect(ctx, i, ";", f"after {label}: F_PROCEDURE(...)")
         inner = _Block("proc", label, tok.pos, blk.depth + 1, True)
-        i, body = parse_block(ctx, i, inner)
-        end_pos = ts[i - 1].pos
+        i, body, end_pos = parse_block(ctx, i, inner)
         return i, ast.FProcedure(label, params, body, tok.pos, end_pos)
     raise ctx.error(word.pos, f"expected PROCEDURE or F_PROCEDURE after the label {label}:, "
                               f"found {found(word)}")
@@ -324,7 +326,8 @@ def parse_statement(ctx: _Ctx, i: int, blk: _Block) -> tuple[int, ast.Statement]
             return parse_let(ctx, i)
         if w == "DO" and ts[i + 1].kind == "NAME":
             i, (var, start, stop, step) = parse_do_head(ctx, i)
-            i, body = parse_block(ctx, i, _Block("do", var, tok.pos, blk.depth + 1, blk.in_proc))
+            i, body, _ = parse_block(ctx, i,
+                                     _Block("do", var, tok.pos, blk.depth + 1, blk.in_proc))
             return i, ast.Do(var, start, stop, step, body, tok.pos)
         if w == "F_FUNCTION":
             i, names = parse_names(ctx, i + 1, "F_FUNCTION")
@@ -377,15 +380,15 @@ def parse_end(ctx: _Ctx, i: int, blk: _Block) -> int:
     ts = ctx.ts
     tok = ts[i]
     closer = "F_END" if blk.kind == "proc" else "END"
+    if blk.kind == "top":
+        opener = "F_PROCEDURE" if tok.text == "F_END" else "DO or PROCEDURE"
+        raise ctx.error(tok.pos, f"{tok.text} without a matching {opener}")
     if tok.text != closer:
-        if blk.kind == "top":
-            raise ctx.error(tok.pos, f"{tok.text} without a matching "
-                                     f"{'F_PROCEDURE' if tok.text == 'F_END' else 'DO or PROCEDURE'}")
         if blk.kind == "proc":
             raise ctx.error(tok.pos, f"expected F_END {blk.name}; to close the F_PROCEDURE, "
                                      "found END")
-        raise ctx.error(tok.pos, f"F_END inside {'DO ' + str(blk.name) if blk.kind == 'do' else 'PROCEDURE'} "
-                                 "(F_END closes an F_PROCEDURE)")
+        inside = f"DO {blk.name}" if blk.kind == "do" else f"PROCEDURE {blk.name}"
+        raise ctx.error(tok.pos, f"F_END inside {inside} (F_END closes an F_PROCEDURE)")
     i += 1
     if ts[i].kind == "NAME":
         name = ts[i].text
@@ -397,8 +400,9 @@ def parse_end(ctx: _Ctx, i: int, blk: _Block) -> int:
     return expect(ctx, i, ";", f"after {closer}")
 
 
-def parse_block(ctx: _Ctx, i: int, blk: _Block) -> tuple[int, tuple]:
-    """Statements up to and including the END that closes ``blk``."""
+def parse_block(ctx: _Ctx, i: int, blk: _Block) -> tuple[int, tuple, int]:
+    """Statements up to and including the END that closes ``blk``: the index
+    after it, the statements, and the position of the END (or F_END)."""
     if blk.depth > MAX_DEPTH:
         raise ctx.error(blk.pos, f"blocks nested more than {MAX_DEPTH} deep")
     ts = ctx.ts
@@ -407,10 +411,10 @@ def parse_block(ctx: _Ctx, i: int, blk: _Block) -> tuple[int, tuple]:
         tok = ts[i]
         if tok.kind == "END":
             if blk.kind == "top":
-                return i, tuple(body)
+                return i, tuple(body), tok.pos
             raise _unclosed(ctx, blk)
         if tok.kind == "NAME" and tok.text in ("END", "F_END") and not is_op(ts[i + 1], ":"):
-            return parse_end(ctx, i, blk), tuple(body)
+            return parse_end(ctx, i, blk), tuple(body), tok.pos
         i, st = parse_statement(ctx, i, blk)
         body.append(st)
 
@@ -445,5 +449,5 @@ def parse_program(src: str, source: str | None = None, *,
     """
     ts = tokenize(src, source)
     ctx = _Ctx(ts, src, source, allow_expr)
-    _, body = parse_block(ctx, 0, _Block("top", None, 0, 0, False))
+    _, body, _ = parse_block(ctx, 0, _Block("top", None, 0, 0, False))
     return ast.Program(body, src, source, frozenset(subscripted_names(ts)))

@@ -1,0 +1,229 @@
+"""Benchmark: derive the rotor spacecraft's equations of motion (Appendix A).
+
+Times parsing + running ``appendix_a.formac`` in-process with formac (median
+of repeats, and the first, cold run), measures the tracemalloc peak of one
+run, and, when SymPy is importable, times SymPy's derivation of the same X
+and Y following the same steps with SymPy's own ``diff``/``expand``/``coeff``/
+``subs``.  Both results are checked against each other numerically at a
+random point before any number is reported.  Prints a table and writes
+``benchmarks/results/derive_rotor.json``.
+
+Usage::
+
+    python benchmarks/derive_rotor.py [--repeats 20] [--sympy-repeats 3] [--no-sympy]
+
+For reference: the paper's FORMAC run took 27 s on an Amdahl 470 in 196 KB.
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import io
+import json
+import math
+import os
+import platform
+import random
+import statistics
+import sys
+import time
+import tracemalloc
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parent
+sys.path.insert(0, str(REPO))
+
+import formac  # noqa: E402
+from formac.lang.interp import Interpreter  # noqa: E402
+from formac.lang.parser import parse_program  # noqa: E402
+
+
+def appendix_a_path() -> Path:
+    for d in (os.environ.get("FORMAC_PAPER_DIR"), REPO.parent / "shared" / "paper",
+              "/work/shared/paper"):
+        if d and (Path(d) / "appendix_a.formac").is_file():
+            return Path(d) / "appendix_a.formac"
+    raise SystemExit("appendix_a.formac not found (set FORMAC_PAPER_DIR)")
+
+
+# -- formac ---------------------------------------------------------------------------
+def formac_run(src: str) -> dict:
+    """Parse and run Appendix A; the X(J,K) and Y(J) it prints."""
+    it = Interpreter(printer="linear", out=io.StringIO())
+    try:
+        it.run(parse_program(src, "appendix_a.formac"))
+    finally:
+        it.close()
+    return {k: v for k, v in it.values().items() if k[0] in "XY"}
+
+
+def time_formac(src: str, repeats: int) -> dict:
+    gc.collect()
+    t0 = time.perf_counter()
+    formac_run(src)
+    cold = time.perf_counter() - t0
+    times = []
+    for _ in range(repeats):
+        gc.collect()
+        t0 = time.perf_counter()
+        formac_run(src)
+        times.append(time.perf_counter() - t0)
+    gc.collect()
+    tracemalloc.start()
+    formac_run(src)
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    return {"median_s": statistics.median(times), "min_s": min(times), "cold_s": cold,
+            "repeats": repeats, "tracemalloc_peak_bytes": peak}
+
+
+# -- SymPy: the same steps with SymPy's own operations -----------------------------------
+def sympy_derive():
+    """Appendix A step by step in SymPy; returns (X dict, Y dict, symbols)."""
+    import sympy as sp
+
+    t = sp.Symbol("T")
+    ut = [sp.Function(f"U{j}")(t) for j in range(1, 8)]  # U(J).(T)
+    u = sp.symbols("U1:8")  # the atoms U(J) after SQUISH
+    ud = sp.symbols("UD1:8")
+    q = sp.Function("Q")(t)
+    sq, cq = sp.symbols("SQ CQ")
+    mb, mr = sp.symbols("MB MR")
+    beta, rho = sp.symbols("BETA1:4"), sp.symbols("RHO1:4")
+    b, r = sp.symbols("B1:4"), sp.symbols("R1:4")
+    f, tq = sp.symbols("F1:4"), sp.symbols("TQ1:4")
+    # DIFF(U(J)) = CHAIN(UD(J)); DIFF(Q) = CHAIN(U(4).(T))
+    chain = {sp.Derivative(ut[j], t): ud[j] for j in range(7)}
+    chain[sp.Derivative(q, t)] = ut[3]
+
+    def deriv_t(e):
+        return sp.diff(e, t).subs(chain)
+
+    def squish(e):
+        e = e.subs({sp.sin(q): sq, sp.cos(q): cq})
+        return e.subs({ut[j]: u[j] for j in range(7)})
+
+    p1, p2 = (1, 2, 0), (2, 0, 1)
+    ob = [ut[0], ut[1], ut[2]]
+    orr = [ut[0] + ut[3], ut[1], ut[2]]
+    alr = [deriv_t(orr[j]) + ob[p1[j]] * orr[p2[j]] - ob[p2[j]] * orr[p1[j]] for j in range(3)]
+    cr = [[1, 0, 0], [0, sp.cos(q), -sp.sin(q)], [0, sp.sin(q), sp.cos(q)]]
+    p = [b[j] - (r[0] * cr[j][0] + r[1] * cr[j][1] + r[2] * cr[j][2]) for j in range(3)]
+    vb = [ut[j + 4] for j in range(3)]
+    vr = [vb[j] + deriv_t(p[j]) + ob[p1[j]] * p[p2[j]] - ob[p2[j]] * p[p1[j]] for j in range(3)]
+    ab = [deriv_t(vb[j]) + ob[p1[j]] * vb[p2[j]] - ob[p2[j]] * vb[p1[j]] for j in range(3)]
+    ar = [deriv_t(vr[j]) + ob[p1[j]] * vr[p2[j]] - ob[p2[j]] * vr[p1[j]] for j in range(3)]
+    vb, vr, ab, ar = ([squish(e) for e in v] for v in (vb, vr, ab, ar))
+    ir = [[sum(rho[k] * cr[i][k] * cr[j][k] for k in range(3)) for j in range(3)]
+          for i in range(3)]
+    tb = [u[p1[j]] * u[p2[j]] * (beta[p1[j]] - beta[p2[j]]) - ud[j] * beta[j] for j in range(3)]
+    tr = [sum((ir[p1[j]][k] * orr[k]) * orr[p2[j]] - (ir[p2[j]][k] * orr[k]) * orr[p1[j]]
+              - ir[j][k] * alr[k] for k in range(3)) for j in range(3)]
+    ob, orr, tb, tr = ([squish(e) for e in v] for v in (ob, orr, tb, tr))
+    x, y = {}, {}
+    for j in range(7):
+        e = sum((f[k] - mb * ab[k]) * sp.diff(vb[k], u[j]) - mr * ar[k] * sp.diff(vr[k], u[j])
+                + (tq[k] + tb[k]) * sp.diff(ob[k], u[j]) + tr[k] * sp.diff(orr[k], u[j])
+                for k in range(3))
+        xe = sp.expand(e)
+        for k in range(7):
+            xjk = xe.coeff(ud[k])
+            xjk = sp.expand(xjk.subs(cq**2, 1 - sq**2))
+            xjk = xjk.subs(mr, 0) + mr * xjk.coeff(mr)
+            x[f"X({j + 1},{k + 1})"] = xjk
+        y[f"Y({j + 1})"] = (-e).subs({ud[k]: 0 for k in range(7)})
+    names = {"SQ": sq, "CQ": cq, "MB": mb, "MR": mr}
+    for i in range(3):
+        for key, syms in (("BETA", beta), ("RHO", rho), ("B", b), ("R", r), ("F", f),
+                          ("T", tq)):
+            names[f"{key}({i + 1})"] = syms[i]
+    for j in range(7):
+        names[f"U({j + 1})"] = u[j]
+    return x, y, names
+
+
+def time_sympy(repeats: int) -> dict | None:
+    try:
+        import sympy
+        from sympy.core.cache import clear_cache
+    except ImportError:
+        return None
+    times = []
+    result = None
+    for _ in range(repeats):
+        clear_cache()
+        gc.collect()
+        t0 = time.perf_counter()
+        result = sympy_derive()
+        times.append(time.perf_counter() - t0)
+    return {"median_s": statistics.median(times), "min_s": min(times), "repeats": repeats,
+            "version": sympy.__version__, "result": result}
+
+
+def check_agreement(formac_values: dict, sympy_result) -> float:
+    """Largest relative difference of X and Y between formac and SymPy at a random point."""
+    x, y, names = sympy_result
+    rng = random.Random(1977)
+    qv = rng.uniform(-math.pi, math.pi)
+    point = {k: rng.uniform(0.5, 2.0) for k in names}
+    point["SQ"], point["CQ"] = math.sin(qv), math.cos(qv)
+    fpoint = {formac.parse(k): v for k, v in point.items()}
+    spoint = {names[k]: v for k, v in point.items()}
+    worst = 0.0
+    for key, sval in {**x, **y}.items():
+        a = formac.evaluate(formac_values[key], fpoint, exact=False)
+        s = float(sval.subs(spoint)) if hasattr(sval, "subs") else float(sval)
+        worst = max(worst, abs(a - s) / max(1.0, abs(a)))
+    return worst
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=20)
+    ap.add_argument("--sympy-repeats", type=int, default=3)
+    ap.add_argument("--no-sympy", action="store_true")
+    args = ap.parse_args(argv)
+
+    src = appendix_a_path().read_text()
+    values = formac_run(src)
+    assert len(values) == 49 + 7, sorted(values)
+    fm = time_formac(src, args.repeats)
+    sy = None if args.no_sympy else time_sympy(args.sympy_repeats)
+
+    report = {
+        "benchmark": "parse + run appendix_a.formac (X(1,1)..X(7,7), Y(1)..Y(7))",
+        "python": platform.python_version(),
+        "machine": platform.machine(),
+        "processor": platform.processor() or platform.machine(),
+        "formac": fm,
+        "paper": {"machine": "Amdahl 470", "seconds": 27, "core_bytes": 196 * 1024},
+    }
+    rows = [("formac (median)", f"{fm['median_s'] * 1e3:9.1f} ms"),
+            ("formac (min)", f"{fm['min_s'] * 1e3:9.1f} ms"),
+            ("formac (first run)", f"{fm['cold_s'] * 1e3:9.1f} ms"),
+            ("formac tracemalloc peak", f"{fm['tracemalloc_peak_bytes'] / 2**20:9.2f} MB")]
+    if sy is not None:
+        worst = check_agreement(values, sy.pop("result"))
+        assert worst < 1e-9, f"formac and SymPy disagree (relative difference {worst:g})"
+        sy["max_relative_difference"] = worst
+        sy["speedup_formac_vs_sympy"] = sy["median_s"] / fm["median_s"]
+        report["sympy"] = sy
+        rows += [(f"SymPy {sy['version']} (median)", f"{sy['median_s'] * 1e3:9.1f} ms"),
+                 ("SymPy / formac", f"{sy['speedup_formac_vs_sympy']:9.1f} x")]
+    rows.append(("paper: FORMAC on Amdahl 470", "   27.0 s, 196 KB"))
+    width = max(len(a) for a, _ in rows)
+    print(f"{'what':<{width}}  value")
+    print(f"{'-' * width}  {'-' * 16}")
+    for a, v in rows:
+        print(f"{a:<{width}}  {v}")
+    out = HERE / "results" / "derive_rotor.json"
+    out.parent.mkdir(exist_ok=True)
+    out.write_text(json.dumps(report, indent=2) + "\n")
+    print(f"\nwritten: {out.relative_to(REPO)}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,564 @@
+"""The interpreter: runs a parsed ``.formac`` script statement by statement.
+
+:class:`Interpreter` is a :class:`~formac.lang.evaluate.Resolver` (so it
+decides what names mean inside expressions) that also executes statements.
+It owns a session's state:
+
+* ``bindings``: FORMAC variables, ``Term`` (a SYM) -> value ``Term``.  An
+  unbound name is an atom: it stands for itself.
+* ``pli``: PL/I variables (DO-loop counters), ``str`` -> ``int``, a separate
+  namespace; ``LET(J="J")`` imports one into FORMAC as an exact constant.
+* ``procs``: F_PROCEDURE definitions, known before the script starts (as in
+  PL/I); a call binds the parameters in a local frame, runs the body and
+  returns the value of F_RETURN.  A name declared by F_FUNCTION but never
+  defined is an error when it is called.
+* ``rules``: the DIFF/CHAIN declarations, used by every DERIV.
+* SAVEd values: written to a file under a per-run work folder as their
+  one-line form, dropped from memory, and read back (``formac.parse``) the
+  next time the name is used.  :meth:`Interpreter.close` removes the folder.
+* ``outputs``: every PRINT_OUT and PUNCH_F item, in order, as
+  ``(lhs_text, Term)``, so results stay available after the script ATOMIZEs
+  them; ``punched`` holds the PUNCH_F ones and ``cards`` their FORTRAN cards.
+
+Output: PRINT_OUT writes ``NAME = value`` (the value alone for an
+expression; ``NAME =`` for an ATOMIZEd name, the paper's "null string").
+``PUT SKIP(n)`` leaves ``n - 1`` blank lines in the 2-D style and nothing in
+the linear one, which stays one line per value.
+
+Errors are :class:`~formac.errors.FormacError` located at the expression or
+statement that caused them (``FILE:LINE:COLUMN: message``).
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import sys
+import tempfile
+import weakref
+
+from formac.core.canon import num, sym
+from formac.core.term import NUM, SYM, Term
+from formac.errors import FormacError, FormacEvalError, UnknownFunctionError
+from formac.lang import ast
+from formac.lang.evaluate import Resolver, run
+from formac.lang.names import CALLABLE_NAMES
+from formac.lang.parser import parse_program
+from formac.ops.deriv import ChainRules
+from formac.printing.linear import linear
+
+__all__ = ["MAX_CALL_DEPTH", "MAX_SUBSCRIPT", "Interpreter", "run_script"]
+
+MAX_SUBSCRIPT = 32767  # PL/I FIXED BINARY(15): the largest subscript
+MAX_CALL_DEPTH = 20  # F_PROCEDURE calls nested deeper than this are an error
+
+
+class _Return(Exception):  # control flow, not an error
+    """F_RETURN(value): unwinds to the procedure call."""
+
+    def __init__(self, value: Term) -> None:
+        self.value = value
+
+
+class _PliResolver(Resolver):
+    """PL/I integer expressions (DO bounds, PUT SKIP(n)): loop variables and
+    integer literals only."""
+
+    def __init__(self, interp: Interpreter) -> None:
+        super().__init__(interp.src, interp.source)
+        self.interp = interp
+
+    def lookup(self, name: Term) -> Term:
+        text = name.args[0]
+        if name.args[1] or text not in self.interp.pli:
+            raise FormacEvalError(f"{text} is not a PL/I variable (a PL/I integer expression "
+                                  "may use integers and DO-loop variables)")
+        return num(self.interp.pli[text])
+
+    def ref(self, name, sizes, literal, groups, iargs, pos):
+        if sizes or iargs is not None:
+            raise FormacEvalError(f"{name}(...) is not allowed in a PL/I integer expression")
+        return self.lookup(sym(name))
+
+    def string(self, text: str, pos: int) -> Term:
+        raise FormacEvalError("a string is not allowed in a PL/I integer expression")
+
+
+def _static_info(body) -> tuple[set, set, list]:
+    """Names used as subscripted LET/DIFF targets, DO-loop variables, and the
+    F_PROCEDURE definitions of a program body (an explicit-stack walk)."""
+    arrays: set = set()
+    loops: set = set()
+    procs: list = []
+    stack = list(body)
+    while stack:
+        st = stack.pop()
+        if isinstance(st, ast.Let):
+            for item in st.items:
+                if item.target.subscripts:
+                    arrays.add(item.target.name)
+        elif isinstance(st, ast.Do):
+            loops.add(st.var)
+            stack.extend(st.body)
+        elif isinstance(st, ast.MainProcedure):
+            stack.extend(st.body)
+        elif isinstance(st, ast.FProcedure):
+            procs.append(st)
+            stack.extend(st.body)
+    procs.sort(key=lambda p: p.pos)
+    return arrays, loops, procs
+
+
+class Interpreter(Resolver):
+    """A FORMAC session: run scripts (or REPL statements) against one state.
+
+    Parameters
+    ----------
+    printer : {"2d", "linear"}
+        How PRINT_OUT shows values: the paper's 2-D style or one re-readable
+        line per value.
+    width : int
+        Line width of the 2-D printer.
+    out : file-like, optional
+        Where PRINT_OUT, PUT SKIP and --trace write (default ``sys.stdout``).
+    trace : bool
+        Print every LET item as it is executed, with its result.
+    max_steps : int, optional
+        Stop with an error after this many statements and loop iterations
+        (a guard for generated or fuzzed scripts); unlimited by default.
+    echo : bool
+        Show the value of every LET item as it is assigned (the REPL does);
+        echoed values are not recorded in ``outputs``.
+    make_cards : bool
+        Turn every PUNCH_F into FORTRAN cards (``cards``) as it runs, with
+        ``formac.printing.fortran.statement_cards`` when that printer exists;
+        False only records the ``punched`` pairs.
+
+    Examples
+    --------
+    >>> it = Interpreter(printer="linear")
+    >>> it.run_text("LET(X1 = C*(A+B)**3; X2 = EXPAND(X1)); PRINT_OUT(X2);", "<doc>")
+    X2 = 3*A*B**2*C+3*A**2*B*C+A**3*C+B**3*C
+    >>> it.close()
+    """
+
+    def __init__(self, *, printer: str = "2d", width: int = 72, out=None, trace: bool = False,
+                 max_steps: int | None = None, echo: bool = False,
+                 make_cards: bool = True) -> None:
+        super().__init__("", None, set(), ChainRules())
+        if printer not in ("2d", "linear"):
+            raise ValueError(f"`printer` must be '2d' or 'linear', not {printer!r}")
+        self.printer = printer
+        self.width = width
+        self.out = out
+        self.trace = trace
+        self.max_steps = max_steps
+        self.echo = echo
+        self.make_cards = make_cards
+        self.steps = 0
+        self.bindings: dict[Term, Term] = {}
+        self.pli: dict[str, int] = {}
+        self.procs: dict[str, tuple] = {}
+        self.declared: set[str] = set()
+        self.arrays: set[str] = set()
+        self.loop_vars: set[str] = set()
+        self.frames: list[dict[Term, Term]] = []
+        self.atomized: set[Term] = set()
+        self.saved: dict[Term, str] = {}
+        self.outputs: list[tuple[str | None, Term]] = []
+        self.printed: list[tuple[str | None, Term]] = []
+        self.punched: list[tuple[str, Term]] = []
+        self.cards: list[str] = []
+        self._workdir: str | None = None
+        self._finalizer = None
+        self._nsaved = 0
+
+    # -- the session ----------------------------------------------------------------
+    def close(self) -> None:
+        """Remove the SAVE work folder; SAVEd values not read back yet are lost
+        (the interpreter stays usable)."""
+        if self._finalizer is not None:
+            self._finalizer()
+        self._workdir = None
+        self._finalizer = None
+        self.saved.clear()
+
+    def __enter__(self) -> Interpreter:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def write(self, text: str) -> None:
+        (self.out if self.out is not None else sys.stdout).write(text)
+
+    def load(self, program: ast.Program) -> None:
+        """Learn a program's procedures and names (before running it)."""
+        arrays, loops, procs = _static_info(program.body)
+        self.arrays |= arrays
+        self.loop_vars |= loops
+        self.subscripted |= program.subscripted
+        for p in procs:
+            where = (program.src, program.source)
+            if p.name in self.procs and self.procs[p.name][0] is not p:
+                raise self._at(FormacEvalError(f"F_PROCEDURE {p.name} is already defined"),
+                               p.pos, *where)
+            if p.name in CALLABLE_NAMES:
+                raise self._at(FormacEvalError(f"{p.name} is a built-in function and cannot be "
+                                               "an F_PROCEDURE"), p.pos, *where)
+            self.procs[p.name] = (p, *where)
+
+    def run(self, program: ast.Program) -> None:
+        """Load and execute ``program``."""
+        self.src, self.source = program.src, program.source
+        self.load(program)
+        self.exec_block(program.body)
+
+    def run_text(self, text: str, source: str | None = None) -> None:
+        """Parse and run script text."""
+        self.run(parse_program(text, source))
+
+    def values(self) -> dict[str, Term]:
+        """The last printed or punched value of every named output."""
+        return {k: v for k, v in self.outputs if k is not None}
+
+    # -- name resolution (Resolver hooks) -----------------------------------------------
+    def lookup(self, name: Term) -> Term:
+        if self.frames:
+            v = self.frames[-1].get(name)
+            if v is not None:
+                return v
+        v = self.bindings.get(name)
+        if v is not None:
+            return v
+        if name in self.saved:
+            return self._restore(name)
+        return name
+
+    def string(self, text: str, pos: int) -> Term:
+        if text not in self.pli:
+            raise FormacEvalError(f'"{text}" names no PL/I variable (LET(J="J") imports the '
+                                  "value of the DO-loop variable J)")
+        return num(self.pli[text])
+
+    def is_callable(self, name: str) -> bool:
+        return name in CALLABLE_NAMES or name in self.procs or name in self.declared
+
+    def user_call(self, name: str, args: list, pos: int):
+        proc = self.procs.get(name)
+        if proc is None:
+            if name in self.declared:
+                raise FormacEvalError(f"F_FUNCTION({name}) has no F_PROCEDURE {name}")
+            return None
+        return self._call(proc, args)
+
+    def ref(self, name, sizes, literal, groups, iargs, pos):
+        if iargs is None:  # the common cases first, as the base class would do them
+            if not sizes:
+                return self.lookup(sym(name))
+            if not self.is_callable(name):
+                return self.lookup(sym(name, self._check_subscripts(name, groups[0])))
+        elif len(sizes) == 2 or (len(sizes) == 1 and not (
+                literal[0] and len(groups[0]) == len(iargs) and name not in self.subscripted)):
+            self._check_subscripts(name, groups[0])
+        return super().ref(name, sizes, literal, groups, iargs, pos)
+
+    def _check_subscripts(self, name: str, group, array: bool = False) -> tuple[int, ...]:
+        """The integer subscripts of ``name``; errors say whether the name looks
+        like an unknown function or a subscripted name with a bad subscript."""
+        idx = []
+        for x in group:
+            if x.head is NUM and type(x.args[0]) is int:
+                v = x.args[0]
+                if not 0 <= v <= MAX_SUBSCRIPT:
+                    raise FormacEvalError(f"subscript {v} of {name} is out of range "
+                                          f"(0 to {MAX_SUBSCRIPT})")
+                idx.append(v)
+                continue
+            loop_var = x.head is SYM and not x.args[1] and x.args[0] in self.loop_vars
+            if not (array or name in self.arrays or loop_var):
+                raise UnknownFunctionError(
+                    f"unknown function {name} (if {name} is a subscripted name, its subscript "
+                    f"must be an integer, got {x})")
+            hint = ""
+            if loop_var:
+                hint = (f' (a loop variable must be imported first: '
+                        f'LET({x.args[0]}="{x.args[0]}"))')
+            raise FormacEvalError(f"a subscript of {name} must be an integer, got {x}{hint}")
+        return tuple(idx)
+
+    # -- helpers --------------------------------------------------------------------
+    def _at(self, err: FormacError, pos: int, src: str | None = None,
+            source: str | None = None) -> FormacError:
+        if err.line is not None:
+            return err
+        if src is None:
+            return self.locate(err, pos)
+        from formac.lang.lexer import line_col
+
+        line, col = line_col(src, pos)
+        return err.located(source, line, col)
+
+    def _step(self) -> None:
+        self.steps += 1
+        if self.max_steps is not None and self.steps > self.max_steps:
+            raise FormacEvalError(f"the script ran more than {self.max_steps} steps")
+
+    def pli_int(self, expr, what: str) -> int:
+        v = run(expr, _PliResolver(self))
+        if v.head is NUM and type(v.args[0]) is int:
+            return v.args[0]
+        raise self._at(FormacEvalError(f"{what} must be an integer, got {v}"), expr.pos)
+
+    def target_sym(self, t: ast.Target) -> Term:
+        """The (subscripted) name a target denotes; its subscripts are evaluated."""
+        if not t.subscripts:
+            return sym(t.name)
+        if self.is_callable(t.name):
+            raise self._at(FormacEvalError(f"{t.name} is a function, not a variable"), t.pos)
+        vals = [run(e, self) for e in t.subscripts]
+        try:
+            return sym(t.name, self._check_subscripts(t.name, vals, array=True))
+        except FormacError as e:
+            raise self._at(e, t.pos) from None
+
+    def label(self, name: Term) -> str:
+        return linear(name)
+
+    def bind(self, name: Term, value: Term) -> None:
+        if self.frames and name in self.frames[-1]:
+            self.frames[-1][name] = value
+            return
+        self.bindings[name] = value
+        self.atomized.discard(name)
+        self._forget_saved(name)
+
+    # -- SAVE -------------------------------------------------------------------------
+    def _folder(self) -> str:
+        if self._workdir is None:
+            self._workdir = tempfile.mkdtemp(prefix="formac-save-")
+            self._finalizer = weakref.finalize(self, shutil.rmtree, self._workdir, True)
+        return self._workdir
+
+    def _save(self, name: Term) -> None:
+        if self.frames and name in self.frames[-1]:
+            return  # a parameter lives only as long as the call
+        value = self.bindings.pop(name, None)
+        if value is None:
+            return  # nothing in core: an atom or already saved
+        self._nsaved += 1
+        path = os.path.join(self._folder(), f"save{self._nsaved:06d}.txt")
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(linear(value) + "\n")
+        self._forget_saved(name)
+        self.saved[name] = path
+
+    def _restore(self, name: Term) -> Term:
+        from formac.lang.parse import parse
+
+        path = self.saved.pop(name)
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
+        os.remove(path)
+        value = parse(text.strip())
+        self.bindings[name] = value
+        return value
+
+    def _forget_saved(self, name: Term) -> None:
+        path = self.saved.pop(name, None)
+        if path is not None and os.path.exists(path):
+            os.remove(path)
+
+    # -- procedures -----------------------------------------------------------------
+    def _call(self, proc: tuple, args: list) -> Term:
+        node, src, source = proc
+        if len(args) != len(node.params):
+            raise FormacEvalError(f"{node.name} takes {len(node.params)} argument(s), "
+                                  f"got {len(args)}")
+        if len(self.frames) >= MAX_CALL_DEPTH:
+            raise FormacEvalError(f"F_PROCEDURE calls nested more than {MAX_CALL_DEPTH} deep")
+        outer = (self.src, self.source)
+        self.frames.append({sym(p): a for p, a in zip(node.params, args, strict=True)})
+        self.src, self.source = src, source
+        try:
+            self.exec_block(node.body)
+            raise self._at(FormacEvalError(f"F_PROCEDURE {node.name} ended without F_RETURN"),
+                           node.end_pos)
+        except _Return as r:
+            return r.value
+        finally:
+            self.frames.pop()
+            self.src, self.source = outer
+
+    # -- statements -----------------------------------------------------------------
+    def exec_block(self, body) -> None:
+        for st in body:
+            self.exec(st)
+
+    def exec(self, st: ast.Statement) -> None:
+        """Execute one statement; errors are located at it if not already."""
+        try:
+            self._step()
+            self._exec(st)
+        except FormacError as e:
+            raise self._at(e, st.pos) from None
+        except (_Return, KeyboardInterrupt):
+            raise
+        except Exception as e:  # a bug: keep where it happened for the command line
+            if not hasattr(e, "formac_where"):
+                from formac.lang.lexer import line_col
+
+                e.formac_where = (self.source, *line_col(self.src, st.pos))
+            raise
+
+    def _exec(self, st: ast.Statement) -> None:
+        match st:
+            case ast.Let():
+                for item in st.items:
+                    try:
+                        self.exec_let_item(item)
+                    except FormacError as e:
+                        raise self._at(e, item.pos) from None
+            case ast.Do():
+                self.exec_do(st)
+            case ast.MainProcedure():
+                self.exec_block(st.body)
+            case ast.PrintOut():
+                for item in st.items:
+                    label, value = self.print_item(item)
+                    self.print_value(label, value)
+            case ast.PunchF():
+                for item in st.items:
+                    label, value = self.print_item(item)
+                    if label is None:
+                        raise self._at(FormacEvalError("PUNCH_F needs a variable name, such as "
+                                                       "PUNCH_F(X(1,1)), not an expression"),
+                                       item.pos)
+                    self.punch(label, value)
+            case ast.Save():
+                for t in st.targets:
+                    self._save(self.target_sym(t))
+            case ast.Atomize():
+                for t in st.targets:
+                    name = self.target_sym(t)
+                    if self.frames and name in self.frames[-1]:
+                        self.frames[-1][name] = name
+                        continue
+                    self.bindings.pop(name, None)
+                    self._forget_saved(name)
+                    self.atomized.add(name)
+            case ast.FReturn():
+                raise _Return(run(st.expr, self))
+            case ast.FFunction():
+                self.declared.update(st.names)
+            case ast.PutSkip():
+                n = 1 if st.count is None else self.pli_int(st.count, "the count of PUT SKIP")
+                if self.printer == "2d" and n > 1:
+                    self.write("\n" * (n - 1))
+            case ast.ExprStmt():
+                self.print_value(None, run(st.expr, self))
+            case ast.FProcedure() | ast.FormacOptions() | ast.Null():
+                pass
+            case _:  # pragma: no cover - the parser builds no other node
+                raise AssertionError(st)
+
+    def exec_let_item(self, item: ast.Assign | ast.ChainDecl) -> None:
+        if isinstance(item, ast.ChainDecl):
+            name = self.target_sym(item.target)
+            variable = None if item.variable is None else run(item.variable, self)
+            value = run(item.expr, self)
+            self.rules.declare(name, value, variable)
+            if self.trace:
+                v = "" if variable is None else f",{linear(variable)}"
+                self.write(f"{self._where(item.pos)}: DIFF({linear(name)}{v}) = "
+                           f"CHAIN({linear(value, self.subscripted)})\n")
+            return
+        name = self.target_sym(item.target)
+        value = run(item.expr, self)
+        self.bind(name, value)
+        if self.echo:
+            self.show(self.label(name), value)
+        if self.trace:
+            self.write(f"{self._where(item.pos)}: {linear(name)} = "
+                       f"{linear(value, self.subscripted)}\n")
+
+    def _where(self, pos: int) -> str:
+        from formac.lang.lexer import line_col
+
+        line, _ = line_col(self.src, pos)
+        return f"{self.source or '<input>'}:{line}"
+
+    def exec_do(self, st: ast.Do) -> None:
+        start = self.pli_int(st.start, f"the start of DO {st.var}")
+        stop = self.pli_int(st.stop, f"the end (TO) of DO {st.var}")
+        step = 1 if st.step is None else self.pli_int(st.step, f"the step (BY) of DO {st.var}")
+        if step == 0:
+            raise self._at(FormacEvalError(f"DO {st.var}: BY 0 would loop forever"), st.step.pos)
+        v = start
+        while (v <= stop) if step > 0 else (v >= stop):
+            self.pli[st.var] = v
+            self._step()
+            self.exec_block(st.body)
+            v = self.pli[st.var] + step
+        self.pli[st.var] = v
+
+    # -- output ---------------------------------------------------------------------
+    def print_item(self, item: ast.PrintItem) -> tuple[str | None, Term]:
+        t = item.target
+        if t is not None and not (t.subscripts and self.is_callable(t.name)):
+            name = self.target_sym(t)
+            return self.label(name), self.lookup(name)
+        return None, run(item.expr, self)
+
+    def print_value(self, label: str | None, value: Term) -> None:
+        """PRINT_OUT: show ``label = value`` and record it in ``outputs``."""
+        self.outputs.append((label, value))
+        self.printed.append((label, value))
+        self.show(label, value)
+
+    def show(self, label: str | None, value: Term) -> None:
+        """Write ``label = value`` in the chosen print style."""
+        null = label is not None and value in self.atomized and self.label(value) == label
+        if self.printer == "linear":
+            if null:
+                self.write(f"{label} =\n")
+            else:
+                self.write(linear(value) + "\n" if label is None else
+                           f"{label} = {linear(value)}\n")
+            return
+        from formac.printing.twod import render
+
+        lines = render(label, None if null else value, width=self.width,
+                       subscripted=self.subscripted)
+        self.write("".join(line + "\n" for line in lines))
+
+    def punch(self, label: str, value: Term) -> None:
+        self.outputs.append((label, value))
+        self.punched.append((label, value))
+        if not self.make_cards:
+            return
+        make_cards = _statement_cards()
+        if make_cards is not None:
+            self.cards.extend(make_cards(label, value))
+
+
+def _statement_cards():
+    """``formac.printing.fortran.statement_cards`` if that printer exists."""
+    try:
+        from formac.printing.fortran import statement_cards
+    except ImportError as e:
+        if getattr(e, "name", None) in (None, "formac.printing.fortran"):
+            return None
+        raise
+    return statement_cards
+
+
+def run_script(text: str, source: str | None = None, **options) -> Interpreter:
+    """Parse and run a whole script; return the interpreter (its work folder
+    already removed).  ``options`` go to :class:`Interpreter`."""
+    it = Interpreter(**options)
+    try:
+        it.run_text(text, source)
+    finally:
+        it.close()
+    return it

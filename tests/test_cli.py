@@ -1,0 +1,228 @@
+"""The ``formac`` command line: run, check, repl; errors; atomic output files."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+import types
+from pathlib import Path
+
+import pytest
+
+import formac
+from formac.cli import main
+from tests.conftest import appendix_b_statements, paper_file
+
+REPO = Path(__file__).resolve().parents[1]
+INVALID = REPO / "tests" / "data" / "scripts" / "invalid"
+VALID = REPO / "tests" / "data" / "scripts" / "valid"
+
+
+def _python(*args, env_extra=None, input_text=None):
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(REPO) + os.pathsep + env.get("PYTHONPATH", "")
+    env.update(env_extra or {})
+    return subprocess.run([sys.executable, "-m", "formac", *args], capture_output=True,
+                          text=True, env=env, cwd=REPO, input=input_text, timeout=120)
+
+
+@pytest.fixture(scope="module")
+def appendix_a():
+    return str(paper_file("appendix_a.formac"))
+
+
+def test_run_linear_prints_every_value_and_matches_appendix_b(appendix_a, capsys):
+    assert main(["run", appendix_a, "--print", "linear"]) == 0
+    out, err = capsys.readouterr()
+    assert err == ""
+    lines = out.splitlines()
+    names = [line.split(" = ", 1)[0] for line in lines]
+    assert names == ([f"E({j})" for j in range(1, 8)]
+                     + [n for j in range(1, 8)
+                        for n in [f"X({j},{k})" for k in range(1, 8)] + [f"Y({j})"]])
+    values = {name: formac.parse(line.split(" = ", 1)[1]) for name, line in zip(names, lines,
+                                                                                 strict=True)}
+    for lhs, rhs in appendix_b_statements():
+        assert values[lhs] is formac.parse(rhs), lhs
+
+
+def test_python_dash_m_gives_the_same_values(appendix_a, capsys):
+    assert main(["run", appendix_a, "--print", "linear"]) == 0
+    in_process = capsys.readouterr().out.splitlines()
+    proc = _python("run", appendix_a, "--print", "linear")
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.splitlines()
+    assert len(lines) == len(in_process) == 63
+    for a, b in zip(lines, in_process, strict=True):
+        (la, ra), (lb, rb) = a.split(" = "), b.split(" = ")
+        assert la == lb
+        assert formac.parse(ra) is formac.parse(rb)
+    proc = _python("run", appendix_a)
+    assert proc.returncode == 0, proc.stderr
+    assert "\nX(5,5) = -MB - MR\n" in proc.stdout
+
+
+def test_output_is_byte_identical_whatever_the_hash_seed(appendix_a):
+    outs = []
+    for seed in ("0", "1", "2", "5"):
+        proc = _python("run", appendix_a, env_extra={"PYTHONHASHSEED": seed})
+        assert proc.returncode == 0, proc.stderr
+        outs.append(proc.stdout)
+    assert len(set(outs)) == 1
+
+
+def test_check_parses_only(appendix_a, capsys):
+    assert main(["check", appendix_a]) == 0
+    assert capsys.readouterr().out.endswith("ok, 1 top-level statement(s)\n")
+    # a run-time error is not found by check
+    assert main(["check", str(INVALID / "division_by_zero.formac")]) == 0
+
+
+@pytest.mark.parametrize("path", sorted(INVALID.glob("*.formac")), ids=lambda p: p.stem)
+def test_every_invalid_script_gives_one_line_and_status_2(path, capsys, monkeypatch):
+    monkeypatch.chdir(INVALID)
+    assert main(["run", path.name]) == 2
+    err = capsys.readouterr().err
+    assert err == path.with_suffix(".err").read_text()
+    assert "Traceback" not in err
+
+
+def test_syntax_errors_through_check(capsys, monkeypatch):
+    monkeypatch.chdir(INVALID)
+    assert main(["check", "do_without_end.formac"]) == 2
+    assert capsys.readouterr().err == (INVALID / "do_without_end.err").read_text()
+
+
+def test_file_not_found(capsys, tmp_path):
+    missing = tmp_path / "nofile.formac"
+    assert main(["run", str(missing)]) == 2
+    assert capsys.readouterr().err == f"{missing}:1:1: file not found\n"
+    assert main(["check", str(missing)]) == 2
+
+
+def test_subprocess_error_has_no_traceback_unless_debug():
+    proc = _python("run", str(INVALID / "division_by_zero.formac"))
+    assert proc.returncode == 2
+    assert proc.stderr.strip().endswith("division_by_zero.formac:2:10: division by zero")
+    assert len(proc.stderr.splitlines()) == 1
+    proc = _python("run", str(INVALID / "division_by_zero.formac"), "--debug")
+    assert proc.returncode == 2
+    assert "Traceback" in proc.stderr
+    assert proc.stderr.splitlines()[-1].endswith("division_by_zero.formac:2:10: division by zero")
+
+
+def test_internal_error_is_one_located_line(tmp_path, capsys, monkeypatch):
+    from formac.lang.interp import Interpreter
+
+    def boom(self, item):
+        raise RuntimeError("boom")
+
+    monkeypatch.setattr(Interpreter, "exec_let_item", boom)
+    script = tmp_path / "s.formac"
+    script.write_text("PUT SKIP;\n  LET(A = 1);\n")
+    assert main(["run", str(script)]) == 2
+    assert capsys.readouterr().err == f"{script}:2:3: internal error: RuntimeError: boom\n"
+
+
+def _fake_fortran(monkeypatch):
+    fake = types.ModuleType("formac.printing.fortran")
+    fake.statement_cards = lambda lhs, rhs, double=False: [f"      {lhs}={formac.linear(rhs)}"]
+    monkeypatch.setitem(sys.modules, "formac.printing.fortran", fake)
+
+
+def test_punch_writes_the_deck(tmp_path, monkeypatch):
+    _fake_fortran(monkeypatch)
+    script = tmp_path / "p.formac"
+    script.write_text("LET(X(1,1) = A*(B+C); Y(1) = 2); PUNCH_F(X(1,1)); PUNCH_F(Y(1));")
+    deck = tmp_path / "deck.f"
+    assert main(["run", str(script), "--punch", str(deck)]) == 0
+    assert deck.read_text() == "      X(1,1)=A*(B+C)\n      Y(1)=2\n"
+
+
+def _leftovers(folder: Path) -> list:
+    return [p.name for p in folder.iterdir() if p.name.startswith(".formac-")]
+
+
+def test_failed_run_keeps_the_earlier_deck_and_output(tmp_path, monkeypatch, capsys):
+    _fake_fortran(monkeypatch)
+    deck, out = tmp_path / "deck.f", tmp_path / "out.txt"
+    deck.write_text("GOOD DECK\n")
+    out.write_text("GOOD OUTPUT\n")
+    script = tmp_path / "bad.formac"
+    script.write_text("LET(X(1,1) = A); PUNCH_F(X(1,1)); PRINT_OUT(X(1,1));\nLET(B = 1/0);\n")
+    assert main(["run", str(script), "--punch", str(deck), "--output", str(out)]) == 2
+    assert capsys.readouterr().err == f"{script}:2:10: division by zero\n"
+    assert deck.read_text() == "GOOD DECK\n"
+    assert out.read_text() == "GOOD OUTPUT\n"
+    assert _leftovers(tmp_path) == []
+    script.write_text("LET(X(1,1) = A); PUNCH_F(X(1,1)); PRINT_OUT(X(1,1));\n")
+    assert main(["run", str(script), "--punch", str(deck), "-o", str(out), "--print",
+                 "linear"]) == 0
+    assert deck.read_text() == "      X(1,1)=A\n"
+    assert out.read_text() == "X(1,1) = A\n"
+    assert capsys.readouterr().out == ""
+    assert _leftovers(tmp_path) == []
+
+
+def test_unwritable_output_is_one_line(tmp_path, capsys):
+    script = tmp_path / "p.formac"
+    script.write_text("LET(A = 1); PRINT_OUT(A);")
+    target = tmp_path / "no" / "such" / "out.txt"
+    assert main(["run", str(script), "-o", str(target)]) == 2
+    assert capsys.readouterr().err == (f"{script}:1:1: cannot write {target}: "
+                                       "No such file or directory\n")
+
+
+def test_punch_without_the_fortran_printer_is_an_error(tmp_path, monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "formac.printing.fortran", None)  # import fails
+    deck = tmp_path / "deck.f"
+    deck.write_text("GOOD DECK\n")
+    script = tmp_path / "p.formac"
+    script.write_text("LET(X(1,1) = A); PUNCH_F(X(1,1));")
+    assert main(["run", str(script), "--punch", str(deck)]) == 2
+    assert "formac.printing.fortran) is not available" in capsys.readouterr().err
+    assert deck.read_text() == "GOOD DECK\n"
+
+
+def test_width_option(appendix_a, capsys):
+    assert main(["run", appendix_a, "--width", "50"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert max(len(line) for line in lines) <= 50
+    assert len(lines) > 63 * 2
+
+
+def test_bad_width_is_a_usage_error(capsys):
+    with pytest.raises(SystemExit) as info:
+        main(["run", "x.formac", "--width", "5"])
+    assert info.value.code == 2
+
+
+def test_trace(appendix_a, capsys):
+    assert main(["run", appendix_a, "--trace", "--print", "linear"]) == 0
+    out = capsys.readouterr().out
+    assert f"{appendix_a}:23: P1(1) = 2\n" in out
+    assert f"{appendix_a}:30: DIFF(U(4)) = CHAIN(UD(4))\n" in out
+    assert f"{appendix_a}:36: OB(2) = U(2).(T)\n" in out
+
+
+def test_max_steps(appendix_a, capsys):
+    assert main(["run", appendix_a, "--max-steps", "100"]) == 2
+    assert "the script ran more than 100 steps" in capsys.readouterr().err
+
+
+def test_repl_subprocess():
+    proc = _python("repl", "--print", "linear",
+                   input_text="LET(A = (X+1)**2);\nEXPAND(A);\nLET(B = 1/0);\nquit\n")
+    assert proc.returncode == 0
+    assert proc.stdout == "A = (1+X)**2\n1+2*X+X**2\n"
+    assert proc.stderr == "<repl>:3:10: division by zero\n"
+
+
+@pytest.mark.skipif(shutil.which("formac") is None, reason="console script not installed")
+def test_console_script(capfd):
+    proc = subprocess.run(["formac", "run", str(VALID / "paper_examples.formac"), "--print",
+                           "linear"], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0
+    assert proc.stdout == (VALID / "paper_examples.linear").read_text()
