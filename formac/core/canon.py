@@ -27,10 +27,23 @@ Valid and invalid forms (see :mod:`formac.core.term` for the data model)::
 from __future__ import annotations
 
 from fractions import Fraction
+from math import gcd
 
 from formac.core import numbers
 from formac.core.functions import spec
-from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, make, set_coeff_rest
+from formac.core.term import (
+    ADD,
+    FN,
+    IMPL,
+    MUL,
+    NUM,
+    POW,
+    SYM,
+    Term,
+    make,
+    set_coeff_rest,
+    set_content,
+)
 from formac.errors import FormacEvalError
 
 __all__ = [
@@ -195,9 +208,65 @@ def _int_exp(e):
     return _norm(e)
 
 
+def content(s: Term) -> tuple:
+    """``(k, p)`` with ``s = k*p`` for a sum ``s``: ``p`` has coprime integer-ratio
+    coefficients and a positive leading coefficient (the constant if nonzero,
+    else the first term's).  ``2*A+4*B`` -> ``(2, A+2*B)``; ``-A-B`` ->
+    ``(-1, A+B)``.  Sums with float coefficients are left as they are."""
+    ct = s._ct
+    if ct is not None:
+        return ct
+    const, pairs = s.args
+    coeffs = [c for _, c in pairs]
+    if const != 0:
+        coeffs.append(const)
+    if any(type(c) is float for c in coeffs):
+        ct = (1, s)
+    else:
+        num_g = 0
+        den_l = 1
+        for c in coeffs:
+            if type(c) is Fraction:
+                num_g = gcd(num_g, c.numerator)
+                den_l = den_l * c.denominator // gcd(den_l, c.denominator)
+            else:
+                num_g = gcd(num_g, c)
+        k = Fraction(num_g, den_l)
+        lead = const if const != 0 else pairs[0][1]
+        if lead < 0:
+            k = -k
+        k = _norm(k)
+        if k == 1:
+            ct = (1, s)
+        else:
+            p = make(ADD, (_norm(Fraction(const) / k) if const != 0 else 0,
+                           tuple((t, _norm(Fraction(c) / k)) for t, c in pairs)))
+            set_content(p, (1, p))
+            ct = (k, p)
+    set_content(s, ct)
+    return ct
+
+
 def _build_mul(coeff, d: dict) -> Term:
     if coeff == 0:
         return num(coeff) if type(coeff) is float else ZERO
+    # a sum that is a factor of a product is made primitive, its content going to
+    # the coefficient: (2*A+2*B)*C is 2*C*(A+B) however it was built, and
+    # (A+B)*(-A-B) is -(A+B)**2 (but a number times one sum is distributed below)
+    if len(d) > 1 or (len(d) == 1 and next(iter(d.values())) != 1):
+        for b, e in [(b, e) for b, e in d.items() if b.head is ADD and type(e) is int]:
+            k, prim = content(b)
+            if k != 1 and e != 0:
+                del d[b]
+                coeff = coeff * numbers.power(k, e)
+                d[prim] = d.get(prim, 0) + e
+    # (A**N)**2 is A**(2*N): a symbolic power never stands in a product raised to
+    # another integer, so x*x and x**2 give the same term
+    folded = [(b, e) for b, e in d.items() if b.head is POW and type(e) is int and e != 1
+              and e != 0]
+    for b, e in folded:
+        del d[b]
+        coeff = mul_into(coeff, d, power(b.args[0], mul(b.args[1], num(e))))
     pairs = []
     for b, e in d.items():
         if e == 0:
@@ -372,7 +441,10 @@ def fn(name: str, *args) -> Term:
     if a.head is NUM:
         v = a.args[0]
         if type(v) is float:
-            return num(float(sp.fl(v)))
+            try:
+                return num(float(sp.fl(v)))
+            except (OverflowError, ValueError) as e:
+                raise FormacEvalError(f"{name}({v!r}): {e}") from None
         if v in sp.exact:
             return num(sp.exact[v])
     if sp.parity is not None and is_negative(a):

@@ -6,7 +6,21 @@ from __future__ import annotations
 from fractions import Fraction
 from numbers import Rational
 
-from formac.errors import FormacZeroDivisionError
+from formac.errors import FormacEvalError, FormacZeroDivisionError
+
+#: Exact results larger than this many bits are refused (``9**9**9`` would
+#: otherwise run for hours): a script error, not a hang.
+MAX_BITS = 1 << 22
+
+
+def _check_size(base, exp: int) -> None:
+    if exp > 1:
+        b = abs(base)
+        bits = max(b.numerator.bit_length(), b.denominator.bit_length()) if type(b) is Fraction \
+            else b.bit_length()
+        if bits > 1 and (bits - 1) * exp > MAX_BITS:
+            raise FormacEvalError(f"the exact value of {base}**{exp} has more than "
+                                  f"{MAX_BITS} bits")
 
 Number = int | Fraction | float
 
@@ -73,10 +87,14 @@ def power(base: Number, exp: Number) -> Number | None:
             raise FormacZeroDivisionError("0 raised to a negative power")
         if base < 0 and type(exp) is float and not float(exp).is_integer():
             return None
-        return float(base) ** exp
+        try:
+            return float(base) ** exp
+        except OverflowError:
+            raise FormacEvalError(f"{base}**{exp} overflows a float") from None
     if type(exp) is int:
         if base == 0 and exp < 0:
             raise FormacZeroDivisionError("0 raised to a negative power")
+        _check_size(base, abs(exp))
         if exp >= 0:
             return normalize(Fraction(base) ** exp) if type(base) is Fraction else base**exp
         return normalize(Fraction(1) / Fraction(base) ** (-exp))

@@ -40,9 +40,12 @@ digest only by a 2**-61 accident.
 
 from __future__ import annotations
 
+import math
 import struct
 from fractions import Fraction
 from weakref import KeyedRef, WeakValueDictionary
+
+from formac.errors import FormacEvalError
 
 __all__ = ["ADD", "FN", "IMPL", "MUL", "NUM", "POW", "SYM", "Term", "number_digest"]
 
@@ -104,7 +107,8 @@ class Term:
     of :mod:`formac.core.canon` (or :func:`formac.parse`), not with ``Term()``.
     """
 
-    __slots__ = ("__weakref__", "_cr", "_okey", "_xp", "args", "digest", "fid", "head", "mask")
+    __slots__ = ("__weakref__", "_cr", "_ct", "_okey", "_xp", "args", "digest", "fid", "head",
+                 "mask")
 
     head: str
     args: tuple
@@ -160,6 +164,10 @@ class Term:
         return k
 
 
+def _finite(v) -> bool:
+    return type(v) is not float or math.isfinite(v)
+
+
 def make(head: str, args: tuple) -> Term:
     """Intern ``Term(head, args)`` without any simplification (raw constructor)."""
     # Terms hash and compare by identity (in C), so (head, args) is a cheap key.
@@ -172,10 +180,14 @@ def make(head: str, args: tuple) -> Term:
             # 1.0 == 1 and 0.5 == Fraction(1, 2) in Python: keep float terms apart.
             floats = (type(args[0]) is float, *(type(c) is float for _, c in pairs))
             key = (head, args, floats)
+            if not all(map(_finite, (args[0], *(c for _, c in pairs)))):
+                raise FormacEvalError("a float coefficient is not finite (overflow?)")
     elif head is NUM:
         key = (head, type(args[0]), args[0])
         if type(args[0]) is float:
             _floats_seen = True
+            if not math.isfinite(args[0]):
+                raise FormacEvalError(f"{args[0]} is not a finite number (a float overflowed?)")
     wr = _data.get(key)
     if wr is not None:
         t = wr()
@@ -186,6 +198,7 @@ def make(head: str, args: tuple) -> Term:
     _set(t, "args", args)
     _set(t, "_okey", None)
     _set(t, "_cr", None)
+    _set(t, "_ct", None)
     _set(t, "_xp", False)
     # Digests combine ints only (hash() of ints and tuples of ints does not depend
     # on PYTHONHASHSEED); names go through the FNV digest of their UTF-8 bytes.
@@ -226,6 +239,11 @@ def make(head: str, args: tuple) -> Term:
     _set(t, "fid", fid)
     _data[key] = KeyedRef(t, _remove, key)
     return t
+
+
+def set_content(t: Term, value: tuple) -> None:
+    """Cache ``(content, primitive sum)`` of a sum (used by :mod:`formac.core.canon`)."""
+    _set(t, "_ct", value)
 
 
 def set_okey(t: Term, value: tuple) -> None:

@@ -29,7 +29,7 @@ def _pow(b, e):
     except ZeroDivisionError:
         raise FormacEvalError("EVAL: 0 raised to a negative power") from None
     if isinstance(v, complex):
-        raise FormacEvalError(f"EVAL: {b}**{e} is not real")
+        raise FormacEvalError(f"EVAL: ({b})**({e}) is not real")
     return v
 
 

@@ -78,7 +78,12 @@ def _factor_items(b: Term, e) -> list:
 
 
 def _product_items(coeff, pairs) -> tuple[bool, list]:
-    """(negative, pieces) for coeff * prod(b**e) printed as a magnitude."""
+    """(negative, pieces) for coeff * prod(b**e) printed as a magnitude.
+
+    A product whose numerator is a single sum, like ``2*(A+B)/C``, is printed
+    ``2*((A+B)/C)``: read left to right, ``2*(A+B)`` would first be distributed
+    (``2*A+2*B``) and give a different product.
+    """
     negative = coeff < 0
     mag = -coeff if negative else coeff
     if type(mag) is Fraction:
@@ -87,11 +92,21 @@ def _product_items(coeff, pairs) -> tuple[bool, list]:
         cnum, cden = mag, 1
     numer = [(b, e) for b, e in pairs if e > 0]
     denom = [(b, -e) for b, e in pairs if e < 0]
+    lone_sum = (len(numer) == 1 and numer[0][0].head is ADD and numer[0][1] == 1
+                and (denom or cden != 1))
     items: list = []
     if cnum != 1 or type(cnum) is float or not numer:
         items.append(number_text(cnum))
+        if lone_sum:
+            items += ["*", "("]
+            lone_sum = False
+            wrap = True
+        else:
+            wrap = False
+    else:
+        wrap = False
     for b, e in numer:
-        if items:
+        if items and items[-1] != "(":
             items.append("*")
         items.extend(_factor_items(b, e))
     nden = len(denom) + (cden != 1)
@@ -107,14 +122,14 @@ def _product_items(coeff, pairs) -> tuple[bool, list]:
             if not first:
                 items.append("*")
             first = False
-            if nden == 1:
-                # a lone denominator factor must not be a bare product or a power
-                # that would re-associate: 1/A**2 is fine, 1/(A*B) handled above
-                items.extend(_factor_items(b, e))
-            else:
-                items.extend(_factor_items(b, e))
+            items.extend(_factor_items(b, e))
         if nden > 1:
             items.append(")")
+    if wrap:
+        items.append(")")
+    if lone_sum and negative:
+        # -(A+B)/C: a unary minus in front would distribute over the sum alone
+        items = ["(", *items, ")"]
     return negative, items
 
 

@@ -17,6 +17,7 @@ import pytest
 import formac
 from formac import NoRuleError, num, parse, sym
 from formac.core.term import FN, make
+from formac.errors import FormacEvalError
 from formac.printing import fortran
 from tests.printing.helpers import long_sum, rotor_assignments
 
@@ -210,7 +211,8 @@ def test_name_errors():
         fortran.subroutine([("Z", parse("OMEGA12"))], target="fortran66")
     with pytest.raises(NoRuleError, match="reserved"):
         fortran.subroutine([("Z", parse("SIN+1"))])
-    with pytest.raises(NoRuleError, match=r"not finite|no constant"):
+    # a non-finite float cannot even become a term, so no deck can hold one
+    with pytest.raises(FormacEvalError, match="not a finite number"):
         fortran.expression(num(float("inf")) * sym("A"))
 
 
