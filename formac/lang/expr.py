@@ -134,6 +134,13 @@ def parse_expr(ts: list, i: int, src: str, source: str | None = None) -> tuple[i
             elif _is_op(tok, "("):
                 open_frame("paren", tok.pos)
                 i += 1
+            elif (_is_op(tok, ")") and f.kind == "group" and f.items == 0
+                  and len(out) == f.item_start and _is_op(ts[i + 1], "(")):
+                # Q()(1).(T): an empty subscript list, then derivative orders
+                frames.pop()
+                f.groups.append((0, True))
+                open_frame("group2", f.pos, f.name, f.groups)
+                i += 2
             else:
                 what = "the end of the input" if tok.kind == "END" else repr(tok.text)
                 raise syntax_error(src, tok.pos, f"expected an expression, found {what}", source)

@@ -242,6 +242,8 @@ def _cover_all(targets: list, cands: list, index: dict, full: bool) -> dict:
                     if n is m or (best is not None and (-len(n.args[1]), index[n]) >= best[0]):
                         continue
                     npairs = n.args[1]
+                    if len(npairs) == len(pairs) and index[n] > index.get(m, -1):
+                        continue  # equal sizes (A**2 and A**-2) cover only one way: no cycle
                     if not full and len(npairs) == len(rest) and not used and coeff == 0:
                         continue  # a sum is not rewritten as one other sum
                     for sign in (1, -1):

@@ -133,7 +133,7 @@ def _product_items(coeff, pairs) -> tuple[bool, list]:
     return negative, items
 
 
-def _items(t: Term, subscripted) -> list:
+def _items(t: Term, subscripted, clash=frozenset()) -> list:
     """The pieces of ``t`` (strings and (child, context) pairs), in order."""
     h = t.head
     a = t.args
@@ -157,7 +157,9 @@ def _items(t: Term, subscripted) -> list:
             if any(orders) or name not in subscripted:
                 text += "(" + ",".join(map(str, orders)) + ")"
         elif any(orders):
-            text += "(" + ",".join(map(str, orders)) + ")"
+            # Q(1).(T) would read as the function Q(1) if Q is also subscripted
+            # somewhere: then the empty subscript list says "no subscripts"
+            text += ("()" if name in clash else "") + "(" + ",".join(map(str, orders)) + ")"
         items = [text + ".("]
         for i, x in enumerate(a[2:]):
             if i:
@@ -187,8 +189,24 @@ def _items(t: Term, subscripted) -> list:
     return items
 
 
+def _subscripted_in(t: Term) -> set:
+    """Names ``t`` uses with subscripts (as names or implicit-function bases)."""
+    from formac.core.graph import postorder
+
+    found = set()
+    for x in postorder(t):
+        if x.head is SYM and x.args[1]:
+            found.add(x.args[0])
+        elif x.head is IMPL and x.args[0].args[1]:
+            found.add(x.args[0].args[0])
+    return found
+
+
 def linear(t: Term, subscripted=frozenset()) -> str:
     """The one-line form of ``t``."""
+    clash = frozenset()
+    if t.mask:  # it holds kernels: find names used with subscripts
+        clash = frozenset(subscripted) | _subscripted_in(t)
     out: list[str] = []
     stack: list = [(t, _TOP)]
     push = stack.append
@@ -201,7 +219,7 @@ def linear(t: Term, subscripted=frozenset()) -> str:
         parens = _needs_parens(x, ctx)
         if parens:
             push(")")
-        for piece in reversed(_items(x, subscripted)):
+        for piece in reversed(_items(x, subscripted, clash)):
             push(piece)
         if parens:
             push("(")
