@@ -154,6 +154,19 @@ class Resolver:
         return err.located(self.source, line, col)
 
 
+class _Chain(list):
+    """Operands of a run of ``+``/``-`` (or of ``*``) still being collected, so a
+    long sum is canonicalised once (``add_seq``), not once per ``+``."""
+
+    __slots__ = ("op",)
+
+
+def _value(x) -> Term:
+    if type(x) is _Chain:
+        return canon.add_seq(x) if x.op == "+" else canon.mul_seq(x)
+    return x
+
+
 def run(expr: Expr, res: Resolver) -> Term:
     """The value of ``expr`` (a :class:`~formac.lang.expr.Expr`) under ``res``."""
     st: list = []
@@ -168,28 +181,32 @@ def run(expr: Expr, res: Resolver) -> Term:
                 _, pos, name, sizes, literal, nimpl = ins
                 iargs = None
                 if nimpl >= 0:
-                    iargs = st[len(st) - nimpl:]
+                    iargs = [_value(x) for x in st[len(st) - nimpl:]]
                     del st[len(st) - nimpl:]
                 groups: list = []
                 for size in reversed(sizes):
-                    groups.append(st[len(st) - size:])
+                    groups.append([_value(x) for x in st[len(st) - size:]])
                     del st[len(st) - size:]
                 groups.reverse()
                 push(res.ref(name, sizes, literal, groups, iargs, pos))
             elif op == "neg":
-                st[-1] = canon.neg(st[-1])
+                st[-1] = canon.neg(_value(st[-1]))
             elif op == "str":
                 push(res.string(ins[2], ins[1]))
             else:
-                b = pop()
+                b = _value(pop())
                 a = pop()
-                if op == "+":
-                    push(canon.add(a, b))
-                elif op == "-":
-                    push(canon.sub(a, b))
-                elif op == "*":
-                    push(canon.mul(a, b))
-                elif op == "/":
+                if op == "+" or op == "-" or op == "*":
+                    kind = "*" if op == "*" else "+"
+                    if type(a) is not _Chain or a.op != kind:
+                        chain = _Chain([_value(a)])
+                        chain.op = kind
+                        a = chain
+                    a.append(canon.neg(b) if op == "-" else b)
+                    push(a)
+                    continue
+                a = _value(a)
+                if op == "/":
                     push(canon.div(a, b))
                 else:
                     push(canon.power(a, b))
@@ -197,4 +214,7 @@ def run(expr: Expr, res: Resolver) -> Term:
             raise res.locate(e, ins[1]) from None
         except RecursionError:  # pragma: no cover - defensive
             raise res.locate(FormacEvalError("expression too deep"), ins[1]) from None
-    return st[0]
+    try:
+        return _value(st[0])
+    except FormacError as e:
+        raise res.locate(e, expr.pos) from None

@@ -130,9 +130,8 @@ class Interpreter(Resolver):
         Show the value of every LET item as it is assigned (the REPL does);
         echoed values are not recorded in ``outputs``.
     make_cards : bool
-        Turn every PUNCH_F into FORTRAN cards (``cards``) as it runs, with
-        ``formac.printing.fortran.statement_cards`` when that printer exists;
-        False only records the ``punched`` pairs.
+        Kept for compatibility: the FORTRAN cards of the PUNCH_F statements
+        (``cards``) are made when first asked for, from the ``punched`` pairs.
 
     Examples
     --------
@@ -168,7 +167,7 @@ class Interpreter(Resolver):
         self.outputs: list[tuple[str | None, Term]] = []
         self.printed: list[tuple[str | None, Term]] = []
         self.punched: list[tuple[str, Term]] = []
-        self.cards: list[str] = []
+        self._cards: list[str] | None = None
         self._workdir: str | None = None
         self._finalizer = None
         self._nsaved = 0
@@ -535,11 +534,16 @@ class Interpreter(Resolver):
     def punch(self, label: str, value: Term) -> None:
         self.outputs.append((label, value))
         self.punched.append((label, value))
-        if not self.make_cards:
-            return
-        make_cards = _statement_cards()
-        if make_cards is not None:
-            self.cards.extend(make_cards(label, value))
+        self._cards = None
+
+    @property
+    def cards(self) -> list[str]:
+        """The FORTRAN cards of every PUNCH_F so far (made on first use)."""
+        if self._cards is None:
+            make_cards = _statement_cards()
+            self._cards = [] if make_cards is None else [
+                card for label, value in self.punched for card in make_cards(label, value)]
+        return self._cards
 
 
 def _statement_cards():

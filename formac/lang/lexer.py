@@ -7,17 +7,13 @@ positions are reported the same way everywhere.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 
 from formac.errors import FormacSyntaxError
 
 __all__ = ["Token", "line_col", "syntax_error", "tokenize"]
 
-NAME_START = frozenset("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz_#@$")
-NAME_CHARS = NAME_START | frozenset("0123456789")
-DIGITS = frozenset("0123456789")
-WS = frozenset(" \t\r\n\f\v")
-PUNCT = frozenset("+-*/(),;=:.")
 
 
 @dataclass(frozen=True, slots=True)
@@ -42,77 +38,50 @@ def syntax_error(src: str, pos: int, msg: str, source: str | None = None) -> For
     return FormacSyntaxError(msg, source=source, line=line, column=col)
 
 
-def _number(src: str, i: int) -> tuple[int, Token]:
-    start = i
-    n = len(src)
-    is_real = False
-    while i < n and src[i] in DIGITS:
-        i += 1
-    if i < n and src[i] == "." and not (i + 1 < n and src[i + 1] == "("):
-        # "1." and "1.5" are reals; "Q.(" never starts with a digit
-        is_real = True
-        i += 1
-        while i < n and src[i] in DIGITS:
-            i += 1
-    if i < n and src[i] in "EeDd":
-        j = i + 1
-        if j < n and src[j] in "+-":
-            j += 1
-        if j < n and src[j] in DIGITS:
-            is_real = True
-            i = j
-            while i < n and src[i] in DIGITS:
-                i += 1
-    text = src[start:i]
-    if text == ".":
-        raise syntax_error(src, start, "expected a digit after '.'")
-    if is_real:
-        value = float(text.replace("D", "E").replace("d", "e"))
-        return i, Token("REAL", text, start, value)
-    return i, Token("INT", text, start, int(text))
+_TOKEN = re.compile(
+    r"""
+    (?P<ws>\s+)
+  | (?P<comment>/\*.*?\*/)
+  | (?P<opencomment>/\*)
+  | (?P<name>[A-Za-z_#@$][A-Za-z0-9_#@$]*)
+  | (?P<real>(?:\d+\.(?!\()\d*|\.\d+)(?:[EeDd][+-]?\d+)?|\d+[EeDd][+-]?\d+)
+  | (?P<int>\d+)
+  | (?P<str>"[^"]*"|'[^']*')
+  | (?P<op>\*\*|[-+*/(),;=:.])
+    """,
+    re.VERBOSE | re.DOTALL,
+)
 
 
 def tokenize(src: str, source: str | None = None) -> list[Token]:
     """Split ``src`` into tokens; comments ``/* ... */`` and blanks are dropped."""
     out: list[Token] = []
+    append = out.append
+    match = _TOKEN.match
     i = 0
     n = len(src)
-    try:
-        while i < n:
+    while i < n:
+        m = match(src, i)
+        if m is None:
             c = src[i]
-            if c in WS:
-                i += 1
-            elif c == "/" and src.startswith("/*", i):
-                end = src.find("*/", i + 2)
-                if end < 0:
-                    raise syntax_error(src, i, "comment '/*' is never closed by '*/'", source)
-                i = end + 2
-            elif c in NAME_START:
-                j = i + 1
-                while j < n and src[j] in NAME_CHARS:
-                    j += 1
-                out.append(Token("NAME", src[i:j], i))
-                i = j
-            elif c in DIGITS or (c == "." and i + 1 < n and src[i + 1] in DIGITS):
-                i, tok = _number(src, i)
-                out.append(tok)
-            elif c == '"' or c == "'":
-                end = src.find(c, i + 1)
-                if end < 0:
-                    raise syntax_error(src, i, f"string starting with {c} is never closed", source)
-                out.append(Token("STR", src[i + 1 : end], i, src[i + 1 : end]))
-                i = end + 1
-            elif c == "*" and src.startswith("**", i):
-                out.append(Token("OP", "**", i))
-                i += 2
-            elif c in PUNCT:
-                out.append(Token("OP", c, i))
-                i += 1
-            else:
-                raise syntax_error(src, i, f"unexpected character {c!r}", source)
-    except FormacSyntaxError as e:
-        if e.source is None and source is not None:
-            raise e.located(source, e.line, e.column) from None
-        raise
-    out.append(Token("END", "", n))
+            if c == '"' or c == "'":
+                raise syntax_error(src, i, f"string starting with {c} is never closed", source)
+            raise syntax_error(src, i, f"unexpected character {c!r}", source)
+        kind = m.lastgroup
+        j = m.end()
+        if kind == "opencomment":
+            raise syntax_error(src, i, "comment '/*' is never closed by '*/'", source)
+        if kind == "name":
+            append(Token("NAME", m.group(), i))
+        elif kind == "op":
+            append(Token("OP", m.group(), i))
+        elif kind == "int":
+            append(Token("INT", m.group(), i, int(m.group())))
+        elif kind == "real":
+            text = m.group()
+            append(Token("REAL", text, i, float(text.replace("D", "E").replace("d", "e"))))
+        elif kind == "str":
+            append(Token("STR", m.group()[1:-1], i, m.group()[1:-1]))
+        i = j
+    append(Token("END", "", n))
     return out
