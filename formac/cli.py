@@ -5,6 +5,8 @@
     formac run FILE.formac [--print 2d|linear] [--width N] [--punch DECK]
                            [--output FILE] [--trace] [--max-steps N] [--debug]
     formac check FILE.formac          parse only
+    formac emit FILE.formac --lang f77|f77d|pli|plid|c|numpy [--cse] [-o OUT]
+                                      the PUNCH_F'd values as one routine
     formac repl [--print 2d|linear] [--width N] [--trace] [--debug]
 
 Every error is one line ``FILE:LINE:COLUMN: message`` on stderr and exit
@@ -89,6 +91,15 @@ def _parser() -> argparse.ArgumentParser:
 
     q = sub.add_parser("repl", help="type statements one at a time")
     printing(q)
+
+    e = sub.add_parser("emit", help="run a script and write its PUNCH_F'd values as one "
+                                    "routine in another language")
+    e.add_argument("file")
+    e.add_argument("--lang", required=True, choices=("f77", "f77d", "pli", "plid", "c", "numpy"))
+    e.add_argument("--cse", action="store_true", help="shared subexpressions as temporaries")
+    e.add_argument("--name", help="the routine's name (default ROTOR / rotor)")
+    e.add_argument("-o", "--output", metavar="OUT", help="write to OUT instead of stdout")
+    e.add_argument("--debug", action="store_true", help="show Python tracebacks")
     return p
 
 
@@ -175,6 +186,32 @@ def _cmd_run(args) -> int:
     return EXIT_OK
 
 
+def _cmd_emit(args) -> int:
+    import io
+
+    from formac.lang.interp import Interpreter
+    from formac.lang.parser import parse_program
+    from formac.printing.emit import emit
+
+    interp = Interpreter(printer="linear", out=io.StringIO())
+    try:
+        program = parse_program(_read_script(args.file), args.file)
+        interp.run(program)
+        if not interp.punched:
+            raise FormacError("the script punches nothing (no PUNCH_F): nothing to emit",
+                              source=args.file, line=1, column=1)
+        text = emit(args.lang, interp.punched, cse=args.cse, name=args.name)
+        if args.output:
+            _write(args.output, text, args.file)
+        else:
+            sys.stdout.write(text)
+    except Exception as e:
+        return _report(e, args.file, args.debug)
+    finally:
+        interp.close()
+    return EXIT_OK
+
+
 def _cmd_repl(args) -> int:
     from formac.lang.interp import Interpreter
     from formac.lang.repl import repl
@@ -191,4 +228,6 @@ def main(argv=None) -> int:
         return _cmd_run(args)
     if args.command == "check":
         return _cmd_check(args)
+    if args.command == "emit":
+        return _cmd_emit(args)
     return _cmd_repl(args)

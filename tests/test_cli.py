@@ -226,3 +226,27 @@ def test_console_script(capfd):
                            "linear"], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0
     assert proc.stdout == (VALID / "paper_examples.linear").read_text()
+
+
+def test_emit_writes_a_routine_for_the_punched_values(tmp_path):
+    import subprocess as sp
+    import sys as _sys
+
+    script = tmp_path / "s.formac"
+    script.write_text("LET(Z = (A+B)**2*C); PUNCH_F(Z);")
+    out = tmp_path / "z.py"
+    r = sp.run([_sys.executable, "-m", "formac", "emit", str(script), "--lang", "numpy",
+                "-o", str(out)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    ns: dict = {}
+    exec(out.read_text(), ns)
+    # (2+3)**2 * 7 = 175
+    assert ns["rotor"](2.0, 3.0, 7.0) == (175.0,)
+    r = sp.run([_sys.executable, "-m", "formac", "emit", str(script), "--lang", "cobol"],
+               capture_output=True, text=True)
+    assert r.returncode == 2
+    empty = tmp_path / "e.formac"
+    empty.write_text("LET(Z = A);")
+    r = sp.run([_sys.executable, "-m", "formac", "emit", str(empty), "--lang", "c"],
+               capture_output=True, text=True)
+    assert r.returncode == 2 and "e.formac:1:1: the script punches nothing" in r.stderr
