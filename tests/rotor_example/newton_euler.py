@@ -178,6 +178,26 @@ def _partial_velocities(q, p):
     return tuple(np.array(column) for column in zip(*rows, strict=True))
 
 
+def partial_velocities(q, params):
+    """Return the partial velocities of ``w_B, w_R, v_B*, v_R*`` (public form).
+
+    Parameters
+    ----------
+    q : float
+        Hinge angle.
+    params : dict
+        System parameters (see :func:`xy_newton_euler`).
+
+    Returns
+    -------
+    tuple of ndarray, each shape (7, 3)
+        Row ``r`` is the partial velocity with respect to ``u_{r+1}``; the
+        generalized active force of a couple ``T`` on B is ``pw_b @ T``, of a
+        force ``F`` at R* ``pv_r @ F`` (Eq. 23's pattern).
+    """
+    return _partial_velocities(q, _params(params))
+
+
 def kane_residual(q, u, udot, params):
     """Evaluate ``E_r = F_r + F*_r`` (Eqs. 17-25) for ``r = 1..7``.
 
