@@ -3,7 +3,12 @@
 :func:`integrate` wraps :func:`scipy.integrate.solve_ivp` (methods ``"RK45"``,
 ``"DOP853"``, ``"LSODA"``, ``"Radau"``, ``"BDF"``, ``"RK23"``) and adds a
 classical fixed-step fourth-order Runge-Kutta method ``"RK4"``, the kind of
-integrator the 1977 paper's FORTRAN decks would have been run with.
+integrator the 1977 paper's FORTRAN decks would have been run with, and the
+structure-preserving fixed-step ``"LieRK4"`` of :mod:`rotor_example.geometric`
+(a commutator-free Lie-group RK4 that keeps the Euler parameters on the unit
+sphere without projection; it needs ``step`` and the ``quaternion`` index,
+and is listed in :data:`GEOMETRIC_METHODS`, not in :data:`METHODS`, because it
+only applies to states that carry a quaternion).
 
 It never raises because an integration failed: the returned
 :class:`IntegrationResult` carries a negative ``status`` and a ``message``
@@ -21,6 +26,7 @@ Two hooks act between accepted steps:
 * ``progress(t)`` is called after every accepted step.
 """
 
+import math
 from dataclasses import dataclass
 from itertools import pairwise
 
@@ -36,10 +42,16 @@ SCIPY_METHODS = {
     "RK23": RK23,
 }
 METHODS = (*SCIPY_METHODS, "RK4")
+#: Methods that need a quaternion block in the state (see rotor_example.geometric).
+GEOMETRIC_METHODS = ("LieRK4",)
+FIXED_STEP_METHODS = ("RK4", "LieRK4")
 
 SUCCESS = 0
 SOLVER_FAILED = -1
 NON_FINITE = -2
+UNSTABLE_STEP = -4  # (-3 is the rotor model's singular X)
+#: RK4's stability boundary on the imaginary axis, 2 sqrt(2): |R(i y)| > 1 beyond it.
+RK4_BOUNDARY = 2.0 * 2.0**0.5
 
 _DONE = "The solver successfully reached the end of the integration interval."
 
@@ -57,7 +69,8 @@ class IntegrationResult:
         States at ``t`` (one column per time, as in ``solve_ivp``).
     status : int
         ``0`` success, ``-1`` the solver failed (e.g. step size too small),
-        ``-2`` the state or its derivative became non-finite.
+        ``-2`` the state or its derivative became non-finite, ``-4`` a
+        fixed step beyond the stability limit (``check_stability``).
     message : str
         Human-readable description of the outcome.
     nfev : int
@@ -88,6 +101,8 @@ def integrate(
     progress=None,
     *,
     step=None,
+    quaternion=None,
+    check_stability=False,
 ):
     """Integrate ``y' = rhs(t, y)`` from ``t_span[0]`` to ``t_span[1]``.
 
@@ -101,7 +116,8 @@ def integrate(
         Initial state (finite).
     method : str
         One of ``"RK45"``, ``"DOP853"``, ``"LSODA"``, ``"Radau"``, ``"BDF"``,
-        ``"RK23"`` (adaptive, SciPy) or ``"RK4"`` (fixed step ``step``).
+        ``"RK23"`` (adaptive, SciPy), ``"RK4"`` (fixed step ``step``) or
+        ``"LieRK4"`` (fixed step ``step``, quaternion block at ``quaternion``).
     rtol, atol : float
         Relative (``> 0``) and absolute (``>= 0``, scalar or shape ``(n,)``)
         tolerances of the adaptive methods; validated but unused by ``"RK4"``.
@@ -116,8 +132,24 @@ def integrate(
     progress : callable, optional
         ``progress(t)`` called after every accepted step.
     step : float, keyword-only
-        Step size, required by (and only allowed with) ``"RK4"``.  The last
-        step is shortened to end exactly at ``t_span[1]``.
+        Step size, required by (and only allowed with) ``"RK4"`` and
+        ``"LieRK4"``.  The last step is shortened to end exactly at
+        ``t_span[1]``.
+    quaternion : int, keyword-only
+        For ``"LieRK4"`` (required, and only allowed there): the index of
+        ``e1`` of the Euler parameters ``e1, e2, e3, e4`` in the state, whose
+        rates must be ``1/2 eps (x) (w, 0)`` (the paper's Eqs. 27-30).
+        ``renormalize`` is not needed, nor allowed, with this method.
+    check_stability : bool, keyword-only
+        For ``"RK4"`` and ``"LieRK4"``: estimate at every step the fastest
+        local rate ``rho`` from the two stages at ``t + h/2`` (the stiffness
+        detection of Hairer & Wanner, *Solving ODEs II*, IV.2:
+        ``h rho ~ 2 |k3 - k2| / |k2 - k1|``) and stop with status ``-4``
+        before the step is taken once ``h rho`` exceeds RK4's stability
+        boundary ``2 sqrt(2)``.  ``|J v| / |v|`` can exceed the spectral
+        radius of a non-normal Jacobian, so the check is conservative: it
+        may stop somewhat below the linear stability limit (where RK4
+        already damps the fastest mode by several percent per step).
 
     Returns
     -------
@@ -129,11 +161,16 @@ def integrate(
     ValueError
         If an argument is invalid; the message names it in backticks.
     """
+    if check_stability and method not in FIXED_STEP_METHODS:
+        raise ValueError(f"`check_stability` is only used by {', '.join(FIXED_STEP_METHODS)}")
+    if method in GEOMETRIC_METHODS or quaternion is not None:
+        return _geometric(rhs, t_span, y0, method, rtol, atol, t_eval, renormalize, progress,
+                          step, quaternion, check_stability)
     t0, t1, y0, atol, t_eval = _validate(
         rhs, t_span, y0, method, rtol, atol, t_eval, renormalize, progress, step
     )
     if method == "RK4":
-        return _rk4(rhs, t0, t1, y0, step, t_eval, renormalize, progress)
+        return _rk4(rhs, t0, t1, y0, step, t_eval, renormalize, progress, check_stability)
     if renormalize is None and progress is None:
         sol = solve_ivp(rhs, (t0, t1), y0, method=method, t_eval=t_eval, rtol=rtol, atol=atol)
         return IntegrationResult(sol.t, sol.y, int(sol.status), sol.message, int(sol.nfev))
@@ -141,12 +178,34 @@ def integrate(
     return _drive(solver, y0, t_eval, renormalize, progress)
 
 
+def _geometric(rhs, t_span, y0, method, rtol, atol, t_eval, renormalize, progress, step,
+               quaternion, check_stability):
+    """Dispatch ``"LieRK4"`` to :mod:`rotor_example.geometric`."""
+    if method not in GEOMETRIC_METHODS:
+        _validate(rhs, t_span, y0, method, rtol, atol, t_eval, renormalize, progress, step)
+        raise ValueError(f"`quaternion` is only used by {', '.join(GEOMETRIC_METHODS)}")
+    if quaternion is None:
+        raise ValueError(f"`quaternion` (the index of e1 in the state) is required by {method!r}")
+    if renormalize is not None:
+        raise ValueError(f"`renormalize` is not needed by {method!r}, which keeps the "
+                         "quaternion at unit norm")
+    if step is None or not (np.isscalar(step) and np.isfinite(step) and step > 0):
+        raise ValueError(f"`step` must be a positive finite number for method {method!r}")
+    # rtol and atol are validated (for a uniform interface) but unused
+    _validate(rhs, t_span, y0, "RK4", rtol, atol, t_eval, None, progress, step)
+    from rotor_example.geometric import lie_rk4
+
+    return lie_rk4(rhs, t_span, y0, step, quaternion, t_eval=t_eval, progress=progress,
+                   check_stability=check_stability)
+
+
 def _validate(rhs, t_span, y0, method, rtol, atol, t_eval, renormalize, progress, step):
     """Check the arguments of :func:`integrate`; return them normalized."""
     if not callable(rhs):
         raise ValueError("`rhs` must be callable")
     if method not in METHODS:
-        raise ValueError(f"`method` must be one of {', '.join(METHODS)}; got {method!r}")
+        raise ValueError(f"`method` must be one of {', '.join(METHODS + GEOMETRIC_METHODS)}; "
+                         f"got {method!r}")
     try:
         t0, t1 = (float(t) for t in t_span)
     except (TypeError, ValueError):
@@ -261,12 +320,32 @@ def _drive(solver, y0, t_eval, renormalize, progress):
             return record.result(SUCCESS, _DONE, solver.nfev)
 
 
+def _beyond_boundary(h, k1, k2, k3):
+    """Whether ``h rho``, ``rho ~ |k3 - k2| / |Y3 - Y2|`` from the two stages at
+    ``t + h/2`` (``Y3 - Y2 = h/2 (k2 - k1)``), exceeds :data:`RK4_BOUNDARY`."""
+    den = float(np.linalg.norm(k2 - k1))
+    num = float(np.linalg.norm(k3 - k2))
+    if not (den > 1e-8 * float(np.linalg.norm(k1))):  # no curvature to measure (or NaN)
+        return not math.isfinite(num)
+    return 2.0 * num > RK4_BOUNDARY * den
+
+
+def _unstable(h, t):
+    return (f"Step {h:.3g} is beyond the stability limit of the fixed-step method at "
+            f"t = {t:.6g}: the fastest local rate times the step exceeds 2 sqrt(2).")
+
+
 def _non_finite(t):
     return f"The state or its derivative became non-finite at t = {t:.6g} (unstable step size?)."
 
 
-def _rk4(rhs, t0, t1, y0, step, t_eval, renormalize, progress):
-    """Classical fixed-step Runge-Kutta integration with blow-up detection."""
+def _rk4(rhs, t0, t1, y0, step, t_eval, renormalize, progress, check_stability=False):
+    """Classical fixed-step Runge-Kutta integration with blow-up detection.
+
+    An ``OverflowError`` raised by ``rhs`` (Python float arithmetic overflows
+    where numpy's returns inf) counts as a non-finite derivative: the result
+    is status ``-2``, not an exception.
+    """
     n_steps = max(1, int(np.ceil((t1 - t0) / step - 1e-9)))
     grid = t0 + step * np.arange(n_steps + 1)
     grid[-1] = t1
@@ -275,7 +354,12 @@ def _rk4(rhs, t0, t1, y0, step, t_eval, renormalize, progress):
     def f(t, y):
         nonlocal nfev
         nfev += 1
-        return np.asarray(rhs(t, y), dtype=float).reshape(y.shape)
+        if not math.isfinite(y.sum()):  # a stage of a blown-up step: do not call rhs
+            return np.full(y.shape, np.nan)
+        try:
+            return np.asarray(rhs(t, y), dtype=float).reshape(y.shape)
+        except (OverflowError, FloatingPointError):  # float arithmetic in rhs overflowed
+            return np.full(y.shape, np.nan)
 
     record = _Recorder(t0, y0, t_eval, renormalize)
     y = y0.copy()
@@ -285,6 +369,8 @@ def _rk4(rhs, t0, t1, y0, step, t_eval, renormalize, progress):
             h = t_new - t_old
             k2 = f(t_old + h / 2, y + h / 2 * f_old)
             k3 = f(t_old + h / 2, y + h / 2 * k2)
+            if check_stability and _beyond_boundary(h, f_old, k2, k3):
+                return record.result(UNSTABLE_STEP, _unstable(h, t_old), nfev)
             k4 = f(t_new, y + h * k3)
             y_new = y + h / 6 * (f_old + 2 * k2 + 2 * k3 + k4)
             if not np.all(np.isfinite(y_new)):
