@@ -312,13 +312,13 @@ class PolyContext:
         if self.has_num_kernel:
             return self._to_term_slow(p)
         ks = self.kernels
-        n = len(ks)
-        order = sorted(range(n), key=lambda i: ks[i].fid)
+        # rank only the kernels p uses (not all of the expansion's: a deep nest of
+        # function arguments would make that quadratic)
+        used = sorted({i for m in p for i, _ in m})
+        order = sorted(used, key=lambda i: ks[i].fid)
         ranked = [ks[i] for i in order]
-        if order != list(range(n)):
-            rank = [0] * n
-            for r, i in enumerate(order):
-                rank[i] = r
+        if order != used or (used and used[-1] != len(used) - 1):
+            rank = {i: r for r, i in enumerate(order)}
             items = [(tuple(sorted([(rank[i], e) for i, e in m])), c) for m, c in p.items()]
         else:
             items = list(p.items())
