@@ -164,6 +164,7 @@ class Interpreter(Resolver):
         self.frames: list[dict[Term, Term]] = []
         self.atomized: set[Term] = set()
         self.saved: dict[Term, str] = {}
+        self._saved_refs: dict = {}
         self.outputs: list[tuple[str | None, Term]] = []
         self.printed: list[tuple[str | None, Term]] = []
         self.punched: list[tuple[str, Term]] = []
@@ -181,6 +182,7 @@ class Interpreter(Resolver):
         self._workdir = None
         self._finalizer = None
         self.saved.clear()
+        self._saved_refs.clear()
 
     def __enter__(self) -> Interpreter:
         return self
@@ -351,6 +353,9 @@ class Interpreter(Resolver):
             f.write(linear(value) + "\n")
         self._forget_saved(name)
         self.saved[name] = path
+        # if the value stays alive anyway (another name or ``outputs`` holds it),
+        # reading it back need not parse the file: keep a weak reference
+        self._saved_refs[name] = weakref.ref(value)
 
     def _restore(self, name: Term) -> Term:
         from formac.lang.parse import parse
@@ -359,11 +364,15 @@ class Interpreter(Resolver):
         with open(path, encoding="utf-8") as f:
             text = f.read()
         os.remove(path)
-        value = parse(text.strip())
+        ref = self._saved_refs.pop(name, None)
+        value = ref() if ref is not None else None
+        if value is None:
+            value = parse(text.strip())
         self.bindings[name] = value
         return value
 
     def _forget_saved(self, name: Term) -> None:
+        self._saved_refs.pop(name, None)
         path = self.saved.pop(name, None)
         if path is not None and os.path.exists(path):
             os.remove(path)
