@@ -141,20 +141,8 @@ def lie_rk4(rhs, t_span, y0, step, quaternion, t_eval=None, progress=None,
     k = _check_quaternion(quaternion, y0)
     y0 = y0.copy()
     y0[k : k + 4] /= np.linalg.norm(y0[k : k + 4])
-    n_steps = max(1, int(np.ceil((t1 - t0) / step - 1e-9)))
-    grid = t0 + step * np.arange(n_steps + 1)
-    grid[-1] = t1
-    nfev = 0
-
-    def f(t, y):
-        nonlocal nfev
-        nfev += 1
-        if not math.isfinite(y.sum()):  # a stage of a blown-up step: do not call rhs
-            return np.full(y.shape, np.nan)
-        try:
-            return np.asarray(rhs(t, y), dtype=float).reshape(y.shape)
-        except (OverflowError, FloatingPointError):  # a blow-up inside rhs: status -2
-            return np.full(y.shape, np.nan)
+    grid = _integ.fixed_grid(t0, t1, step)
+    f = _integ.GuardedRHS(rhs)
 
     def normalize(y):
         y = np.array(y, dtype=float)
@@ -181,7 +169,7 @@ def lie_rk4(rhs, t_span, y0, step, quaternion, t_eval=None, progress=None,
             y3[q] = e3
             k3 = f(t_old + 0.5 * h, y3)
             if check_stability and _integ._beyond_boundary(h, f_old, k2, k3):
-                return record.result(_integ.UNSTABLE_STEP, _integ._unstable(h, t_old), nfev)
+                return record.result(_integ.UNSTABLE_STEP, _integ._unstable(h, t_old), f.nfev)
             w3 = _omega(e3, k3[q].tolist())
             y4 = y + h * k3
             e4 = quat_mul(e2, _exp([c - 0.5 * a for a, c in zip(w1, w3, strict=True)], 0.5 * h))
@@ -195,15 +183,15 @@ def lie_rk4(rhs, t_span, y0, step, quaternion, t_eval=None, progress=None,
                                                                          strict=True)]
             y_new[q] = quat_mul(quat_mul(e1, _exp(wa, 0.5 * h)), _exp(wb, 0.5 * h))
             if not np.all(np.isfinite(y_new)):
-                return record.result(_integ.NON_FINITE, _integ._non_finite(t_new), nfev)
+                return record.result(_integ.NON_FINITE, _integ._non_finite(t_new), f.nfev)
             f_new = f(t_new, y_new)
             if not np.all(np.isfinite(f_new)):
-                return record.result(_integ.NON_FINITE, _integ._non_finite(t_new), nfev)
+                return record.result(_integ.NON_FINITE, _integ._non_finite(t_new), f.nfev)
             record.add(t_new, y_new, _integ._hermite(t_old, t_new, y, y_new, f_old, f_new))
             if progress is not None:
                 progress(t_new)
             y, f_old = y_new, f_new
-    return record.result(_integ.SUCCESS, _integ._DONE, nfev)
+    return record.result(_integ.SUCCESS, _integ._DONE, f.nfev)
 
 
 def _check_step(step, method):

@@ -339,6 +339,35 @@ def _non_finite(t):
     return f"The state or its derivative became non-finite at t = {t:.6g} (unstable step size?)."
 
 
+def fixed_grid(t0: float, t1: float, step: float) -> np.ndarray:
+    """The times of a fixed-step run from t0 to t1: steps of ``step``, the
+    last one shortened to end exactly at t1."""
+    n_steps = max(1, int(np.ceil((t1 - t0) / step - 1e-9)))
+    grid = t0 + step * np.arange(n_steps + 1)
+    grid[-1] = t1
+    return grid
+
+
+class GuardedRHS:
+    """``rhs`` for a fixed-step method: counts calls (``nfev``) and turns a
+    blow-up into NaNs (a non-finite state is not passed on; an
+    ``OverflowError`` of Python float arithmetic inside ``rhs`` gives NaN), so
+    the caller reports status -2 instead of raising."""
+
+    def __init__(self, rhs) -> None:
+        self.rhs = rhs
+        self.nfev = 0
+
+    def __call__(self, t, y):
+        self.nfev += 1
+        if not math.isfinite(y.sum()):  # a stage of a blown-up step: do not call rhs
+            return np.full(y.shape, np.nan)
+        try:
+            return np.asarray(self.rhs(t, y), dtype=float).reshape(y.shape)
+        except (OverflowError, FloatingPointError):
+            return np.full(y.shape, np.nan)
+
+
 def _rk4(rhs, t0, t1, y0, step, t_eval, renormalize, progress, check_stability=False):
     """Classical fixed-step Runge-Kutta integration with blow-up detection.
 
@@ -346,20 +375,8 @@ def _rk4(rhs, t0, t1, y0, step, t_eval, renormalize, progress, check_stability=F
     where numpy's returns inf) counts as a non-finite derivative: the result
     is status ``-2``, not an exception.
     """
-    n_steps = max(1, int(np.ceil((t1 - t0) / step - 1e-9)))
-    grid = t0 + step * np.arange(n_steps + 1)
-    grid[-1] = t1
-    nfev = 0
-
-    def f(t, y):
-        nonlocal nfev
-        nfev += 1
-        if not math.isfinite(y.sum()):  # a stage of a blown-up step: do not call rhs
-            return np.full(y.shape, np.nan)
-        try:
-            return np.asarray(rhs(t, y), dtype=float).reshape(y.shape)
-        except (OverflowError, FloatingPointError):  # float arithmetic in rhs overflowed
-            return np.full(y.shape, np.nan)
+    grid = fixed_grid(t0, t1, step)
+    f = GuardedRHS(rhs)
 
     record = _Recorder(t0, y0, t_eval, renormalize)
     y = y0.copy()
@@ -370,22 +387,22 @@ def _rk4(rhs, t0, t1, y0, step, t_eval, renormalize, progress, check_stability=F
             k2 = f(t_old + h / 2, y + h / 2 * f_old)
             k3 = f(t_old + h / 2, y + h / 2 * k2)
             if check_stability and _beyond_boundary(h, f_old, k2, k3):
-                return record.result(UNSTABLE_STEP, _unstable(h, t_old), nfev)
+                return record.result(UNSTABLE_STEP, _unstable(h, t_old), f.nfev)
             k4 = f(t_new, y + h * k3)
             y_new = y + h / 6 * (f_old + 2 * k2 + 2 * k3 + k4)
             if not np.all(np.isfinite(y_new)):
-                return record.result(NON_FINITE, _non_finite(t_new), nfev)
+                return record.result(NON_FINITE, _non_finite(t_new), f.nfev)
             if renormalize is not None:
                 y_new = np.asarray(renormalize(y_new), dtype=float)
             f_new = f(t_new, y_new)
             if not (np.all(np.isfinite(y_new)) and np.all(np.isfinite(f_new))):
-                return record.result(NON_FINITE, _non_finite(t_new), nfev)
+                return record.result(NON_FINITE, _non_finite(t_new), f.nfev)
             dense = _hermite(t_old, t_new, y, y_new, f_old, f_new)
             record.add(t_new, y_new, dense)
             if progress is not None:
                 progress(t_new)
             y, f_old = y_new, f_new
-    return record.result(SUCCESS, _DONE, nfev)
+    return record.result(SUCCESS, _DONE, f.nfev)
 
 
 def _hermite(t_old, t_new, y_old, y_new, f_old, f_new):

@@ -208,67 +208,57 @@ def parse_do_head(ctx: _Ctx, i: int) -> tuple[int, tuple]:
     return i, (var, start, stop, step)
 
 
-def parse_print_items(ctx: _Ctx, i: int, word: str) -> tuple[int, tuple]:
-    """``(expr; expr; ...)`` of PRINT_OUT / PUNCH_F; an item that is a plain
-    (subscripted) name also keeps its target, for the ``NAME =`` label."""
+def parse_list(ctx: _Ctx, i: int, word: str, parse_item, seps=(";",)) -> tuple[int, list]:
+    """``(item; item; ...)`` after ``word``: the items, and the index after ``)``."""
     i = expect(ctx, i, "(", f"after {word}")
     items = []
     while True:
-        start = i
-        i, e = parse_expression(ctx, i)
-        target = None
-        if ctx.ts[start].kind == "NAME":
-            try:
-                k, t = parse_target(ctx, start)
-            except FormacSyntaxError:
-                k, t = -1, None
-            if k == i:
-                target = t
-        items.append(ast.PrintItem(e, target, ctx.ts[start].pos))
+        i, item = parse_item(ctx, i)
+        items.append(item)
         tok = ctx.ts[i]
-        if is_op(tok, ";"):
+        if tok.kind == "OP" and tok.text in seps:
             i += 1
             continue
         if is_op(tok, ")"):
-            i += 1
-            break
-        raise ctx.error(tok.pos, f"expected ';' or ')' in {word}(...), found {found(tok)}")
+            return i + 1, items
+        expected = " or ".join(f"'{sep}'" for sep in seps)
+        raise ctx.error(tok.pos, f"expected {expected} or ')' in {word}(...), found {found(tok)}")
+
+
+def parse_print_item(ctx: _Ctx, i: int) -> tuple[int, ast.PrintItem]:
+    """An item of PRINT_OUT / PUNCH_F; one that is a plain (subscripted) name
+    also keeps its target, for the ``NAME =`` label."""
+    start = i
+    i, e = parse_expression(ctx, i)
+    target = None
+    if ctx.ts[start].kind == "NAME":
+        try:
+            k, t = parse_target(ctx, start)
+        except FormacSyntaxError:
+            k, t = -1, None
+        if k == i:
+            target = t
+    return i, ast.PrintItem(e, target, ctx.ts[start].pos)
+
+
+def parse_print_items(ctx: _Ctx, i: int, word: str) -> tuple[int, tuple]:
+    """``(expr; expr; ...);`` of PRINT_OUT / PUNCH_F."""
+    i, items = parse_list(ctx, i, word, parse_print_item)
     i = expect(ctx, i, ";", f"after {word}(...)")
     return i, tuple(items)
 
 
 def parse_targets(ctx: _Ctx, i: int, word: str) -> tuple[int, tuple]:
-    i = expect(ctx, i, "(", f"after {word}")
-    targets = []
-    while True:
-        i, t = parse_target(ctx, i)
-        targets.append(t)
-        tok = ctx.ts[i]
-        if is_op(tok, ";"):
-            i += 1
-            continue
-        if is_op(tok, ")"):
-            i += 1
-            break
-        raise ctx.error(tok.pos, f"expected ';' or ')' in {word}(...), found {found(tok)}")
+    """``(name; name(sub); ...);`` of SAVE / ATOMIZE."""
+    i, targets = parse_list(ctx, i, word, parse_target)
     i = expect(ctx, i, ";", f"after {word}(...)")
     return i, tuple(targets)
 
 
 def parse_names(ctx: _Ctx, i: int, word: str) -> tuple[int, tuple]:
-    i = expect(ctx, i, "(", f"after {word}")
-    names = []
-    while True:
-        i, name = parse_name(ctx, i, f"a name in {word}(...)")
-        names.append(name)
-        tok = ctx.ts[i]
-        if is_op(tok, ",") or is_op(tok, ";"):
-            i += 1
-            continue
-        if is_op(tok, ")"):
-            i += 1
-            break
-        raise ctx.error(tok.pos, f"expected ',' or ')' in {word}(...), found {found(tok)}")
+    """``(NAME, NAME, ...)`` (``;`` also separates)."""
+    i, names = parse_list(ctx, i, word, lambda c, k: parse_name(c, k, f"a name in {word}(...)"),
+                          seps=(",", ";"))
     return i, tuple(names)
 
 
