@@ -22,7 +22,7 @@ from fractions import Fraction
 
 from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term
 
-__all__ = ["linear", "number_text", "sym_text"]
+__all__ = ["linear", "number_text", "split_product", "sym_text"]
 
 # contexts: what surrounds the term being printed
 _TOP, _FACTOR, _BASE, _EXP = 0, 1, 2, 3
@@ -77,6 +77,18 @@ def _factor_items(b: Term, e) -> list:
     return [(b, _BASE), "**" + _exp_text(e)]
 
 
+def split_product(coeff, pairs) -> tuple:
+    """``(negative, cnum, cden, numer, denom)`` of ``coeff * prod(b**e)``: the sign,
+    the coefficient's magnitude as numerator and denominator, and the factors
+    with positive and (negated) negative exponents.  Shared by the printers."""
+    negative = coeff < 0
+    mag = -coeff if negative else coeff
+    cnum, cden = (mag.numerator, mag.denominator) if type(mag) is Fraction else (mag, 1)
+    numer = [(b, e) for b, e in pairs if e > 0]
+    denom = [(b, -e) for b, e in pairs if e < 0]
+    return negative, cnum, cden, numer, denom
+
+
 def _product_items(coeff, pairs) -> tuple[bool, list]:
     """(negative, pieces) for coeff * prod(b**e) printed as a magnitude.
 
@@ -84,14 +96,7 @@ def _product_items(coeff, pairs) -> tuple[bool, list]:
     ``2*((A+B)/C)``: read left to right, ``2*(A+B)`` would first be distributed
     (``2*A+2*B``) and give a different product.
     """
-    negative = coeff < 0
-    mag = -coeff if negative else coeff
-    if type(mag) is Fraction:
-        cnum, cden = mag.numerator, mag.denominator
-    else:
-        cnum, cden = mag, 1
-    numer = [(b, e) for b, e in pairs if e > 0]
-    denom = [(b, -e) for b, e in pairs if e < 0]
+    negative, cnum, cden, numer, denom = split_product(coeff, pairs)
     lone_sum = (len(numer) == 1 and numer[0][0].head is ADD and numer[0][1] == 1
                 and (denom or cden != 1))
     items: list = []

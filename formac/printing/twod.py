@@ -32,7 +32,7 @@ from __future__ import annotations
 from fractions import Fraction
 
 from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term
-from formac.printing.linear import linear, number_text, sym_text
+from formac.printing.linear import linear, number_text, split_product, sym_text
 
 __all__ = ["DEFAULT_WIDTH", "render"]
 
@@ -101,11 +101,7 @@ def _factor(b: Term, e, brk) -> list:
 
 def _product(coeff, pairs, brk) -> tuple[bool, list]:
     """(negative, pieces) of ``coeff * prod(b**e)`` printed as a magnitude."""
-    negative = coeff < 0
-    mag = -coeff if negative else coeff
-    cnum, cden = (mag.numerator, mag.denominator) if type(mag) is Fraction else (mag, 1)
-    numer = [(b, e) for b, e in pairs if e > 0]
-    denom = [(b, -e) for b, e in pairs if e < 0]
+    negative, cnum, cden, numer, denom = split_product(coeff, pairs)
     items: list = []
     if cnum != 1 or type(cnum) is float or not numer:
         items.append(number_text(cnum))
