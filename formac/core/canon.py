@@ -88,9 +88,10 @@ MINUS_ONE = num(-1)
 
 def sym(name: str, idx: tuple = ()) -> Term:
     """An atom (``sym("MR")``) or a subscripted name (``sym("B", (1,))``)."""
-    if not isinstance(name, str) or not name:
+    if type(idx) is not tuple:
+        idx = tuple(idx)
+    if type(name) is not str or not name:
         raise TypeError(f"a name must be a non-empty string, not {name!r}")
-    idx = tuple(idx)
     for i in idx:
         if type(i) is not int:
             raise TypeError(f"subscripts must be ints, not {i!r}")

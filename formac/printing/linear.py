@@ -210,7 +210,7 @@ def _subscripted_in(t: Term) -> set:
 def linear(t: Term, subscripted=frozenset()) -> str:
     """The one-line form of ``t``."""
     clash = frozenset()
-    if t.mask:  # it holds kernels: find names used with subscripts
+    if t.mask and t.head is not SYM:  # it holds kernels: find names used with subscripts
         clash = frozenset(subscripted) | _subscripted_in(t)
     out: list[str] = []
     stack: list = [(t, _TOP)]
