@@ -116,7 +116,7 @@ def coeff_rest(t: Term) -> tuple:
     cr = t._cr
     if cr is not None:
         return cr
-    if t.head is MUL and t.args[0] != 1:
+    if t.head is MUL and (t.args[0] != 1 or type(t.args[0]) is float):
         pairs = t.args[1]
         if len(pairs) == 1 and pairs[0][1] == 1:
             rest = pairs[0][0]
@@ -175,7 +175,7 @@ def add_seq(xs) -> Term:
             const += x.args[0]
             for t, c in x.args[1]:
                 d[t] = get(t, 0) + c
-        elif h is MUL and x.args[0] != 1:
+        elif h is MUL and (x.args[0] != 1 or type(x.args[0]) is float):
             c, t = coeff_rest(x)
             d[t] = get(t, 0) + c
         else:
@@ -216,7 +216,9 @@ def content(s: Term) -> tuple:
     ``(-1, A+B)``.  Sums with float coefficients are left as they are."""
     ct = s._ct
     if ct is not None:
-        return ct
+        # 1 marks a sum that is its own primitive part (no (1, s) self-reference:
+        # that would be a reference cycle and keep dropped terms alive until gc)
+        return (1, s) if ct == 1 else ct
     const, pairs = s.args
     coeffs = [c for _, c in pairs]
     if const != 0:
@@ -242,9 +244,9 @@ def content(s: Term) -> tuple:
         else:
             p = make(ADD, (_norm(Fraction(const) / k) if const != 0 else 0,
                            tuple((t, _norm(Fraction(c) / k)) for t, c in pairs)))
-            set_content(p, (1, p))
+            set_content(p, 1)
             ct = (k, p)
-    set_content(s, ct)
+    set_content(s, 1 if ct[1] is s else ct)
     return ct
 
 
@@ -332,7 +334,7 @@ def linear_combination(items, const=0) -> Term:
             const += k * x.args[0]
             for t, c in x.args[1]:
                 d[t] = get(t, 0) + k * c
-        elif h is MUL and x.args[0] != 1:
+        elif h is MUL and (x.args[0] != 1 or type(x.args[0]) is float):
             c, t = coeff_rest(x)
             d[t] = get(t, 0) + k * c
         else:

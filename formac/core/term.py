@@ -156,7 +156,7 @@ class Term:
         """Sort key of this term as a member of a sum."""
         k = self._okey
         if k is None:
-            if self.head is MUL and self.args[0] == 1:
+            if self.head is MUL and self.args[0] == 1 and type(self.args[0]) is int:
                 k = tuple((b.fid, e) for b, e in self.args[1])
             else:
                 k = ((self.fid, 1),)
@@ -241,8 +241,9 @@ def make(head: str, args: tuple) -> Term:
     return t
 
 
-def set_content(t: Term, value: tuple) -> None:
-    """Cache ``(content, primitive sum)`` of a sum (used by :mod:`formac.core.canon`)."""
+def set_content(t: Term, value) -> None:
+    """Cache ``(content, primitive sum)`` of a sum, or 1 if it is primitive
+    (used by :mod:`formac.core.canon`)."""
     _set(t, "_ct", value)
 
 

@@ -1,0 +1,209 @@
+"""Terms nested 10**5 deep, and heavily shared DAGs.
+
+Every kernel pass walks the term graph with an explicit stack, so depth is
+limited by memory, not by Python's recursion limit.  The nest
+``e(k+1) = A + A*SIN(e(k))``, ``e(0) = A``, 10**5 levels (3*10**5 nodes), is
+built, printed (``A+A*SIN(A+A*SIN(...))``), expanded (to itself),
+differentiated (sum, product and chain rules at every level) and
+evaluated, against the recurrences its value and derivative obey, without
+RecursionError.  The chain ``x(k+1) = 1 + A*x(k)``, ``x(0) = A``, equal to
+``A**(k+1) + A**(k-1) + ... + A + 1``, is evaluated and differentiated exactly,
+substituted, and read back by :func:`formac.parse`, at depth 10**4 to keep the
+time down.
+
+A DAG of 200 levels whose tree would have 2**200 leaves checks that DERIV,
+EVAL and REPLACE do their work once per distinct subterm.
+
+DERIV of a pure function nest ``SIN(SIN(...(A)))`` takes time quadratic in
+the depth (a kernel bug, see the ``xfail`` test): it runs in a subprocess with
+a time limit, at a depth (10**4) where linear work takes well under a second
+and the quadratic one more than a minute.  A dropped deep term must be freed
+by one garbage collection (terms form no reference cycles).
+"""
+
+from __future__ import annotations
+
+import gc
+import math
+import subprocess
+import sys
+import textwrap
+import weakref
+from pathlib import Path
+
+import pytest
+
+from formac import coeff, deriv, evaluate, expand, fn, node_count, parse, replace, sym
+from formac.core.term import intern_table_size
+
+DEPTH = 10**5
+SMALL_DEPTH = 10**4
+
+A, S, T = sym("A"), sym("S"), sym("T")
+
+
+def build_nest(depth: int):
+    e = A
+    for _ in range(depth):
+        e = A + A * fn("SIN", e)
+    return e
+
+
+def build_chain(depth: int):
+    x = A
+    for _ in range(depth):
+        x = x * A + 1
+    return x
+
+
+@pytest.fixture(scope="module")
+def nest():
+    return build_nest(DEPTH)
+
+
+def nest_values(a: float, depth: int) -> tuple[float, float]:
+    """(e(depth), de/dA) by the recurrences e' = A + A*SIN(e),
+    d' = 1 + SIN(e) + A*COS(e)*d."""
+    v, d = a, 1.0
+    for _ in range(depth):
+        v, d = a + a * math.sin(v), 1.0 + math.sin(v) + a * math.cos(v) * d
+    return v, d
+
+
+def chain_values(a: int, depth: int) -> tuple[int, int]:
+    """(x(depth), dx/dA) by the recurrences x' = 1 + A*x, d' = x + A*d."""
+    v, d = a, 1
+    for _ in range(depth):
+        v, d = 1 + a * v, v + a * d
+    return v, d
+
+
+# ---- the nest A+A*SIN(A+A*SIN(...)), 10**5 deep -------------------------------------
+
+def test_nest_is_as_deep_as_built(nest):
+    # a sum, a product and a SIN per level, and A
+    assert node_count(nest) == 3 * DEPTH + 1
+
+
+def test_nest_prints(nest):
+    assert str(nest) == "A+A*SIN(" * DEPTH + "A" + ")" * DEPTH
+
+
+def test_nest_evaluates_and_differentiates(nest):
+    v, d = nest_values(0.5, DEPTH)
+    assert math.isclose(evaluate(nest, {A: 0.5}), v, rel_tol=1e-9)
+    assert math.isclose(evaluate(deriv(nest, A), {A: 0.5}), d, rel_tol=1e-9)
+
+
+def test_nest_expands_to_itself(nest):
+    # was quadratic in the depth (~35 s at 10**4) until 7627446
+    assert expand(nest) is nest
+
+
+# ---- the chain 1+A*(1+A*(...)), 10**4 deep ------------------------------------------
+
+def test_chain_prints_and_reads_back():
+    x = build_chain(SMALL_DEPTH)
+    text = str(x)
+    assert text == "1+A*(" * (SMALL_DEPTH - 1) + "1+A**2" + ")" * (SMALL_DEPTH - 1)
+    assert parse(text) is x
+    e = build_nest(SMALL_DEPTH)
+    assert parse(str(e)) is e
+
+
+def test_chain_evaluates_and_differentiates_exactly():
+    x = build_chain(SMALL_DEPTH)
+    d = deriv(x, A)
+    for a in (1, -1, 2):
+        v, dv = chain_values(a, SMALL_DEPTH)
+        assert evaluate(x, {A: a}) == v
+        assert evaluate(d, {A: a}) == dv
+
+
+def test_chain_replaces():
+    x = build_chain(SMALL_DEPTH)
+    r = replace(x, A, T)
+    assert str(r) == "1+T*(" * (SMALL_DEPTH - 1) + "1+T**2" + ")" * (SMALL_DEPTH - 1)
+    assert replace(r, T, A) is x
+
+
+# ---- a shared DAG --------------------------------------------------------------------
+
+def test_shared_subterms_are_visited_once():
+    # x(k+1) = SIN(x(k))*COS(x(k)) + A: 200 levels, 2**200 leaves as a tree
+    levels = 200
+    x = A
+    for _ in range(levels):
+        x = fn("SIN", x) * fn("COS", x) + A
+    v, d = 0.3, 1.0
+    for _ in range(levels):
+        v, d = math.sin(v) * math.cos(v) + 0.3, math.cos(2 * v) * d + 1.0
+    assert math.isclose(evaluate(x, {A: 0.3}), v, rel_tol=1e-9)
+    assert math.isclose(evaluate(deriv(x, A), {A: 0.3}), d, rel_tol=1e-9)
+    r = replace(x, A, S)
+    assert math.isclose(evaluate(r, {S: 0.3}), v, rel_tol=1e-9)
+    assert node_count(r) == node_count(x)
+
+
+# ---- memory --------------------------------------------------------------------------
+
+def test_a_dropped_deep_term_is_freed_by_one_collection():
+    b = sym("B")  # not shared with the module's fixtures
+    gc.collect()
+    before = intern_table_size()
+    e = b
+    for _ in range(100):
+        e = b + b * fn("SIN", e)
+    d = deriv(e, b)
+    assert intern_table_size() > before + 300
+    del d, e
+    gc.collect()
+    assert intern_table_size() <= before + 10
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError,
+                   reason="kernel bug: coeff_rest caches (1, t) on t, a self-reference, so a "
+                   "one-member expanded form whose COEFF was taken is cyclic garbage")
+def test_a_dropped_term_is_freed_without_a_collection():
+    b, c = sym("B"), sym("C")
+    t = expand(b * c * fn("SIN", c))
+    alive = weakref.ref(t)
+    gc.disable()
+    try:
+        coeff(t, b)
+        del t
+        assert alive() is None
+    finally:
+        gc.enable()
+
+
+# ---- kernel bug: quadratic time in the depth ----------------------------------------
+
+QUADRATIC_DEPTH = 10**4
+TIME_LIMIT = 3.0  # seconds; linear work at this depth takes well under one
+
+
+def _finishes(code: str) -> bool:
+    """Whether ``code`` runs to completion in a fresh interpreter within TIME_LIMIT."""
+    program = "from formac import *\n" + textwrap.dedent(code)
+    try:
+        subprocess.run([sys.executable, "-c", program], check=True, timeout=TIME_LIMIT,
+                       capture_output=True, cwd=Path(__file__).resolve().parents[2])
+    except subprocess.TimeoutExpired:
+        return False
+    return True
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError,
+                   reason="kernel bug: DERIV of SIN(SIN(...(A))) takes time quadratic in the "
+                   "depth (each chain-rule step copies the growing product of COS factors in "
+                   "mul_seq); ~70 s at depth 10**4")
+def test_deriv_of_a_deep_function_nest_takes_linear_time():
+    assert _finishes(f"""
+        A = sym("A")
+        e = A
+        for _ in range({QUADRATIC_DEPTH}):
+            e = fn("SIN", e)
+        d = deriv(e, A)
+        assert d.head == "MUL" and len(d.args[1]) == {QUADRATIC_DEPTH}
+    """)
