@@ -115,7 +115,7 @@ def coeff_rest(t: Term) -> tuple:
     """Split ``t`` into ``(number, coefficient-free term)``: ``3*A*B`` -> ``(3, A*B)``."""
     cr = t._cr
     if cr is not None:
-        return cr
+        return (1, t) if cr == 1 else cr  # 1: coefficient-free (no self-reference cycle)
     if t.head is MUL and (t.args[0] != 1 or type(t.args[0]) is float):
         pairs = t.args[1]
         if len(pairs) == 1 and pairs[0][1] == 1:
@@ -123,10 +123,10 @@ def coeff_rest(t: Term) -> tuple:
         else:
             rest = make(MUL, (1, pairs))
         cr = (t.args[0], rest)
-    else:
-        cr = (1, t)
-    set_coeff_rest(t, cr)
-    return cr
+        set_coeff_rest(t, cr)
+        return cr
+    set_coeff_rest(t, 1)
+    return (1, t)
 
 
 def _scaled(c, t: Term) -> Term:

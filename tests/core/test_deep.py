@@ -161,9 +161,6 @@ def test_a_dropped_deep_term_is_freed_by_one_collection():
     assert intern_table_size() <= before + 10
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError,
-                   reason="kernel bug: coeff_rest caches (1, t) on t, a self-reference, so a "
-                   "one-member expanded form whose COEFF was taken is cyclic garbage")
 def test_a_dropped_term_is_freed_without_a_collection():
     b, c = sym("B"), sym("C")
     t = expand(b * c * fn("SIN", c))
