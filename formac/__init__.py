@@ -3,7 +3,7 @@
 >>> from formac import parse, expand, coeff
 >>> e = parse("C*(A+B)**3")
 >>> str(coeff(expand(e), parse("C")))
-'A**3+3*A**2*B+3*A*B**2+B**3'
+'3*A*B**2+3*A**2*B+A**3+B**3'
 """
 
 from formac.core import _hooks

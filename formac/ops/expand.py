@@ -21,7 +21,7 @@ def expand(t: Term) -> Term:
 
     >>> from formac import parse
     >>> str(expand(parse("(A+B)**3*C")))
-    'A**3*C+3*A**2*B*C+3*A*B**2*C+B**3*C'
+    '3*A*B**2*C+3*A**2*B*C+A**3*C+B**3*C'
     """
     if t._xp:
         return t

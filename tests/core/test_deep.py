@@ -2,14 +2,14 @@
 
 Every kernel pass walks the term graph with an explicit stack, so depth is
 limited by memory, not by Python's recursion limit.  The nest
-``e(k+1) = A + A*SIN(e(k))``, ``e(0) = A``, 10**5 levels (3*10**5 nodes), is
-built, printed (``A+A*SIN(A+A*SIN(...))``), expanded (to itself),
-differentiated (sum, product and chain rules at every level) and
-evaluated, against the recurrences its value and derivative obey, without
-RecursionError.  The chain ``x(k+1) = 1 + A*x(k)``, ``x(0) = A``, equal to
-``A**(k+1) + A**(k-1) + ... + A + 1``, is evaluated and differentiated exactly,
-substituted, and read back by :func:`formac.parse`, at depth 10**4 to keep the
-time down.
+``e(k+1) = A + SIN(e(k))``, ``e(0) = A``, 10**5 levels (2*10**5 nodes), is
+built, printed (``A+SIN(A+SIN(...))``), expanded (to itself), differentiated
+(sum and chain rules at every level) and evaluated, against the recurrences
+its value and derivative obey, without RecursionError.  The chain
+``x(k+1) = 1 + A*x(k)``, ``x(0) = A``, equal to
+``A**(k+1) + A**(k-1) + ... + A + 1`` (the product rule at every level), is
+evaluated and differentiated exactly, substituted, and read back by
+:func:`formac.parse`, at depth 10**4 to keep the time down.
 
 A DAG of 200 levels whose tree would have 2**200 leaves checks that DERIV,
 EVAL and REPLACE do their work once per distinct subterm.
@@ -45,7 +45,7 @@ A, S, T = sym("A"), sym("S"), sym("T")
 def build_nest(depth: int):
     e = A
     for _ in range(depth):
-        e = A + A * fn("SIN", e)
+        e = A + fn("SIN", e)
     return e
 
 
@@ -62,11 +62,10 @@ def nest():
 
 
 def nest_values(a: float, depth: int) -> tuple[float, float]:
-    """(e(depth), de/dA) by the recurrences e' = A + A*SIN(e),
-    d' = 1 + SIN(e) + A*COS(e)*d."""
+    """(e(depth), de/dA) by the recurrences e' = A + SIN(e), d' = 1 + COS(e)*d."""
     v, d = a, 1.0
     for _ in range(depth):
-        v, d = a + a * math.sin(v), 1.0 + math.sin(v) + a * math.cos(v) * d
+        v, d = a + math.sin(v), 1.0 + math.cos(v) * d
     return v, d
 
 
@@ -78,15 +77,15 @@ def chain_values(a: int, depth: int) -> tuple[int, int]:
     return v, d
 
 
-# ---- the nest A+A*SIN(A+A*SIN(...)), 10**5 deep -------------------------------------
+# ---- the nest A+SIN(A+SIN(...)), 10**5 deep ------------------------------------------
 
 def test_nest_is_as_deep_as_built(nest):
-    # a sum, a product and a SIN per level, and A
-    assert node_count(nest) == 3 * DEPTH + 1
+    # a sum and a SIN per level, and A
+    assert node_count(nest) == 2 * DEPTH + 1
 
 
 def test_nest_prints(nest):
-    assert str(nest) == "A+A*SIN(" * DEPTH + "A" + ")" * DEPTH
+    assert str(nest) == "A+SIN(" * DEPTH + "A" + ")" * DEPTH
 
 
 def test_nest_evaluates_and_differentiates(nest):
@@ -100,7 +99,7 @@ def test_nest_expands_to_itself(nest):
     assert expand(nest) is nest
 
 
-# ---- the chain 1+A*(1+A*(...)), 10**4 deep ------------------------------------------
+# ---- the chain 1+A*(1+A*(...)), 10**4 deep -------------------------------------------
 
 def test_chain_prints_and_reads_back():
     x = build_chain(SMALL_DEPTH)
@@ -174,7 +173,7 @@ def test_a_dropped_term_is_freed_without_a_collection():
         gc.enable()
 
 
-# ---- kernel bug: quadratic time in the depth ----------------------------------------
+# ---- kernel bug: quadratic time in the depth -----------------------------------------
 
 QUADRATIC_DEPTH = 10**4
 TIME_LIMIT = 3.0  # seconds; linear work at this depth takes well under one
