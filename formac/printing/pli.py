@@ -22,6 +22,7 @@ import math
 from formac.core.term import Term
 from formac.errors import NoRuleError
 from formac.printing import cse as cse_mod
+from formac.printing.fortran import element  # PL/I writes array elements as FORTRAN does
 from formac.printing.infix import ARG, BASE, Dialect, Renderer, wrap
 from formac.printing.names import Namer
 
@@ -66,10 +67,6 @@ def _function(name: str) -> str:
         return FUNCTIONS[name]
     except KeyError:
         raise NoRuleError(f"no PL/I function for {name}") from None
-
-
-def element(ident: str, idx: tuple) -> str:
-    return f"{ident}({','.join(map(str, idx))})" if idx else ident
 
 
 def dialect(namer: Namer, double: bool = False) -> Dialect:
