@@ -8,7 +8,8 @@ with common subexpressions) does its work once per distinct subterm.
 
 from __future__ import annotations
 
-from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term
+from formac.core import canon
+from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, make
 
 __all__ = ["children", "node_count", "postorder", "rebuild"]
 
@@ -63,17 +64,62 @@ def node_count(root: Term) -> int:
     return len(postorder(root))
 
 
+def _swapped(pairs, new_children, allowed) -> list | None:
+    """The ``(child, number)`` pairs with the new children, when every changed
+    child has a head in ``allowed`` and all children stay distinct (then the
+    node needs no re-collection, only re-sorting); else None.  A child that
+    became 0 is left out (the caller decides what 0 means)."""
+    out = []
+    changed = False
+    for x, (old, k) in zip(new_children, pairs, strict=True):
+        if x is not old:
+            changed = True
+            if x is canon.ZERO:
+                continue
+            h = x.head
+            if h not in allowed or (h is MUL and (x.args[0] != 1 or type(x.args[0]) is float)):
+                return None
+            if h is ADD and canon.content(x)[0] != 1:  # a product's sums are primitive
+                return None
+        out.append((x, k))
+    if changed and len({x for x, _ in out}) != len(out):
+        return None
+    return out
+
+
+_FACTORS = frozenset((SYM, FN, IMPL, ADD))  # a primitive ADD only
+_SUMMANDS = frozenset((SYM, FN, IMPL, POW, MUL))  # a coefficient-free MUL only
+
+
+def _fid(p):
+    return p[0].fid
+
+
+def _okey(p):
+    return p[0].okey
+
+
 def rebuild(t: Term, new_children: list) -> Term:
     """``t`` with its children replaced by ``new_children`` (same order as
     :func:`children`), re-canonicalised."""
-    from formac.core import canon
-
     h = t.head
     if h is ADD:
+        pairs = _swapped(t.args[1], new_children, _SUMMANDS)
+        if pairs is not None:  # kernels renamed or terms gone: the same sum, re-sorted
+            const = t.args[0]
+            if len(pairs) > 1 or (pairs and const != 0):
+                pairs.sort(key=_okey)
+                return make(ADD, (const, tuple(pairs)))
+            return canon.linear_combination(pairs, const)
         pairs = zip(new_children, t.args[1], strict=True)
         return canon.linear_combination([(x, c) for x, (_, c) in pairs], t.args[0])
     if h is MUL:
         coeff = t.args[0]
+        pairs = _swapped(t.args[1], new_children, _FACTORS)
+        if pairs is not None and len(pairs) == len(t.args[1]):
+            # kernels renamed: the same product, re-sorted
+            pairs.sort(key=_fid)
+            return make(MUL, (coeff, tuple(pairs)))
         d: dict = {}
         for x, (_, e) in zip(new_children, t.args[1], strict=True):
             coeff = canon.mul_into(coeff, d, x if e == 1 else canon.power(x, canon.num(e)))

@@ -97,18 +97,27 @@ _table: WeakValueDictionary = WeakValueDictionary()
 _data = _table.data  # the table's own dict of KeyedRefs: used directly, it is faster
 _remove = _table._remove
 _set = object.__setattr__
+_new = object.__new__
 # Floats can only reach a coefficient through a float NUM: until one exists,
 # make() need not look for float coefficients.
 _floats_seen = False
 
 
-class Term:
+class _Slots:
+    """The storage of a term.  A new node is filled in as a ``_Slots`` (plain,
+    fast attribute stores) and then becomes a :class:`Term`, whose guards make
+    it immutable; no ``_Slots`` instance ever escapes :func:`make`."""
+
+    __slots__ = ("__weakref__", "_cr", "_ct", "_okey", "_xp", "args", "digest", "fid", "head",
+                 "mask")
+
+
+class Term(_Slots):
     """An immutable, interned expression node.  Build terms with the functions
     of :mod:`formac.core.canon` (or :func:`formac.parse`), not with ``Term()``.
     """
 
-    __slots__ = ("__weakref__", "_cr", "_ct", "_okey", "_xp", "args", "digest", "fid", "head",
-                 "mask")
+    __slots__ = ()
 
     head: str
     args: tuple
@@ -193,13 +202,13 @@ def make(head: str, args: tuple) -> Term:
         t = wr()
         if t is not None:
             return t
-    t = object.__new__(Term)
-    _set(t, "head", head)
-    _set(t, "args", args)
-    _set(t, "_okey", None)
-    _set(t, "_cr", None)
-    _set(t, "_ct", None)
-    _set(t, "_xp", False)
+    t = _new(_Slots)
+    t.head = head
+    t.args = args
+    t._okey = None
+    t._cr = None
+    t._ct = None
+    t._xp = False
     # Digests combine ints only (hash() of ints and tuples of ints does not depend
     # on PYTHONHASHSEED); names go through the FNV digest of their UTF-8 bytes.
     if head is MUL or head is ADD:
@@ -234,9 +243,10 @@ def make(head: str, args: tuple) -> Term:
         d = hash((4, args[0].digest, args[1].digest))
         fid = (4, "", (), d)
         mask = args[0].mask | args[1].mask
-    _set(t, "mask", mask)
-    _set(t, "digest", d)
-    _set(t, "fid", fid)
+    t.mask = mask
+    t.digest = d
+    t.fid = fid
+    t.__class__ = Term  # from here on immutable
     _data[key] = KeyedRef(t, _remove, key)
     return t
 

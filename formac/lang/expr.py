@@ -211,33 +211,31 @@ def subscripted_names(ts: list) -> set:
     and not a known function.  See the module docstring for why."""
     from formac.lang.names import CALLABLE_NAMES
 
+    # one pass: the matching ')' of every '(' and whether the group holds only
+    # integer literals and commas at its own depth
+    close: dict = {}
+    simple: dict = {}
+    stack: list = []
+    for j, tj in enumerate(ts):
+        if tj.kind == "OP" and (tj.text == "(" or tj.text == ")"):
+            if tj.text == "(":
+                stack.append(j)
+                simple[j] = True
+            elif stack:
+                close[stack.pop()] = j
+        elif stack and not (tj.kind == "INT" or (tj.kind == "OP" and tj.text == ",")):
+            simple[stack[-1]] = False
     found: set = set()
     n = len(ts)
     for k in range(n - 1):
         t = ts[k]
-        if t.kind != "NAME" or not _is_op(ts[k + 1], "("):
+        if t.kind != "NAME" or t.text in CALLABLE_NAMES:
             continue
-        if t.text in CALLABLE_NAMES:
+        j = close.get(k + 1)
+        if j is None or j + 1 >= n:
             continue
-        # find the matching ')'
-        depth = 0
-        j = k + 1
-        simple = True
-        while j < n:
-            tj = ts[j]
-            if _is_op(tj, "("):
-                depth += 1
-            elif _is_op(tj, ")"):
-                depth -= 1
-                if depth == 0:
-                    break
-            elif depth == 1 and not (tj.kind == "INT" or _is_op(tj, ",")):
-                simple = False
-            j += 1
-        after = ts[j + 1] if j + 1 < n else None
-        if after is None:
-            continue
-        if not simple or _is_op(after, "("):
+        after = ts[j + 1]
+        if not simple[k + 1] or _is_op(after, "("):
             found.add(t.text)
         elif not (_is_op(after, ".") and j + 2 < n and _is_op(ts[j + 2], "(")):
             found.add(t.text)

@@ -172,6 +172,8 @@ class Interpreter(Resolver):
         self._workdir: str | None = None
         self._finalizer = None
         self._nsaved = 0
+        self._last_text: tuple | None = None
+        self._names: dict[tuple, Term] = {}
 
     # -- the session ----------------------------------------------------------------
     def close(self) -> None:
@@ -256,13 +258,22 @@ class Interpreter(Resolver):
     def ref(self, name, sizes, literal, groups, iargs, pos):
         if iargs is None:  # the common cases first, as the base class would do them
             if not sizes:
-                return self.lookup(sym(name))
+                return self.lookup(self.name_term(name))
             if not self.is_callable(name):
-                return self.lookup(sym(name, self._check_subscripts(name, groups[0])))
+                return self.lookup(self.name_term(name, self._check_subscripts(name, groups[0])))
         elif len(sizes) == 2 or (len(sizes) == 1 and not (
                 literal[0] and len(groups[0]) == len(iargs) and name not in self.subscripted)):
             self._check_subscripts(name, groups[0])
         return super().ref(name, sizes, literal, groups, iargs, pos)
+
+    def name_term(self, name: str, idx: tuple = ()) -> Term:
+        """``sym(name, idx)``, remembered: a script names the same few names
+        thousands of times."""
+        key = (name, idx)
+        t = self._names.get(key)
+        if t is None:
+            t = self._names[key] = sym(name, idx)
+        return t
 
     def _check_subscripts(self, name: str, group, array: bool = False) -> tuple[int, ...]:
         """The integer subscripts of ``name``; errors say whether the name looks
@@ -314,12 +325,12 @@ class Interpreter(Resolver):
     def target_sym(self, t: ast.Target) -> Term:
         """The (subscripted) name a target denotes; its subscripts are evaluated."""
         if not t.subscripts:
-            return sym(t.name)
+            return self.name_term(t.name)
         if self.is_callable(t.name):
             raise self._at(FormacEvalError(f"{t.name} is a function, not a variable"), t.pos)
         vals = [run(e, self) for e in t.subscripts]
         try:
-            return sym(t.name, self._check_subscripts(t.name, vals, array=True))
+            return self.name_term(t.name, self._check_subscripts(t.name, vals, array=True))
         except FormacError as e:
             raise self._at(e, t.pos) from None
 
@@ -349,13 +360,21 @@ class Interpreter(Resolver):
             return  # nothing in core: an atom or already saved
         self._nsaved += 1
         path = os.path.join(self._folder(), f"save{self._nsaved:06d}.txt")
+        text = self._text_of(value)
         with open(path, "w", encoding="utf-8") as f:
-            f.write(linear(value) + "\n")
+            f.write(text + "\n")
         self._forget_saved(name)
         self.saved[name] = path
         # if the value stays alive anyway (another name or ``outputs`` holds it),
         # reading it back need not parse the file: keep a weak reference
         self._saved_refs[name] = weakref.ref(value)
+
+    def _text_of(self, value: Term) -> str:
+        """``linear(value)``, reusing the text just printed (PRINT_OUT then SAVE)."""
+        last = self._last_text
+        if last is not None and last[0] is value:
+            return last[1]
+        return linear(value)
 
     def _restore(self, name: Term) -> Term:
         from formac.lang.parse import parse
@@ -531,8 +550,9 @@ class Interpreter(Resolver):
             if null:
                 self.write(f"{label} =\n")
             else:
-                self.write(linear(value) + "\n" if label is None else
-                           f"{label} = {linear(value)}\n")
+                text = linear(value)
+                self._last_text = (value, text)
+                self.write(text + "\n" if label is None else f"{label} = {text}\n")
             return
         from formac.printing.twod import render
 

@@ -8,16 +8,14 @@ positions are reported the same way everywhere.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from typing import NamedTuple
 
 from formac.errors import FormacSyntaxError
 
 __all__ = ["Token", "line_col", "syntax_error", "tokenize"]
 
 
-
-@dataclass(frozen=True, slots=True)
-class Token:
+class Token(NamedTuple):
     kind: str  # NAME, INT, REAL, STR, OP, END
     text: str
     pos: int
@@ -40,14 +38,14 @@ def syntax_error(src: str, pos: int, msg: str, source: str | None = None) -> For
 
 _TOKEN = re.compile(
     r"""
-    (?P<ws>\s+)
-  | (?P<comment>/\*.*?\*/)
+    (?P<comment>/\*.*?\*/)
   | (?P<opencomment>/\*)
-  | (?P<name>[A-Za-z_#@$][A-Za-z0-9_#@$]*)
-  | (?P<real>(?:\d+\.(?!\()\d*|\.\d+)(?:[EeDd][+-]?\d+)?|\d+[EeDd][+-]?\d+)
-  | (?P<int>\d+)
-  | (?P<str>"[^"]*"|'[^']*')
-  | (?P<op>\*\*|[-+*/(),;=:.])
+  | (?P<NAME>[A-Za-z_#@$][A-Za-z0-9_#@$]*)
+  | (?P<REAL>(?:\d+\.(?!\()\d*|\.\d+)(?:[EeDd][+-]?\d+)?|\d+[EeDd][+-]?\d+)
+  | (?P<INT>\d+)
+  | (?P<STR>"[^"]*"|'[^']*')
+  | (?P<OP>\*\*|[-+*/(),;=:.])
+  | (?P<bad>\S)
     """,
     re.VERBOSE | re.DOTALL,
 )
@@ -57,31 +55,26 @@ def tokenize(src: str, source: str | None = None) -> list[Token]:
     """Split ``src`` into tokens; comments ``/* ... */`` and blanks are dropped."""
     out: list[Token] = []
     append = out.append
-    match = _TOKEN.match
-    i = 0
-    n = len(src)
-    while i < n:
-        m = match(src, i)
-        if m is None:
+    for m in _TOKEN.finditer(src):  # blanks between tokens are skipped by finditer
+        kind = m.lastgroup
+        i = m.start()
+        if kind == "NAME" or kind == "OP":
+            append(Token(kind, m.group(), i))
+        elif kind == "comment":
+            continue
+        elif kind == "INT":
+            append(Token("INT", m.group(), i, int(m.group())))
+        elif kind == "REAL":
+            text = m.group()
+            append(Token("REAL", text, i, float(text.replace("D", "E").replace("d", "e"))))
+        elif kind == "STR":
+            append(Token("STR", m.group()[1:-1], i, m.group()[1:-1]))
+        elif kind == "opencomment":
+            raise syntax_error(src, i, "comment '/*' is never closed by '*/'", source)
+        else:
             c = src[i]
             if c == '"' or c == "'":
                 raise syntax_error(src, i, f"string starting with {c} is never closed", source)
             raise syntax_error(src, i, f"unexpected character {c!r}", source)
-        kind = m.lastgroup
-        j = m.end()
-        if kind == "opencomment":
-            raise syntax_error(src, i, "comment '/*' is never closed by '*/'", source)
-        if kind == "name":
-            append(Token("NAME", m.group(), i))
-        elif kind == "op":
-            append(Token("OP", m.group(), i))
-        elif kind == "int":
-            append(Token("INT", m.group(), i, int(m.group())))
-        elif kind == "real":
-            text = m.group()
-            append(Token("REAL", text, i, float(text.replace("D", "E").replace("d", "e"))))
-        elif kind == "str":
-            append(Token("STR", m.group()[1:-1], i, m.group()[1:-1]))
-        i = j
-    append(Token("END", "", n))
+    append(Token("END", "", len(src)))
     return out

@@ -30,7 +30,15 @@ def mono_mul(a: tuple, b: tuple) -> tuple:
         return b
     if not b:
         return a
-    d = dict(a)
+    m = sorted(a + b)  # pairs (kernel id, exponent): equal ids end up side by side
+    k = m[0][0]
+    for i in range(1, len(m)):
+        if m[i][0] == k:
+            break
+        k = m[i][0]
+    else:
+        return tuple(m)
+    d = dict(a)  # a kernel in both: add the exponents
     get = d.get
     for k, e in b:
         v = get(k, 0) + e

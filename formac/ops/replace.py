@@ -41,36 +41,51 @@ __all__ = ["replace"]
 MAX_COUNT = 100
 
 
-def _substitute(root: Term, f, bits: int) -> Term:
+def _substitute(root: Term, f, bits: int, old: Term | None = None,
+                new: Term | None = None) -> Term:
     """Rebuild ``root`` bottom-up, where ``f(node, rebuilt)`` may return a
-    replacement for a node (``rebuilt`` is the node with new children).
+    replacement for a node (``rebuilt`` is the node with new children); with
+    ``f`` None, the node ``old`` is replaced by ``new`` (a kernel target).
     Subterms whose mask lacks any of ``bits`` cannot hold the target: they are
     neither entered nor offered to ``f``."""
     if root.mask & bits != bits:
         return root
-
-    def keep(n):
-        return n.mask & bits == bits
-
     memo: dict[Term, Term] = {}
-    for node in postorder(root, keep):
-        if node.mask & bits != bits:
-            memo[node] = node
-            continue
-        kids = children(node)
-        if kids:
-            new = [memo[c] for c in kids]
-            rebuilt = node if all(n is c for n, c in zip(new, kids, strict=True)) else rebuild(
-                node, new)
+    get = memo.get
+    stack: list = [root]  # a node to enter, or (node,) once its children are pushed
+    push = stack.append
+    pop = stack.pop
+    while stack:
+        t = pop()
+        if type(t) is tuple:
+            t = t[0]
+            kids = children(t)
+            rebuilt = t
+            for c in kids:
+                if get(c, c) is not c:
+                    rebuilt = rebuild(t, [get(c, c) for c in kids])
+                    break
         else:
-            rebuilt = node
-        r = f(node, rebuilt)
-        memo[node] = rebuilt if r is None else r
+            if t in memo:
+                continue
+            h = t.head
+            if h is not SYM and h is not NUM:
+                push((t,))
+                for c in children(t):
+                    if c.mask & bits == bits and c not in memo:
+                        push(c)
+                continue
+            rebuilt = t
+        if f is None:
+            memo[t] = new if t is old else rebuilt
+        else:
+            r = f(t, rebuilt)
+            memo[t] = rebuilt if r is None else r
     return memo[root]
 
 
 def _replace_kernel(t: Term, old: Term, new: Term) -> Term:
-    return _substitute(t, lambda node, rebuilt: new if node is old else None, old.mask)
+    return _substitute(t, None, old.mask, old, new)
 
 
 def _factors(t: Term) -> dict:

@@ -70,13 +70,6 @@ def _exp_text(e) -> str:
     return f"({number_text(e)})"
 
 
-def _factor_items(b: Term, e) -> list:
-    """Pieces for ``b**e`` (e a positive number) as a factor of a product."""
-    if e == 1 and type(e) is int:
-        return [(b, _FACTOR)]
-    return [(b, _BASE), "**" + _exp_text(e)]
-
-
 def split_product(coeff, pairs) -> tuple:
     """``(negative, cnum, cden, numer, denom)`` of ``coeff * prod(b**e)``: the sign,
     the coefficient's magnitude as numerator and denominator, and the factors
@@ -89,56 +82,80 @@ def split_product(coeff, pairs) -> tuple:
     return negative, cnum, cden, numer, denom
 
 
-def _product_items(coeff, pairs) -> tuple[bool, list]:
+def _product_items(coeff, pairs, leaf) -> tuple[bool, list]:
     """(negative, pieces) for coeff * prod(b**e) printed as a magnitude.
 
     A product whose numerator is a single sum, like ``2*(A+B)/C``, is printed
     ``2*((A+B)/C)``: read left to right, ``2*(A+B)`` would first be distributed
-    (``2*A+2*B``) and give a different product.
+    (``2*A+2*B``) and give a different product.  ``leaf(b)`` is the text of a
+    factor that never needs parentheses, or None.
     """
     negative, cnum, cden, numer, denom = split_product(coeff, pairs)
     lone_sum = (len(numer) == 1 and numer[0][0].head is ADD and numer[0][1] == 1
                 and (denom or cden != 1))
     items: list = []
+    wrap = False
     if cnum != 1 or type(cnum) is float or not numer:
         items.append(number_text(cnum))
         if lone_sum:
             items += ["*", "("]
             lone_sum = False
             wrap = True
-        else:
-            wrap = False
-    else:
-        wrap = False
+    append = items.append
     for b, e in numer:
         if items and items[-1] != "(":
-            items.append("*")
-        items.extend(_factor_items(b, e))
+            append("*")
+        _factor(append, b, e, leaf)
     nden = len(denom) + (cden != 1)
     if nden:
-        items.append("/")
+        append("/")
         if nden > 1:
-            items.append("(")
+            append("(")
         first = True
         if cden != 1:
-            items.append(str(cden))
+            append(str(cden))
             first = False
         for b, e in denom:
             if not first:
-                items.append("*")
+                append("*")
             first = False
-            items.extend(_factor_items(b, e))
+            _factor(append, b, e, leaf)
         if nden > 1:
-            items.append(")")
+            append(")")
     if wrap:
-        items.append(")")
+        append(")")
     if lone_sum and negative:
         # -(A+B)/C: a unary minus in front would distribute over the sum alone
         items = ["(", *items, ")"]
     return negative, items
 
 
-def _items(t: Term, subscripted, clash=frozenset()) -> list:
+def _factor(append, b: Term, e, leaf) -> None:
+    """Append the pieces of ``b**e`` (e a positive number) as a factor."""
+    text = leaf(b)
+    if e == 1 and type(e) is int:
+        append((b, _FACTOR) if text is None else text)
+        return
+    append((b, _BASE) if text is None else text)
+    append("**" + _exp_text(e))
+
+
+def _impl_text(t: Term, subscripted, clash) -> str:
+    """``NAME(orders).(`` for an implicit function (the opening of its text)."""
+    base, orders = t.args[0], t.args[1]
+    name, idx = base.args
+    text = sym_text(name, idx)
+    if idx:
+        if any(orders) or name not in subscripted:
+            text += "(" + ",".join(map(str, orders)) + ")"
+    elif any(orders):
+        # Q(1).(T) would read as the function Q(1) if Q is also subscripted
+        # somewhere: then the empty subscript list says "no subscripts"
+        text += ("()" if name in clash() else "") + "(" + ",".join(map(str, orders)) + ")"
+    return text + ".("
+
+
+def _items(t: Term, subscripted, clash, leaf) -> list:
     """The pieces of ``t`` (strings and (child, context) pairs), in order."""
     h = t.head
     a = t.args
@@ -146,46 +163,33 @@ def _items(t: Term, subscripted, clash=frozenset()) -> list:
         return [number_text(a[0])]
     if h is SYM:
         return [sym_text(a[0], a[1])]
-    if h is FN:
-        items: list = [a[0] + "("]
-        for i, x in enumerate(a[1:]):
+    if h is FN or h is IMPL:
+        first = 1 if h is FN else 2
+        items: list = [a[0] + "(" if h is FN else _impl_text(t, subscripted, clash)]
+        for i, x in enumerate(a[first:]):
             if i:
                 items.append(",")
-            items.append((x, _TOP))
-        items.append(")")
-        return items
-    if h is IMPL:
-        base, orders = a[0], a[1]
-        name, idx = base.args
-        text = sym_text(name, idx)
-        if idx:
-            if any(orders) or name not in subscripted:
-                text += "(" + ",".join(map(str, orders)) + ")"
-        elif any(orders):
-            # Q(1).(T) would read as the function Q(1) if Q is also subscripted
-            # somewhere: then the empty subscript list says "no subscripts"
-            text += ("()" if name in clash else "") + "(" + ",".join(map(str, orders)) + ")"
-        items = [text + ".("]
-        for i, x in enumerate(a[2:]):
-            if i:
-                items.append(",")
-            items.append((x, _TOP))
+            text = leaf(x)
+            items.append((x, _TOP) if text is None else text)
         items.append(")")
         return items
     if h is POW:
         return [(a[0], _BASE), "**", (a[1], _EXP)]
     if h is MUL:
-        negative, items = _product_items(a[0], a[1])
-        return (["-"] if negative else []) + items
+        negative, items = _product_items(a[0], a[1], leaf)
+        return ["-", *items] if negative else items
     # ADD
     items = []
     if a[0] != 0:
         items.append(number_text(a[0]))
     for x, c in a[1]:
         if x.head is MUL:
-            negative, sub = _product_items(c, x.args[1])
+            negative, sub = _product_items(c, x.args[1], leaf)
+        elif type(c) is int and (c == 1 or c == -1):
+            text = leaf(x)
+            negative, sub = c < 0, [(x, _FACTOR) if text is None else text]
         else:
-            negative, sub = _product_items(c, ((x, 1),))
+            negative, sub = _product_items(c, ((x, 1),), leaf)
         if negative:
             items.append("-")
         elif items:
@@ -209,14 +213,36 @@ def _subscripted_in(t: Term) -> set:
 
 def linear(t: Term, subscripted=frozenset()) -> str:
     """The one-line form of ``t``."""
-    clash = frozenset()
-    if t.mask and t.head is not SYM:  # it holds kernels: find names used with subscripts
-        clash = frozenset(subscripted) | _subscripted_in(t)
+    found: list = []
+
+    def clash() -> frozenset:  # names used with subscripts: looked for only if needed
+        if not found:
+            found.append(frozenset(subscripted) | _subscripted_in(t))
+        return found[0]
+
+    texts: dict = {}  # leaf -> its text (names, and implicit functions of names)
+
+    def leaf(x: Term):
+        text = texts.get(x)
+        if text is not None:
+            return text
+        h = x.head
+        if h is SYM:
+            text = sym_text(x.args[0], x.args[1])
+        elif h is IMPL and all(y.head is SYM for y in x.args[2:]):
+            text = (_impl_text(x, subscripted, clash)
+                    + ",".join([sym_text(y.args[0], y.args[1]) for y in x.args[2:]]) + ")")
+        else:
+            return None
+        texts[x] = text
+        return text
+
     out: list[str] = []
     stack: list = [(t, _TOP)]
     push = stack.append
+    pop = stack.pop
     while stack:
-        item = stack.pop()
+        item = pop()
         if type(item) is str:
             out.append(item)
             continue
@@ -224,7 +250,7 @@ def linear(t: Term, subscripted=frozenset()) -> str:
         parens = _needs_parens(x, ctx)
         if parens:
             push(")")
-        for piece in reversed(_items(x, subscripted, clash)):
+        for piece in reversed(_items(x, subscripted, clash, leaf)):
             push(piece)
         if parens:
             push("(")
