@@ -42,8 +42,8 @@ from __future__ import annotations
 
 import math
 import struct
+import sys
 from fractions import Fraction
-from weakref import KeyedRef, WeakValueDictionary
 
 from formac.errors import FormacEvalError
 
@@ -91,11 +91,15 @@ def number_digest(v: int | Fraction | float) -> int:
     return _mix(3, int.from_bytes(struct.pack("<d", v), "little"))
 
 
-# The intern table.  Values are weak: a term nobody holds is freed, so long
-# derivations do not keep every intermediate alive.
-_table: WeakValueDictionary = WeakValueDictionary()
-_data = _table.data  # the table's own dict of KeyedRefs: used directly, it is faster
-_remove = _table._remove
+# The intern table: key -> term.  It holds its terms strongly, and sweep() frees
+# the ones nothing else holds (their reference count says so), whenever the
+# table has doubled since the last sweep: long derivations do not keep every
+# intermediate alive, and making a term costs no weak reference.  A sweep walks
+# the table newest first, so freeing a term can free its children in the same
+# sweep (a child is always older than its parents).
+_table: dict = {}
+SWEEP_MIN = 2048  # the table is never swept below this size
+_sweep_at = SWEEP_MIN
 _set = object.__setattr__
 _new = object.__new__
 # Floats can only reach a coefficient through a float NUM: until one exists,
@@ -197,11 +201,9 @@ def make(head: str, args: tuple) -> Term:
             _floats_seen = True
             if not math.isfinite(args[0]):
                 raise FormacEvalError(f"{args[0]} is not a finite number (a float overflowed?)")
-    wr = _data.get(key)
-    if wr is not None:
-        t = wr()
-        if t is not None:
-            return t
+    t = _table.get(key)
+    if t is not None:
+        return t
     t = _new(_Slots)
     t.head = head
     t.args = args
@@ -247,8 +249,38 @@ def make(head: str, args: tuple) -> Term:
     t.digest = d
     t.fid = fid
     t.__class__ = Term  # from here on immutable
-    _data[key] = KeyedRef(t, _remove, key)
+    _table[key] = t
+    if len(_table) > _sweep_at:
+        sweep()
     return t
+
+
+def sweep() -> int:
+    """Free every interned term that nothing outside the table holds; return
+    how many were freed.  Runs by itself as the table grows; call it to free
+    dropped terms at once (terms never form reference cycles, so no garbage
+    collection is needed)."""
+    global _sweep_at
+    table = _table
+    getrc = sys.getrefcount
+    # a probe, newest of all, is looked at exactly as a term is: its count is
+    # what "held by nobody else" reads as on this Python
+    table[("probe",)] = object()
+    keys = list(table)
+    k = keys.pop()
+    t = table[k]
+    unheld = getrc(t)
+    del table[k]
+    freed = 0
+    while keys:
+        k = keys.pop()  # the previous key and term are released here ...
+        t = table[k]  # ... and here, so a freed parent no longer holds its children
+        if getrc(t) <= unheld:
+            del table[k]
+            freed += 1
+    k = t = None
+    _sweep_at = max(SWEEP_MIN, 2 * len(table))
+    return freed
 
 
 def set_content(t: Term, value) -> None:
@@ -274,5 +306,8 @@ def set_coeff_rest(t: Term, value: tuple) -> None:
 
 
 def intern_table_size() -> int:
-    """Number of live interned terms (for benchmarks and tests)."""
+    """Number of live interned terms (for benchmarks and tests): the table is
+    swept until nothing more can be freed."""
+    while sweep():
+        pass
     return len(_table)

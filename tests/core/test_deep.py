@@ -34,7 +34,8 @@ from pathlib import Path
 import pytest
 
 from formac import coeff, deriv, evaluate, expand, fn, node_count, parse, replace, sym
-from formac.core.term import intern_table_size
+from formac.core import term as term_module
+from formac.core.term import intern_table_size, sweep
 
 DEPTH = 10**5
 SMALL_DEPTH = 10**4
@@ -161,16 +162,34 @@ def test_a_dropped_deep_term_is_freed_by_one_collection():
 
 
 def test_a_dropped_term_is_freed_without_a_collection():
+    # terms (and their caches) form no reference cycles: a sweep of the intern
+    # table frees a dropped term with the garbage collector switched off
     b, c = sym("B"), sym("C")
     t = expand(b * c * fn("SIN", c))
     alive = weakref.ref(t)
     gc.disable()
     try:
         coeff(t, b)
+        sweep()
+        assert alive() is t  # held by ``t``: a sweep leaves it
         del t
+        sweep()
         assert alive() is None
     finally:
         gc.enable()
+
+
+def test_a_sweep_frees_a_dropped_chain_of_parents_and_children_at_once():
+    b = sym("B_SWEEP")
+    sweep()
+    before = len(term_module._table)
+    e = b
+    for k in range(50):
+        e = fn("SIN", e) * (b + k)
+    assert len(term_module._table) > before + 100
+    del e
+    sweep()  # newest first: each freed parent frees its children in the same pass
+    assert len(term_module._table) <= before + 1  # B_SWEEP itself, held by ``b``
 
 
 # ---- kernel bug: quadratic time in the depth -----------------------------------------
