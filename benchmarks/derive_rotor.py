@@ -1,12 +1,14 @@
 """Benchmark: derive the rotor spacecraft's equations of motion (Appendix A).
 
-Times parsing + running ``appendix_a.formac`` in-process with formac (median
-of repeats, and the first, cold run), measures the tracemalloc peak of one
-run, and, when SymPy is importable, times SymPy's derivation of the same X
-and Y following the same steps with SymPy's own ``diff``/``expand``/``coeff``/
-``subs``.  Both results are checked against each other numerically at a
-random point before any number is reported.  Prints a table and writes
-``benchmarks/results/derive_rotor.json``.
+Times parsing + running ``appendix_a.formac`` in-process with formac: the
+median of repeats, each from a swept intern table (no term of an earlier run
+left, as in a fresh process), the first run, and warm runs that find the
+previous run's dropped terms still interned.  Measures the tracemalloc peak
+of one run and, when SymPy is importable, times SymPy's derivation of the
+same X and Y following the same steps with SymPy's own ``diff``, ``expand``,
+``coeff`` and ``subs``.  Both results are checked against each other
+numerically at a random point before any number is reported.  Prints a table
+and writes ``benchmarks/results/derive_rotor.json``.
 
 Usage::
 
@@ -36,6 +38,7 @@ REPO = HERE.parent
 sys.path.insert(0, str(REPO))
 
 import formac  # noqa: E402
+from formac.core.term import sweep  # noqa: E402
 from formac.lang.interp import Interpreter  # noqa: E402
 from formac.lang.parser import parse_program  # noqa: E402
 
@@ -60,23 +63,34 @@ def formac_run(src: str) -> dict:
 
 
 def time_formac(src: str, repeats: int) -> dict:
+    """Each timed run starts from a swept intern table (no term of an earlier run
+    left: what ``formac run`` in a fresh process meets); the warm runs start
+    from the table as the previous run left it."""
+    sweep()
     gc.collect()
     t0 = time.perf_counter()
     formac_run(src)
-    cold = time.perf_counter() - t0
-    times = []
+    first = time.perf_counter() - t0
+    times, warm = [], []
     for _ in range(repeats):
+        sweep()
         gc.collect()
         t0 = time.perf_counter()
         formac_run(src)
         times.append(time.perf_counter() - t0)
+        gc.collect()
+        t0 = time.perf_counter()
+        formac_run(src)
+        warm.append(time.perf_counter() - t0)
+    sweep()
     gc.collect()
     tracemalloc.start()
     formac_run(src)
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
-    return {"median_s": statistics.median(times), "min_s": min(times), "cold_s": cold,
-            "repeats": repeats, "tracemalloc_peak_bytes": peak}
+    return {"median_s": statistics.median(times), "min_s": min(times), "first_s": first,
+            "warm_median_s": statistics.median(warm), "repeats": repeats,
+            "tracemalloc_peak_bytes": peak}
 
 
 # -- SymPy: the same steps with SymPy's own operations -----------------------------------
@@ -200,9 +214,10 @@ def main(argv=None) -> int:
         "formac": fm,
         "paper": {"machine": "Amdahl 470", "seconds": 27, "core_bytes": 196 * 1024},
     }
-    rows = [("formac (median)", f"{fm['median_s'] * 1e3:9.1f} ms"),
-            ("formac (min)", f"{fm['min_s'] * 1e3:9.1f} ms"),
-            ("formac (first run)", f"{fm['cold_s'] * 1e3:9.1f} ms"),
+    rows = [("formac (median, fresh table)", f"{fm['median_s'] * 1e3:9.1f} ms"),
+            ("formac (min, fresh table)", f"{fm['min_s'] * 1e3:9.1f} ms"),
+            ("formac (first run)", f"{fm['first_s'] * 1e3:9.1f} ms"),
+            ("formac (median, warm table)", f"{fm['warm_median_s'] * 1e3:9.1f} ms"),
             ("formac tracemalloc peak", f"{fm['tracemalloc_peak_bytes'] / 2**20:9.2f} MB")]
     if sy is not None:
         worst = check_agreement(values, sy.pop("result"))

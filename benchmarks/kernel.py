@@ -10,8 +10,9 @@ SymEngine in the same process (so the numbers share the machine's load):
     ``REPLACE(CQ*CQ, CQ*CQ, 1-SQ*SQ)``.  Each step is timed call by call and
     the median reported, "warm" (the step's previous result is still alive, so
     formac's intern table finds its nodes, and SymPy's cache is as the last
-    call left it) and "cold" (results dropped between calls so formac builds
-    fresh nodes; SymPy's cache cleared before each call).  SymEngine has no
+    call left it) and "cold" (results dropped and the intern table swept
+    between calls, untimed, so formac builds fresh nodes; SymPy's cache
+    cleared before each call).  SymEngine has no
     cache: one column.
 (b) ``EXPAND((A+B+C+D+E)**k)`` for k = 5, 10, 15: number of terms and ms.
 (c) a 3-rotation direction-cosine matrix ``R1(q1)*R2(q2)*R3(q3)`` with
@@ -57,6 +58,7 @@ sys.path.insert(0, str(REPO))
 import formac  # noqa: E402
 from formac import ChainRules, coeff, deriv, evaluate, expand, fn, impl, replace, sym  # noqa: E402
 from formac.core.canon import add_seq  # noqa: E402
+from formac.core.term import sweep  # noqa: E402
 
 try:
     import sympy
@@ -73,6 +75,12 @@ perf = time.perf_counter
 
 def _no_cache() -> None:
     pass
+
+
+def _formac_fresh() -> None:
+    """Free every dropped term (untimed), so a cold call builds fresh nodes: the
+    intern table keeps dropped terms until it sweeps them."""
+    sweep()
 
 
 def per_call(step, calls: int, keep_alive: bool, before=_no_cache) -> list[float]:
@@ -197,7 +205,7 @@ def bench_paper(calls: int, peers: dict) -> list[dict]:
         step = factory()
         row = {"step": name,
                "formac_warm_us": median_us(per_call(step, calls, True)),
-               "formac_cold_us": median_us(per_call(step, calls, False))}
+               "formac_cold_us": median_us(per_call(step, calls, False, _formac_fresh))}
         del step
         if "sympy" in peer_steps:
             s = peer_steps["sympy"][i]
@@ -220,7 +228,7 @@ def bench_expand(ks, repeats: int, peers: dict) -> list[dict]:
         n_terms = len(expand(e).args[1])
         row = {"k": k, "terms": n_terms,
                "formac_warm": batch_ms(lambda e=e: expand(e), repeats, True),
-               "formac_cold": batch_ms(lambda e=e: expand(e), repeats, False)}
+               "formac_cold": batch_ms(lambda e=e: expand(e), repeats, False, _formac_fresh)}
         if "sympy" in peers:
             s = sympy.expand((sum(sympy.symbols("A B C D E"))) ** k)
             assert len(s.args) == n_terms
@@ -324,8 +332,10 @@ def check_dcm(peers: dict) -> None:
 def bench_dcm(repeats: int, peers: dict) -> dict:
     check_dcm(peers)
     out = {"formac_chain_warm": batch_ms(lambda: formac_dcm(True), repeats, True),
-           "formac_chain_cold": batch_ms(lambda: formac_dcm(True), repeats, False),
-           "formac_nochain_cold": batch_ms(lambda: formac_dcm(False), repeats, False)}
+           "formac_chain_cold": batch_ms(lambda: formac_dcm(True), repeats, False,
+                                        _formac_fresh),
+           "formac_nochain_cold": batch_ms(lambda: formac_dcm(False), repeats, False,
+                                          _formac_fresh)}
     if "sympy" in peers:
         out["sympy_cold"] = batch_ms(lambda: peer_dcm(sympy), max(3, repeats // 5), False,
                                      clear_cache)

@@ -75,6 +75,10 @@ class Resolver:
         """The value of a (possibly subscripted) name: itself unless bound."""
         return name
 
+    def name_value(self, name: str) -> Term:
+        """The value of a plain name (no subscripts, no ``.(``): the common case."""
+        return self.lookup(sym(name))
+
     def user_call(self, name: str, args: list, pos: int):
         """A call to a user procedure; None if ``name`` is not one."""
         return None
@@ -169,15 +173,22 @@ def _value(x) -> Term:
 
 def run(expr: Expr, res: Resolver) -> Term:
     """The value of ``expr`` (a :class:`~formac.lang.expr.Expr`) under ``res``."""
+    code = expr.code
+    if len(code) == 1 and code[0][0] == "ref" and code[0][5] < 0 and not code[0][3]:
+        try:  # a lone name: subscripts such as J, arguments such as S
+            return res.name_value(code[0][2])
+        except FormacError as e:
+            raise res.locate(e, code[0][1]) from None
     st: list = []
     push = st.append
     pop = st.pop
-    for ins in expr.code:
+    for ins in code:
         op = ins[0]
         try:
-            if op == "num":
-                push(num(ins[2]))
-            elif op == "ref":
+            if op == "ref":
+                if ins[5] < 0 and not ins[3]:
+                    push(res.name_value(ins[2]))
+                    continue
                 _, pos, name, sizes, literal, nimpl = ins
                 iargs = None
                 if nimpl >= 0:
@@ -189,6 +200,8 @@ def run(expr: Expr, res: Resolver) -> Term:
                     del st[len(st) - size:]
                 groups.reverse()
                 push(res.ref(name, sizes, literal, groups, iargs, pos))
+            elif op == "num":
+                push(num(ins[2]))
             elif op == "neg":
                 st[-1] = canon.neg(_value(st[-1]))
             elif op == "str":

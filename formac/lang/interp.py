@@ -173,7 +173,7 @@ class Interpreter(Resolver):
         self._finalizer = None
         self._nsaved = 0
         self._last_text: tuple | None = None
-        self._names: dict[tuple, Term] = {}
+        self._names: dict = {}  # name or (name, idx) -> its term
 
     # -- the session ----------------------------------------------------------------
     def close(self) -> None:
@@ -238,6 +238,12 @@ class Interpreter(Resolver):
             return self._restore(name)
         return name
 
+    def name_value(self, name: str) -> Term:
+        t = self._names.get(name)
+        if t is None:
+            t = self._names[name] = sym(name)
+        return self.lookup(t)
+
     def string(self, text: str, pos: int) -> Term:
         if text not in self.pli:
             raise FormacEvalError(f'"{text}" names no PL/I variable (LET(J="J") imports the '
@@ -269,7 +275,7 @@ class Interpreter(Resolver):
     def name_term(self, name: str, idx: tuple = ()) -> Term:
         """``sym(name, idx)``, remembered: a script names the same few names
         thousands of times."""
-        key = (name, idx)
+        key = (name, idx) if idx else name
         t = self._names.get(key)
         if t is None:
             t = self._names[key] = sym(name, idx)
@@ -380,13 +386,12 @@ class Interpreter(Resolver):
         from formac.lang.parse import parse
 
         path = self.saved.pop(name)
-        with open(path, encoding="utf-8") as f:
-            text = f.read()
-        os.remove(path)
         ref = self._saved_refs.pop(name, None)
         value = ref() if ref is not None else None
-        if value is None:
-            value = parse(text.strip())
+        if value is None:  # really dropped from memory: read it back
+            with open(path, encoding="utf-8") as f:
+                value = parse(f.read().strip())
+        os.remove(path)
         self.bindings[name] = value
         return value
 

@@ -138,6 +138,21 @@ def test_save_writes_a_file_and_reads_it_back(tmp_path):
     assert not folder.exists()
 
 
+def test_a_saved_value_dropped_from_memory_is_read_back_from_its_file():
+    from formac.core.term import sweep
+
+    it = Interpreter(printer="linear", out=io.StringIO())
+    it.run(parse_program("LET(E(1) = (A+B)**2*SIN(Q.(T))); SAVE(E(1));", "s"))
+    path = Path(it.saved[formac.sym("E", (1,))])
+    sweep()  # nothing holds the value now: it is gone from memory
+    assert it._saved_refs[formac.sym("E", (1,))]() is None
+    path.write_text("C+D\n")  # what the file says is what comes back
+    it.run(parse_program("LET(F = E(1) + 1);", "s"))
+    assert it.bindings[formac.sym("F")] is formac.parse("C+D+1")
+    assert not path.exists()
+    it.close()
+
+
 def test_save_then_rebind_forgets_the_file():
     it = Interpreter(printer="linear", out=io.StringIO())
     it.run_text("LET(A = X); SAVE(A); LET(A = Y); PRINT_OUT(A);", "s")
