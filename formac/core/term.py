@@ -74,11 +74,20 @@ def _mix(d: int, x: int) -> int:
 
 
 def _str_digest(s: str) -> int:
-    # FNV-1a over UTF-8: stable across runs, unlike hash(str).
-    d = 0xCBF29CE484222325
-    for byte in s.encode():
-        d = ((d ^ byte) * 0x100000001B3) & 0xFFFFFFFFFFFFFFFF
-    return d % _P
+    # FNV-1a over UTF-8: stable across runs, unlike hash(str).  A session uses
+    # few names, so each is digested once.
+    d = _name_digests.get(s)
+    if d is None:
+        d = 0xCBF29CE484222325
+        for byte in s.encode():
+            d = ((d ^ byte) * 0x100000001B3) & 0xFFFFFFFFFFFFFFFF
+        d = d % _P
+        if len(_name_digests) < 100_000:
+            _name_digests[s] = d
+    return d
+
+
+_name_digests: dict[str, int] = {}
 
 
 def number_digest(v: int | Fraction | float) -> int:

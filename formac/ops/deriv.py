@@ -40,7 +40,7 @@ from formac.core.canon import (
     num,
     power,
 )
-from formac.core.graph import postorder
+from formac.core.graph import children
 from formac.core.term import ADD, FN, IMPL, MUL, NUM, SYM, Term
 from formac.errors import FormacEvalError, NoRuleError, NotAKernelError
 
@@ -111,15 +111,28 @@ def _d_once(root: Term, x: Term, rules: ChainRules | None) -> Term:
     # Subterms that contain neither x nor a name with a DIFF/CHAIN rule in x
     # have derivative 0: their masks say so, and the walk skips them.
     bits = x.mask | (rules.atom_mask(x) if rules is not None else 0)
-
-    def keep(n):
-        return n.mask & bits
-
-    if not keep(root):
+    if not root.mask & bits:
         return ZERO
     memo: dict[Term, Term] = {}
-    for node in postorder(root, keep):
-        memo[node] = _d_node(node, x, memo, rules) if node.mask & bits else ZERO
+    stack = [root]  # children before parents, each node once (no recursion)
+    push = stack.append
+    while stack:
+        t = stack[-1]
+        if t in memo:
+            stack.pop()
+            continue
+        if t is not x and t.head is not SYM and t.head is not NUM:
+            n = len(stack)
+            for c in children(t):
+                if c not in memo:
+                    if c.mask & bits:
+                        push(c)
+                    else:
+                        memo[c] = ZERO
+            if len(stack) != n:
+                continue
+        stack.pop()
+        memo[t] = _d_node(t, x, memo, rules)
     return memo[root]
 
 

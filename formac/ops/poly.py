@@ -174,6 +174,23 @@ def _first_fid(p):
     return p[0].fid
 
 
+def _fid_of(t):
+    return t.fid
+
+
+def _plain_args(t: Term) -> bool:
+    """Whether the arguments of a function or implicit function are names,
+    numbers or implicit functions of those (EXPAND leaves such a kernel as is)."""
+    for a in t.args[1:] if t.head is FN else t.args[2:]:
+        h = a.head
+        if h is IMPL:
+            if not all(x.head is SYM or x.head is NUM for x in a.args[2:]):
+                return False
+        elif h is not SYM and h is not NUM:
+            return False
+    return True
+
+
 class PolyContext:
     """Kernel ids for one expansion, and the conversions Term <-> polynomial."""
 
@@ -181,11 +198,14 @@ class PolyContext:
         self.kernels: list[Term] = []
         self.index: dict[Term, int] = {}
         self.has_num_kernel = False
+        self.in_order = True  # ids so far were given in fid order
 
     def kid(self, k: Term) -> int:
         i = self.index.get(k)
         if i is None:
             i = len(self.kernels)
+            if self.in_order and i and k.fid <= self.kernels[-1].fid:
+                self.in_order = False
             self.kernels.append(k)
             self.index[k] = i
             if k.head is NUM:
@@ -221,8 +241,16 @@ class PolyContext:
         powers of sums multiplied out, function arguments expanded)."""
         if root._xp:
             return self.term_poly(root)
+        nodes = postorder(root)
+        # number the kernels in fid order up front where the input shows them
+        # (names, and functions of names), so to_term need not rank them
+        plain = [t for t in nodes if t.head is SYM or (
+            (t.head is FN or t.head is IMPL) and _plain_args(t))]
+        plain.sort(key=_fid_of)
+        for k in plain:
+            self.kid(k)
         memo: dict[Term, dict] = {}
-        for node in postorder(root):
+        for node in nodes:
             memo[node] = self._node_poly(node, memo)
         return memo[root]
 
@@ -320,17 +348,21 @@ class PolyContext:
         if self.has_num_kernel:
             return self._to_term_slow(p)
         ks = self.kernels
-        # rank only the kernels p uses (not all of the expansion's: a deep nest of
-        # function arguments would make that quadratic)
-        used = sorted({i for m in p for i, _ in m})
-        order = sorted(used, key=lambda i: ks[i].fid)
-        ranked = [ks[i] for i in order]
-        if order != used or (used and used[-1] != len(used) - 1):
-            rank = {i: r for r, i in enumerate(order)}
-            items = [(tuple(sorted([(rank[i], e) for i, e in m])), c) for m, c in p.items()]
+        if self.in_order:  # the ids already rank the kernels
+            ranked = ks
+            items = sorted(p.items())
         else:
-            items = list(p.items())
-        items.sort()
+            # rank only the kernels p uses (not all of the expansion's: a deep nest
+            # of function arguments would make that quadratic)
+            used = sorted({i for m in p for i, _ in m})
+            order = sorted(used, key=lambda i: ks[i].fid)
+            ranked = [ks[i] for i in order]
+            if order != used or (used and used[-1] != len(used) - 1):
+                rank = {i: r for r, i in enumerate(order)}
+                items = [(tuple(sorted([(rank[i], e) for i, e in m])), c) for m, c in p.items()]
+            else:
+                items = list(p.items())
+            items.sort()
         const = 0
         pairs = []
         for m, c in items:
