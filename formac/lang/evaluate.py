@@ -13,6 +13,7 @@ from formac.core.canon import impl, num, sym
 from formac.core.functions import FUNCTIONS
 from formac.core.term import NUM, SYM, Term
 from formac.errors import FormacError, FormacEvalError
+from formac.lang.closures import compile_expr
 from formac.lang.expr import Expr
 from formac.lang.lexer import line_col
 from formac.ops import (
@@ -29,6 +30,8 @@ from formac.ops import (
 )
 
 __all__ = ["Resolver", "run"]
+
+_set = object.__setattr__  # an Expr is frozen but for its compiled form
 
 
 def _as_int(t: Term, what: str) -> int:
@@ -173,6 +176,17 @@ def _value(x) -> Term:
 
 def run(expr: Expr, res: Resolver) -> Term:
     """The value of ``expr`` (a :class:`~formac.lang.expr.Expr`) under ``res``."""
+    f = expr.fn
+    if f is not None:
+        return f(res)
+    if expr.runs == 1:  # the second run: compile (None if too deep; then never again)
+        f = compile_expr(expr)
+        _set(expr, "fn", f)
+        _set(expr, "runs", 2)
+        if f is not None:
+            return f(res)
+    elif expr.runs == 0:
+        _set(expr, "runs", 1)
     code = expr.code
     if len(code) == 1 and code[0][0] == "ref" and code[0][5] < 0 and not code[0][3]:
         try:  # a lone name: subscripts such as J, arguments such as S

@@ -38,7 +38,7 @@ Instructions are tuples ``(op, pos, ...)``::
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from formac.lang.lexer import Token, syntax_error
 
@@ -50,10 +50,16 @@ _NEG_PREC = 3
 
 @dataclass(frozen=True, slots=True)
 class Expr:
-    """A parsed expression: postfix ``code`` and the offset where it starts."""
+    """A parsed expression: postfix ``code`` and the offset where it starts.
+
+    ``runs`` and ``fn`` belong to :func:`formac.lang.evaluate.run`: an
+    expression run more than once (in a DO loop or a procedure) is compiled to
+    closures, and ``fn`` keeps them."""
 
     code: tuple
     pos: int
+    runs: int = field(default=0, compare=False, repr=False)
+    fn: object = field(default=None, compare=False, repr=False)
 
 
 class _Frame:

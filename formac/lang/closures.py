@@ -1,0 +1,208 @@
+"""Expressions compiled to nested Python closures: the fast way to run them.
+
+:func:`compile_expr` turns the postfix code of an
+:class:`~formac.lang.expr.Expr` into one function ``f(resolver) -> Term``
+made of small closures, one per operation, so running an expression in a DO
+loop costs a few Python calls instead of a pass of the stack machine of
+:func:`formac.lang.evaluate.run`.  The two give the same values and the same
+error positions: sums and products are collected n-ary (``A+B-C`` is one
+``add_seq``), operands are evaluated left to right, and an error is located
+at the operation that raised it.
+
+Closures nest as deep as the expression does, so an expression deeper than
+:data:`MAX_DEPTH` is not compiled (``compile_expr`` returns None) and runs on
+the stack machine, which never recurses.
+"""
+
+from __future__ import annotations
+
+from formac.core import canon
+from formac.core.canon import num
+from formac.errors import FormacError
+
+__all__ = ["MAX_DEPTH", "compile_expr"]
+
+# F_PROCEDURE calls nest expressions inside expressions: keep the closures
+# shallow so that even 20 nested calls stay far from Python's recursion limit
+MAX_DEPTH = 24
+
+
+class _Chain:
+    """Operands of a run of ``+``/``-`` (or of ``*``) still being collected."""
+
+    __slots__ = ("depth", "fs", "op", "pos")
+
+    def __init__(self, op: str, fs: list, pos: int, depth: int) -> None:
+        self.op = op
+        self.fs = fs
+        self.pos = pos  # where a materialising error is reported: the first operator
+        self.depth = depth
+
+
+def _located(f, pos: int):
+    def g(res):
+        try:
+            return f(res)
+        except FormacError as e:
+            raise res.locate(e, pos) from None
+
+    return g
+
+
+def _const(t):
+    return lambda res: t
+
+
+def _name(name: str, pos: int):
+    def f(res):
+        try:
+            return res.name_value(name)
+        except FormacError as e:
+            raise res.locate(e, pos) from None
+
+    return f
+
+
+def _neg(g, pos: int):
+    def f(res):
+        v = g(res)
+        try:
+            return canon.neg(v)
+        except FormacError as e:
+            raise res.locate(e, pos) from None
+
+    return f
+
+
+def _binary(op, a, b, pos: int):
+    def f(res):
+        x = a(res)
+        y = b(res)
+        try:
+            return op(x, y)
+        except FormacError as e:
+            raise res.locate(e, pos) from None
+
+    return f
+
+
+def _collect(seq, fs: list, pos: int):
+    """``seq([f(res) for f in fs])``: add_seq or mul_seq over the operands."""
+    if len(fs) == 2:
+        f0, f1 = fs
+
+        def f(res):
+            x = f0(res)
+            y = f1(res)
+            try:
+                return seq((x, y))
+            except FormacError as e:
+                raise res.locate(e, pos) from None
+
+        return f
+
+    def g(res):
+        xs = [h(res) for h in fs]
+        try:
+            return seq(xs)
+        except FormacError as e:
+            raise res.locate(e, pos) from None
+
+    return g
+
+
+def _ref(name, sizes, literal, group_fs, impl_fs, pos: int):
+    if impl_fs is None and len(group_fs) == 1:
+        (grp,) = group_fs
+
+        def one(res):
+            args = [h(res) for h in grp]
+            try:
+                return res.ref(name, sizes, literal, [args], None, pos)
+            except FormacError as e:
+                raise res.locate(e, pos) from None
+
+        return one
+
+    def f(res):
+        groups = [[h(res) for h in grp] for grp in group_fs]
+        iargs = None if impl_fs is None else [h(res) for h in impl_fs]
+        try:
+            return res.ref(name, sizes, literal, groups, iargs, pos)
+        except FormacError as e:
+            raise res.locate(e, pos) from None
+
+    return f
+
+
+def _value(entry, consumer_pos: int):
+    """A stack entry as ``(closure, depth)``: a chain is materialised here; an
+    error it raises is reported where it is consumed, as the stack machine does."""
+    if type(entry) is _Chain:
+        seq = canon.add_seq if entry.op == "+" else canon.mul_seq
+        return _collect(seq, entry.fs, consumer_pos), entry.depth + 1
+    return entry
+
+
+def compile_expr(expr):
+    """The closure that evaluates ``expr`` (``f(resolver) -> Term``), or None
+    when the expression is deeper than :data:`MAX_DEPTH`."""
+    st: list = []  # entries: (closure, depth) or _Chain
+    for ins in expr.code:
+        op = ins[0]
+        pos = ins[1]
+        if op == "ref":
+            _, pos, name, sizes, literal, nimpl = ins
+            if nimpl < 0 and not sizes:
+                st.append((_name(name, pos), 1))
+                continue
+            depth = 0
+            impl_fs = None
+            if nimpl >= 0:
+                ops = [_value(x, pos) for x in st[len(st) - nimpl:]]
+                del st[len(st) - nimpl:]
+                impl_fs = [f for f, _ in ops]
+                depth = max([d for _, d in ops], default=0)
+            group_fs: list = []
+            for size in reversed(sizes):
+                ops = [_value(x, pos) for x in st[len(st) - size:]]
+                del st[len(st) - size:]
+                group_fs.append([f for f, _ in ops])
+                depth = max([depth, *(d for _, d in ops)])
+            group_fs.reverse()
+            st.append((_ref(name, sizes, literal, group_fs, impl_fs, pos), depth + 1))
+        elif op == "num":
+            try:
+                t = num(ins[2])
+            except FormacError:
+                return None  # a literal that is no number (1E999): the stack machine says so
+            st.append((_const(t), 1))
+        elif op == "str":
+            text = ins[2]
+            st.append((_located(lambda res, text=text, pos=pos: res.string(text, pos), pos), 1))
+        elif op == "neg":
+            f, d = _value(st.pop(), pos)
+            st.append((_neg(f, pos), d + 1))
+        else:
+            fb, db = _value(st.pop(), pos)
+            a = st.pop()
+            if op == "+" or op == "-" or op == "*":
+                kind = "*" if op == "*" else "+"
+                if type(a) is not _Chain or a.op != kind:
+                    fa, da = _value(a, pos)
+                    a = _Chain(kind, [fa], pos, da)
+                if op == "-":
+                    fb, db = _neg(fb, pos), db + 1
+                a.fs.append(fb)
+                a.depth = max(a.depth, db)
+                st.append(a)
+                continue
+            fa, da = _value(a, pos)
+            st.append((_binary(canon.div if op == "/" else canon.power, fa, fb, pos),
+                       max(da, db) + 1))
+        if st and type(st[-1]) is not _Chain and st[-1][1] > MAX_DEPTH:
+            return None
+        if st and type(st[-1]) is _Chain and st[-1].depth > MAX_DEPTH:
+            return None
+    f, depth = _value(st[0], expr.pos)
+    return None if depth > MAX_DEPTH else f
