@@ -64,16 +64,16 @@ class _PliResolver(Resolver):
     """PL/I integer expressions (DO bounds, PUT SKIP(n)): loop variables and
     integer literals only."""
 
-    def __init__(self, interp: Interpreter) -> None:
-        super().__init__(interp.src, interp.source)
-        self.interp = interp
+    def __init__(self, pli: dict[str, int]) -> None:
+        super().__init__()
+        self.pli = pli  # the interpreter's own dict (not the interpreter: no cycle)
 
     def lookup(self, name: Term) -> Term:
         text = name.args[0]
-        if name.args[1] or text not in self.interp.pli:
+        if name.args[1] or text not in self.pli:
             raise FormacEvalError(f"{text} is not a PL/I variable (a PL/I integer expression "
                                   "may use integers and DO-loop variables)")
-        return num(self.interp.pli[text])
+        return num(self.pli[text])
 
     def ref(self, name, sizes, literal, groups, iargs, pos):
         if sizes or iargs is not None:
@@ -174,6 +174,8 @@ class Interpreter(Resolver):
         self._nsaved = 0
         self._last_text: tuple | None = None
         self._names: dict = {}  # name or (name, idx) -> its term
+        self._labels: dict[Term, str] = {}  # name -> its printed form
+        self._pli = _PliResolver(self.pli)
 
     # -- the session ----------------------------------------------------------------
     def close(self) -> None:
@@ -323,7 +325,9 @@ class Interpreter(Resolver):
             raise FormacEvalError(f"the script ran more than {self.max_steps} steps")
 
     def pli_int(self, expr, what: str) -> int:
-        v = run(expr, _PliResolver(self))
+        res = self._pli
+        res.src, res.source = self.src, self.source
+        v = run(expr, res)
         if v.head is NUM and type(v.args[0]) is int:
             return v.args[0]
         raise self._at(FormacEvalError(f"{what} must be an integer, got {v}"), expr.pos)
@@ -341,7 +345,10 @@ class Interpreter(Resolver):
             raise self._at(e, t.pos) from None
 
     def label(self, name: Term) -> str:
-        return linear(name)
+        text = self._labels.get(name)
+        if text is None:
+            text = self._labels[name] = linear(name)
+        return text
 
     def bind(self, name: Term, value: Term) -> None:
         if self.frames and name in self.frames[-1]:
@@ -430,7 +437,9 @@ class Interpreter(Resolver):
     def exec(self, st: ast.Statement) -> None:
         """Execute one statement; errors are located at it if not already."""
         try:
-            self._step()
+            self.steps += 1
+            if self.max_steps is not None and self.steps > self.max_steps:
+                raise FormacEvalError(f"the script ran more than {self.max_steps} steps")
             self._exec(st)
         except FormacError as e:
             raise self._at(e, st.pos) from None

@@ -11,6 +11,7 @@ back into a canonical :class:`~formac.core.term.Term`, once, at the end.
 
 from __future__ import annotations
 
+from bisect import bisect_left
 from fractions import Fraction
 from math import factorial
 
@@ -30,6 +31,18 @@ def mono_mul(a: tuple, b: tuple) -> tuple:
         return b
     if not b:
         return a
+    if len(a) == 1:
+        a, b = b, a
+    if len(b) == 1:  # the common case: one kernel more, put in its place
+        k, e = b[0]
+        i = bisect_left(a, b[0])
+        if i < len(a) and a[i][0] == k:
+            v = a[i][1] + e
+            return (*a[:i], (k, v), *a[i + 1:]) if v != 0 else a[:i] + a[i + 1:]
+        if i > 0 and a[i - 1][0] == k:
+            v = a[i - 1][1] + e
+            return (*a[:i - 1], (k, v), *a[i:]) if v != 0 else a[:i - 1] + a[i:]
+        return a[:i] + b + a[i:]
     m = sorted(a + b)  # pairs (kernel id, exponent): equal ids end up side by side
     k = m[0][0]
     for i in range(1, len(m)):
