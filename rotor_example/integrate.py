@@ -171,11 +171,45 @@ def integrate(
     )
     if method == "RK4":
         return _rk4(rhs, t0, t1, y0, step, t_eval, renormalize, progress, check_stability)
+    f = _AdaptiveRHS(rhs)
     if renormalize is None and progress is None:
-        sol = solve_ivp(rhs, (t0, t1), y0, method=method, t_eval=t_eval, rtol=rtol, atol=atol)
-        return IntegrationResult(sol.t, sol.y, int(sol.status), sol.message, int(sol.nfev))
-    solver = SCIPY_METHODS[method](rhs, t0, y0, t1, rtol=rtol, atol=atol)
+        try:
+            sol = solve_ivp(f, (t0, t1), y0, method=method, t_eval=t_eval, rtol=rtol, atol=atol)
+        except _RHSOverflow:
+            pass  # run again step by step below: that keeps the states before the overflow
+        else:
+            return IntegrationResult(sol.t, sol.y, int(sol.status), sol.message, int(sol.nfev))
+    try:
+        solver = SCIPY_METHODS[method](f, t0, y0, t1, rtol=rtol, atol=atol)
+    except _RHSOverflow as e:  # at the initial state already
+        return _Recorder(t0, y0, t_eval, renormalize).result(NON_FINITE, _overflow(e.t), 1)
     return _drive(solver, y0, t_eval, renormalize, progress)
+
+
+class _RHSOverflow(Exception):
+    def __init__(self, t: float) -> None:
+        super().__init__(t)
+        self.t = t
+
+
+class _AdaptiveRHS:
+    """``rhs`` for SciPy's adaptive solvers: an ``OverflowError`` (Python float
+    arithmetic overflowing inside ``rhs``, where numpy's would give inf) ends
+    the run with status -2 and a message, not a traceback.  (Returning NaN
+    instead would make the solvers shrink the step forever.)"""
+
+    def __init__(self, rhs) -> None:
+        self.rhs = rhs
+
+    def __call__(self, t, y):
+        try:
+            return self.rhs(t, y)
+        except OverflowError:
+            raise _RHSOverflow(float(t)) from None
+
+
+def _overflow(t) -> str:
+    return f"The right-hand side overflowed (OverflowError) at t = {t:.6g}."
 
 
 def _geometric(rhs, t_span, y0, method, rtol, atol, t_eval, renormalize, progress, step,
@@ -304,7 +338,10 @@ def _drive(solver, y0, t_eval, renormalize, progress):
     """Run a SciPy ``OdeSolver`` step by step, applying the hooks between steps."""
     record = _Recorder(solver.t, y0, t_eval, renormalize)
     while True:
-        message = solver.step()
+        try:
+            message = solver.step()
+        except _RHSOverflow as e:
+            return record.result(NON_FINITE, _overflow(e.t), solver.nfev)
         if solver.status == "failed":
             return record.result(SOLVER_FAILED, message, solver.nfev)
         if not np.all(np.isfinite(solver.y)):

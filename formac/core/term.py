@@ -25,6 +25,13 @@ Heads and their ``args`` (this is the whole data model)::
 Each term also carries ``mask``, a Bloom filter of the kernels it contains
 (see ``MASK_BITS``).
 
+Memory: the intern table holds its terms strongly; :func:`sweep` frees the
+terms that nothing else holds, judged by their reference counts (CPython),
+and runs by itself whenever the table has doubled.  So a dropped term lives
+on until the next sweep, and a term built again before then is found, not
+rebuilt.  Terms never form reference cycles, so no garbage collection is
+needed to free them.
+
 Nothing here simplifies: these are the raw constructors, and they trust their
 input.  ``formac.core.canon`` holds the canonicalising ``add``, ``mul``, ``power``
 and friends, which every other module uses.

@@ -13,9 +13,10 @@ It owns a session's state:
   returns the value of F_RETURN.  A name declared by F_FUNCTION but never
   defined is an error when it is called.
 * ``rules``: the DIFF/CHAIN declarations, used by every DERIV.
-* SAVEd values: written to a file under a per-run work folder as their
+* SAVEd values: appended to the run's work file (a temporary file) as their
   one-line form, dropped from memory, and read back (``formac.parse``) the
-  next time the name is used.  :meth:`Interpreter.close` removes the folder.
+  next time the name is used (``saved`` maps a name to its place in the
+  file).  :meth:`Interpreter.close` removes the file.
 * ``outputs``: every PRINT_OUT and PUNCH_F item, in order, as
   ``(lhs_text, Term)``, so results stay available after the script ATOMIZEs
   them; ``punched`` holds the PUNCH_F ones and ``cards`` their FORTRAN cards.
@@ -32,7 +33,6 @@ statement that caused them (``FILE:LINE:COLUMN: message``).
 from __future__ import annotations
 
 import os
-import shutil
 import sys
 import tempfile
 import weakref
@@ -169,7 +169,8 @@ class Interpreter(Resolver):
         self.printed: list[tuple[str | None, Term]] = []
         self.punched: list[tuple[str, Term]] = []
         self._cards: list[str] | None = None
-        self._workdir: str | None = None
+        self._savefile = None
+        self._workdir: str | None = None  # the path of the work file
         self._finalizer = None
         self._nsaved = 0
         self._last_text: tuple | None = None
@@ -179,10 +180,11 @@ class Interpreter(Resolver):
 
     # -- the session ----------------------------------------------------------------
     def close(self) -> None:
-        """Remove the SAVE work folder; SAVEd values not read back yet are lost
+        """Remove the SAVE work file; SAVEd values not read back yet are lost
         (the interpreter stays usable)."""
         if self._finalizer is not None:
             self._finalizer()
+        self._savefile = None
         self._workdir = None
         self._finalizer = None
         self.saved.clear()
@@ -359,11 +361,15 @@ class Interpreter(Resolver):
         self._forget_saved(name)
 
     # -- SAVE -------------------------------------------------------------------------
-    def _folder(self) -> str:
-        if self._workdir is None:
-            self._workdir = tempfile.mkdtemp(prefix="formac-save-")
-            self._finalizer = weakref.finalize(self, shutil.rmtree, self._workdir, True)
-        return self._workdir
+    def _store(self):
+        """The run's work file (made on the first SAVE), open for appending and
+        reading back."""
+        if self._savefile is None:
+            fd, path = tempfile.mkstemp(prefix="formac-save-", suffix=".txt")
+            self._savefile = os.fdopen(fd, "w+b")
+            self._workdir = path
+            self._finalizer = weakref.finalize(self, _drop_store, self._savefile, path)
+        return self._savefile
 
     def _save(self, name: Term) -> None:
         if self.frames and name in self.frames[-1]:
@@ -371,16 +377,22 @@ class Interpreter(Resolver):
         value = self.bindings.pop(name, None)
         if value is None:
             return  # nothing in core: an atom or already saved
-        self._nsaved += 1
-        path = os.path.join(self._folder(), f"save{self._nsaved:06d}.txt")
-        text = self._text_of(value)
-        with open(path, "w", encoding="utf-8") as f:
-            f.write(text + "\n")
+        data = (self._text_of(value) + "\n").encode("utf-8")
+        f = self._store()
+        offset = f.seek(0, os.SEEK_END)
+        f.write(data)
         self._forget_saved(name)
-        self.saved[name] = path
+        self.saved[name] = (offset, len(data))
         # if the value stays alive anyway (another name or ``outputs`` holds it),
         # reading it back need not parse the file: keep a weak reference
         self._saved_refs[name] = weakref.ref(value)
+
+    def saved_text(self, name: Term) -> str:
+        """What the work file holds for the SAVEd ``name`` (its one-line form)."""
+        offset, size = self.saved[name]
+        f = self._savefile
+        f.seek(offset)
+        return f.read(size).decode("utf-8")
 
     def _text_of(self, value: Term) -> str:
         """``linear(value)``, reusing the text just printed (PRINT_OUT then SAVE)."""
@@ -392,21 +404,18 @@ class Interpreter(Resolver):
     def _restore(self, name: Term) -> Term:
         from formac.lang.parse import parse
 
-        path = self.saved.pop(name)
         ref = self._saved_refs.pop(name, None)
         value = ref() if ref is not None else None
         if value is None:  # really dropped from memory: read it back
-            with open(path, encoding="utf-8") as f:
-                value = parse(f.read().strip())
-        os.remove(path)
+            value = parse(self.saved_text(name).strip())
+        del self.saved[name]
         self.bindings[name] = value
         return value
 
     def _forget_saved(self, name: Term) -> None:
+        # the text stays in the work file (removed as a whole by close())
         self._saved_refs.pop(name, None)
-        path = self.saved.pop(name, None)
-        if path is not None and os.path.exists(path):
-            os.remove(path)
+        self.saved.pop(name, None)
 
     # -- procedures -----------------------------------------------------------------
     def _call(self, proc: tuple, args: list) -> Term:
@@ -598,6 +607,14 @@ def _statement_cards():
             return None
         raise
     return statement_cards
+
+
+def _drop_store(f, path: str) -> None:
+    f.close()
+    try:
+        os.remove(path)
+    except OSError:  # pragma: no cover - already gone
+        pass
 
 
 def run_script(text: str, source: str | None = None, **options) -> Interpreter:

@@ -143,7 +143,7 @@ def test_x_is_symmetric(values):
             assert values[f"X({j},{k})"] is values[f"X({k},{j})"]
 
 
-def test_atomized_names_are_atoms_again_and_save_folder_is_gone(session):
+def test_atomized_names_are_atoms_again_and_save_file_is_gone(session):
     it, _, folder = session
     bound = {formac.linear(k) for k in it.bindings}
     for gone in ("X(1,1)", "Y(2)", "XE(3)", "E(4)", "AB(1)", "TR(3)", "ALR(2)", "IR(1,2)",
@@ -151,7 +151,7 @@ def test_atomized_names_are_atoms_again_and_save_folder_is_gone(session):
         assert gone not in bound
     for kept in ("P1(1)", "OB(1)", "VB(2)", "VR(3)"):  # never ATOMIZEd by the script
         assert kept in bound
-    assert folder is not None  # SAVE(E(J)) used the work folder ...
+    assert folder is not None  # SAVE(E(J)) used the work file ...
     assert not os.path.exists(folder)  # ... and close() removed it
     assert not it.saved
 

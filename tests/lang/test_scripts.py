@@ -126,30 +126,37 @@ def test_save_writes_a_file_and_reads_it_back(tmp_path):
     it.run(parse_program("LET(E(1) = (A+B)**2*SIN(Q.(T))); SAVE(E(1));", "s"))
     e1 = formac.sym("E", (1,))
     assert e1 not in it.bindings
-    path = Path(it.saved[e1])
+    path = Path(it._workdir)
     value = formac.parse("(A+B)**2*SIN(Q.(T))")
-    assert path.read_text() == formac.linear(value) + "\n"
+    it._savefile.flush()
+    assert path.read_text() == formac.linear(value) + "\n"  # on disk, not only in memory
+    assert it.saved_text(e1) == formac.linear(value) + "\n"
     it.run(parse_program("LET(F = E(1) + 1);", "s"))
     assert it.bindings[formac.sym("F")] is value + 1
     assert it.bindings[e1] is value
-    assert not path.exists()
-    folder = Path(it._workdir)
+    assert not it.saved
     it.close()
-    assert not folder.exists()
+    assert not path.exists()
 
 
 def test_a_saved_value_dropped_from_memory_is_read_back_from_its_file():
     from formac.core.term import sweep
 
     it = Interpreter(printer="linear", out=io.StringIO())
-    it.run(parse_program("LET(E(1) = (A+B)**2*SIN(Q.(T))); SAVE(E(1));", "s"))
-    path = Path(it.saved[formac.sym("E", (1,))])
+    it.run(parse_program("LET(E(1) = (A+B)**2*SIN(Q.(T)); E(2) = C); SAVE(E(1); E(2));", "s"))
+    e1 = formac.sym("E", (1,))
     sweep()  # nothing holds the value now: it is gone from memory
-    assert it._saved_refs[formac.sym("E", (1,))]() is None
-    path.write_text("C+D\n")  # what the file says is what comes back
-    it.run(parse_program("LET(F = E(1) + 1);", "s"))
+    assert it._saved_refs[e1]() is None
+    assert it.saved_text(formac.sym("E", (2,))) == "C\n"
+    # what the file says is what comes back: overwrite E(1)'s place in it
+    offset, size = it.saved[e1]
+    f = it._savefile
+    f.seek(offset)
+    f.write(b"C+D".ljust(size - 1) + b"\n")
+    it.run(parse_program("LET(F = E(1) + 1; G = E(2));", "s"))
     assert it.bindings[formac.sym("F")] is formac.parse("C+D+1")
-    assert not path.exists()
+    assert it.bindings[formac.sym("G")] is formac.sym("C")
+    assert not it.saved
     it.close()
 
 

@@ -1,5 +1,7 @@
 """Tests of rotor_example.integrate: closed forms, RK4 order, hooks, validation."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -76,6 +78,34 @@ def test_scipy_failure_is_reported():
     res = integrate(lambda t, y: y**2, (0.0, 2.0), [1.0], "RK45", 1e-8, 1e-10)  # blows up at t=1
     assert res.status < 0 and res.message
     assert res.t[-1] < 1.0 + 1e-6
+
+
+def _overflows_after_one(t, y):
+    # Python float arithmetic raises where numpy's gives inf: exp(800) > max float
+    return np.array([-y[0] + (math.exp(800.0 * float(t)) if t > 1.0 else 0.0)])
+
+
+@pytest.mark.parametrize("method", ADAPTIVE)
+@pytest.mark.parametrize("hooks", [False, True])
+def test_an_overflow_in_the_rhs_is_a_failure_not_a_traceback(method, hooks):
+    options = {"progress": lambda t: None} if hooks else {}
+    res = integrate(_overflows_after_one, (0.0, 3.0), [1.0], method, 1e-8, 1e-10, **options)
+    assert res.status == -2 and not res.success
+    assert "overflowed" in res.message and "OverflowError" in res.message
+    t_over = float(res.message.split("t = ")[1].rstrip("."))
+    assert 1.0 < t_over < 3.0
+    # the states before the overflow are kept: they follow exp(-t)
+    assert 0.5 < res.t[-1] <= t_over
+    np.testing.assert_allclose(res.y[0], np.exp(-res.t), rtol=1e-6)
+
+
+def test_an_overflow_at_the_initial_state_is_a_failure():
+    def rhs(t, y):
+        return np.array([math.exp(800.0)])
+
+    res = integrate(rhs, (0.0, 1.0), [1.0], "RK45", 1e-8, 1e-10)
+    assert res.status == -2 and "overflowed" in res.message
+    assert res.t.tolist() == [0.0]
 
 
 @pytest.mark.parametrize("method", ADAPTIVE)
