@@ -55,12 +55,14 @@ def tokenize(src: str, source: str | None = None) -> list[Token]:
     """Split ``src`` into tokens; comments ``/* ... */`` and blanks are dropped."""
     out: list[Token] = []
     append = out.append
+    new = tuple.__new__  # Token(...) without the NamedTuple constructor's extra call
     for m in _TOKEN.finditer(src):  # blanks between tokens are skipped by finditer
         kind = m.lastgroup
-        i = m.start()
         if kind == "NAME" or kind == "OP":
-            append(Token(kind, m.group(), i))
-        elif kind == "comment":
+            append(new(Token, (kind, m.group(), m.start(), None)))
+            continue
+        i = m.start()
+        if kind == "comment":
             continue
         elif kind == "INT":
             append(Token("INT", m.group(), i, int(m.group())))
