@@ -159,7 +159,8 @@ def _cmd_run(args) -> int:
 
     out = io.StringIO() if args.output else sys.stdout
     interp = Interpreter(printer=args.printer, width=args.width, out=out, trace=args.trace,
-                         max_steps=args.max_steps, make_cards=bool(args.punch))
+                         max_steps=args.max_steps, make_cards=bool(args.punch),
+                         keep_outputs=False)
     try:
         program = parse_program(_read_script(args.file), args.file)
         interp.run(program)

@@ -132,6 +132,12 @@ class Interpreter(Resolver):
     make_cards : bool
         Kept for compatibility: the FORTRAN cards of the PUNCH_F statements
         (``cards``) are made when first asked for, from the ``punched`` pairs.
+    keep_outputs : bool
+        Record every PRINT_OUT and PUNCH_F value in ``outputs`` (and
+        ``printed``), so results stay available after the script ATOMIZEs
+        them.  ``False`` keeps memory bounded on long scripts (an ATOMIZEd or
+        SAVEd value printed earlier can then be freed); ``punched`` is kept
+        either way, for the deck.  ``formac run`` passes ``False``.
 
     Examples
     --------
@@ -143,7 +149,7 @@ class Interpreter(Resolver):
 
     def __init__(self, *, printer: str = "2d", width: int = 72, out=None, trace: bool = False,
                  max_steps: int | None = None, echo: bool = False,
-                 make_cards: bool = True) -> None:
+                 make_cards: bool = True, keep_outputs: bool = True) -> None:
         super().__init__("", None, set(), ChainRules())
         if printer not in ("2d", "linear"):
             raise ValueError(f"`printer` must be '2d' or 'linear', not {printer!r}")
@@ -154,6 +160,7 @@ class Interpreter(Resolver):
         self.max_steps = max_steps
         self.echo = echo
         self.make_cards = make_cards
+        self.keep_outputs = keep_outputs
         self.steps = 0
         self.bindings: dict[Term, Term] = {}
         self.pli: dict[str, int] = {}
@@ -489,6 +496,7 @@ class Interpreter(Resolver):
                 for t in st.targets:
                     self._save(self.target_sym(t))
             case ast.Atomize():
+                self._last_text = None  # the printed-text memo must not keep a value alive
                 for t in st.targets:
                     name = self.target_sym(t)
                     if self.frames and name in self.frames[-1]:
@@ -562,8 +570,9 @@ class Interpreter(Resolver):
 
     def print_value(self, label: str | None, value: Term) -> None:
         """PRINT_OUT: show ``label = value`` and record it in ``outputs``."""
-        self.outputs.append((label, value))
-        self.printed.append((label, value))
+        if self.keep_outputs:
+            self.outputs.append((label, value))
+            self.printed.append((label, value))
         self.show(label, value)
 
     def show(self, label: str | None, value: Term) -> None:
@@ -584,7 +593,8 @@ class Interpreter(Resolver):
         self.write("".join(line + "\n" for line in lines))
 
     def punch(self, label: str, value: Term) -> None:
-        self.outputs.append((label, value))
+        if self.keep_outputs:
+            self.outputs.append((label, value))
         self.punched.append((label, value))
         self._cards = None
 

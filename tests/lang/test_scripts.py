@@ -160,6 +160,23 @@ def test_a_saved_value_dropped_from_memory_is_read_back_from_its_file():
     it.close()
 
 
+def test_without_keep_outputs_a_printed_then_atomized_value_is_freed():
+    import weakref
+
+    from formac.core.term import sweep
+
+    for keep, freed in ((True, False), (False, True)):
+        it = Interpreter(printer="linear", out=io.StringIO(), keep_outputs=keep)
+        it.run_text("LET(E = (A+B)**7*SIN(Q.(T)));", "s")
+        alive = weakref.ref(it.bindings[formac.sym("E")])
+        it.run_text("PRINT_OUT(E); ATOMIZE(E);", "s")
+        sweep()
+        assert (alive() is None) is freed, keep
+        assert it.out.getvalue().startswith("E = ")
+        assert bool(it.outputs) is keep
+        it.close()
+
+
 def test_save_then_rebind_forgets_the_file():
     it = Interpreter(printer="linear", out=io.StringIO())
     it.run_text("LET(A = X); SAVE(A); LET(A = Y); PRINT_OUT(A);", "s")
