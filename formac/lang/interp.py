@@ -32,9 +32,7 @@ statement that caused them (``FILE:LINE:COLUMN: message``).
 
 from __future__ import annotations
 
-import os
 import sys
-import tempfile
 import weakref
 
 from formac.core.canon import num, sym
@@ -44,6 +42,7 @@ from formac.lang import ast
 from formac.lang.evaluate import Resolver, run
 from formac.lang.names import CALLABLE_NAMES
 from formac.lang.parser import parse_program
+from formac.lang.workfile import WorkFile
 from formac.ops.deriv import ChainRules
 from formac.printing.linear import linear
 
@@ -176,9 +175,7 @@ class Interpreter(Resolver):
         self.printed: list[tuple[str | None, Term]] = []
         self.punched: list[tuple[str, Term]] = []
         self._cards: list[str] | None = None
-        self._savefile = None
-        self._workdir: str | None = None  # the path of the work file
-        self._finalizer = None
+        self.workfile = WorkFile()  # where SAVE puts values
         self._nsaved = 0
         self._last_text: tuple | None = None
         self._names: dict = {}  # name or (name, idx) -> its term
@@ -189,11 +186,7 @@ class Interpreter(Resolver):
     def close(self) -> None:
         """Remove the SAVE work file; SAVEd values not read back yet are lost
         (the interpreter stays usable)."""
-        if self._finalizer is not None:
-            self._finalizer()
-        self._savefile = None
-        self._workdir = None
-        self._finalizer = None
+        self.workfile.close()
         self.saved.clear()
         self._saved_refs.clear()
 
@@ -368,38 +361,22 @@ class Interpreter(Resolver):
         self._forget_saved(name)
 
     # -- SAVE -------------------------------------------------------------------------
-    def _store(self):
-        """The run's work file (made on the first SAVE), open for appending and
-        reading back."""
-        if self._savefile is None:
-            fd, path = tempfile.mkstemp(prefix="formac-save-", suffix=".txt")
-            self._savefile = os.fdopen(fd, "w+b")
-            self._workdir = path
-            self._finalizer = weakref.finalize(self, _drop_store, self._savefile, path)
-        return self._savefile
-
     def _save(self, name: Term) -> None:
         if self.frames and name in self.frames[-1]:
             return  # a parameter lives only as long as the call
         value = self.bindings.pop(name, None)
         if value is None:
             return  # nothing in core: an atom or already saved
-        data = (self._text_of(value) + "\n").encode("utf-8")
-        f = self._store()
-        offset = f.seek(0, os.SEEK_END)
-        f.write(data)
+        place = self.workfile.append(self._text_of(value) + "\n")
         self._forget_saved(name)
-        self.saved[name] = (offset, len(data))
+        self.saved[name] = place
         # if the value stays alive anyway (another name or ``outputs`` holds it),
         # reading it back need not parse the file: keep a weak reference
         self._saved_refs[name] = weakref.ref(value)
 
     def saved_text(self, name: Term) -> str:
         """What the work file holds for the SAVEd ``name`` (its one-line form)."""
-        offset, size = self.saved[name]
-        f = self._savefile
-        f.seek(offset)
-        return f.read(size).decode("utf-8")
+        return self.workfile.read(self.saved[name])
 
     def _text_of(self, value: Term) -> str:
         """``linear(value)``, reusing the text just printed (PRINT_OUT then SAVE)."""
@@ -617,14 +594,6 @@ def _statement_cards():
             return None
         raise
     return statement_cards
-
-
-def _drop_store(f, path: str) -> None:
-    f.close()
-    try:
-        os.remove(path)
-    except OSError:  # pragma: no cover - already gone
-        pass
 
 
 def run_script(text: str, source: str | None = None, **options) -> Interpreter:

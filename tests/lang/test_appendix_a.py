@@ -36,7 +36,7 @@ def session():
     out = io.StringIO()
     it = Interpreter(printer="linear", out=out)
     it.run(parse_program(src, "appendix_a.formac"))
-    folder = it._workdir
+    folder = it.workfile.path
     it.close()
     return it, out.getvalue(), folder
 

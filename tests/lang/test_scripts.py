@@ -126,9 +126,9 @@ def test_save_writes_a_file_and_reads_it_back(tmp_path):
     it.run(parse_program("LET(E(1) = (A+B)**2*SIN(Q.(T))); SAVE(E(1));", "s"))
     e1 = formac.sym("E", (1,))
     assert e1 not in it.bindings
-    path = Path(it._workdir)
+    path = Path(it.workfile.path)
     value = formac.parse("(A+B)**2*SIN(Q.(T))")
-    it._savefile.flush()
+    it.workfile.flush()
     assert path.read_text() == formac.linear(value) + "\n"  # on disk, not only in memory
     assert it.saved_text(e1) == formac.linear(value) + "\n"
     it.run(parse_program("LET(F = E(1) + 1);", "s"))
@@ -149,10 +149,8 @@ def test_a_saved_value_dropped_from_memory_is_read_back_from_its_file():
     assert it._saved_refs[e1]() is None
     assert it.saved_text(formac.sym("E", (2,))) == "C\n"
     # what the file says is what comes back: overwrite E(1)'s place in it
-    offset, size = it.saved[e1]
-    f = it._savefile
-    f.seek(offset)
-    f.write(b"C+D".ljust(size - 1) + b"\n")
+    size = it.saved[e1][1]
+    it.workfile.overwrite(it.saved[e1], b"C+D".ljust(size - 1) + b"\n")
     it.run(parse_program("LET(F = E(1) + 1; G = E(2));", "s"))
     assert it.bindings[formac.sym("F")] is formac.parse("C+D+1")
     assert it.bindings[formac.sym("G")] is formac.sym("C")

@@ -1,0 +1,43 @@
+"""SAVE's work file (formac.lang.workfile): places, reading back, removal."""
+
+import os
+
+import pytest
+
+from formac.lang.workfile import WorkFile
+
+
+def test_appended_texts_read_back_from_their_places_and_close_removes_the_file():
+    w = WorkFile()
+    assert w.path is None  # nothing written, no file
+    a = w.append("A+B\n")
+    b = w.append("SIN(Q.(T))*Ü\n")  # non-ASCII: places are in bytes
+    assert a == (0, 4) and b[0] == 4
+    w.flush()
+    with open(w.path, encoding="utf-8") as f:
+        assert f.read() == "A+B\nSIN(Q.(T))*Ü\n"
+    assert w.read(b) == "SIN(Q.(T))*Ü\n" and w.read(a) == "A+B\n"
+    path = w.path
+    w.close()
+    assert not os.path.exists(path) and w.path is None
+    c = w.append("C\n")  # usable again: a new file
+    assert c == (0, 2) and w.read(c) == "C\n"
+    w.close()
+
+
+def test_overwrite_cannot_spill_out_of_its_place():
+    w = WorkFile()
+    place = w.append("AB\n")
+    with pytest.raises(ValueError, match="`data`"):
+        w.overwrite(place, b"ABCD")
+    w.overwrite(place, b"XY\n")
+    assert w.read(place) == "XY\n"
+    w.close()
+
+
+def test_a_dropped_work_file_removes_itself():
+    w = WorkFile()
+    w.append("A\n")
+    path = w.path
+    del w
+    assert not os.path.exists(path)
