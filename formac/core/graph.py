@@ -30,11 +30,13 @@ def children(t: Term):
     return ()
 
 
-def postorder(root: Term, keep=None) -> list:
+def postorder(root: Term, keep=None, *, mask: int | None = None) -> list:
     """Every distinct node of ``root``, each after all of its children.
 
     With ``keep`` (a predicate), the walk does not enter nodes for which
-    ``keep(node)`` is false: they are listed, but not their children.
+    ``keep(node)`` is false: they are listed, but not their children.  With
+    ``mask``, the same, without a call per node, for nodes whose Bloom mask
+    shares no bit with ``mask`` (they hold none of its kernels).
     """
     seen: set = set()
     out: list = []
@@ -49,7 +51,8 @@ def postorder(root: Term, keep=None) -> list:
         if t in seen:
             continue
         seen.add(t)
-        if t.head is NUM or t.head is SYM or (keep is not None and not keep(t)):
+        if (t.head is NUM or t.head is SYM or (mask is not None and not t.mask & mask)
+                or (keep is not None and not keep(t))):
             out.append(t)
             continue
         push((t,))

@@ -40,7 +40,7 @@ from formac.core.canon import (
     num,
     power,
 )
-from formac.core.graph import children
+from formac.core.graph import postorder
 from formac.core.term import ADD, FN, IMPL, MUL, NUM, SYM, Term
 from formac.errors import FormacEvalError, NoRuleError, NotAKernelError
 
@@ -114,25 +114,8 @@ def _d_once(root: Term, x: Term, rules: ChainRules | None) -> Term:
     if not root.mask & bits:
         return ZERO
     memo: dict[Term, Term] = {}
-    stack = [root]  # children before parents, each node once (no recursion)
-    push = stack.append
-    while stack:
-        t = stack[-1]
-        if t in memo:
-            stack.pop()
-            continue
-        if t is not x and t.head is not SYM and t.head is not NUM:
-            n = len(stack)
-            for c in children(t):
-                if c not in memo:
-                    if c.mask & bits:
-                        push(c)
-                    else:
-                        memo[c] = ZERO
-            if len(stack) != n:
-                continue
-        stack.pop()
-        memo[t] = _d_node(t, x, memo, rules)
+    for node in postorder(root, mask=bits):
+        memo[node] = _d_node(node, x, memo, rules) if node.mask & bits else ZERO
     return memo[root]
 
 

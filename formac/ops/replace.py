@@ -47,7 +47,9 @@ def _substitute(root: Term, f, bits: int, old: Term | None = None,
     replacement for a node (``rebuilt`` is the node with new children); with
     ``f`` None, the node ``old`` is replaced by ``new`` (a kernel target).
     Subterms whose mask lacks any of ``bits`` cannot hold the target: they are
-    neither entered nor offered to ``f``."""
+    neither entered nor offered to ``f``.  (Not ``graph.postorder``: the walk
+    is fused with the rebuild and prunes on *all* of ``bits``, which REPLACE's
+    many passes feel: about 2 % of Appendix A.)"""
     if root.mask & bits != bits:
         return root
     memo: dict[Term, Term] = {}
