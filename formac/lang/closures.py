@@ -30,12 +30,11 @@ MAX_DEPTH = 24
 class _Chain:
     """Operands of a run of ``+``/``-`` (or of ``*``) still being collected."""
 
-    __slots__ = ("depth", "fs", "op", "pos")
+    __slots__ = ("depth", "fs", "op")
 
-    def __init__(self, op: str, fs: list, pos: int, depth: int) -> None:
+    def __init__(self, op: str, fs: list, depth: int) -> None:
         self.op = op
         self.fs = fs
-        self.pos = pos  # where a materialising error is reported: the first operator
         self.depth = depth
 
 
@@ -155,7 +154,7 @@ def compile_expr(expr):
             _, pos, name, sizes, literal, nimpl = ins
             if nimpl < 0 and not sizes:
                 st.append((_name(name, pos), 1))
-                continue
+                continue  # depth 1
             depth = 0
             impl_fs = None
             if nimpl >= 0:
@@ -190,19 +189,18 @@ def compile_expr(expr):
                 kind = "*" if op == "*" else "+"
                 if type(a) is not _Chain or a.op != kind:
                     fa, da = _value(a, pos)
-                    a = _Chain(kind, [fa], pos, da)
+                    a = _Chain(kind, [fa], da)
                 if op == "-":
                     fb, db = _neg(fb, pos), db + 1
                 a.fs.append(fb)
                 a.depth = max(a.depth, db)
                 st.append(a)
-                continue
-            fa, da = _value(a, pos)
-            st.append((_binary(canon.div if op == "/" else canon.power, fa, fb, pos),
-                       max(da, db) + 1))
-        if st and type(st[-1]) is not _Chain and st[-1][1] > MAX_DEPTH:
-            return None
-        if st and type(st[-1]) is _Chain and st[-1].depth > MAX_DEPTH:
-            return None
+            else:
+                fa, da = _value(a, pos)
+                st.append((_binary(canon.div if op == "/" else canon.power, fa, fb, pos),
+                           max(da, db) + 1))
+        top = st[-1]
+        if (top.depth if type(top) is _Chain else top[1]) > MAX_DEPTH:
+            return None  # give up early: the stack machine runs it
     f, depth = _value(st[0], expr.pos)
     return None if depth > MAX_DEPTH else f

@@ -188,11 +188,6 @@ def run(expr: Expr, res: Resolver) -> Term:
     elif expr.runs == 0:
         _set(expr, "runs", 1)
     code = expr.code
-    if len(code) == 1 and code[0][0] == "ref" and code[0][5] < 0 and not code[0][3]:
-        try:  # a lone name: subscripts such as J, arguments such as S
-            return res.name_value(code[0][2])
-        except FormacError as e:
-            raise res.locate(e, code[0][1]) from None
     st: list = []
     push = st.append
     pop = st.pop

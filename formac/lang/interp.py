@@ -243,10 +243,7 @@ class Interpreter(Resolver):
         return name
 
     def name_value(self, name: str) -> Term:
-        t = self._names.get(name)
-        if t is None:
-            t = self._names[name] = sym(name)
-        return self.lookup(t)
+        return self.lookup(self.name_term(name))
 
     def string(self, text: str, pos: int) -> Term:
         if text not in self.pli:
@@ -268,7 +265,7 @@ class Interpreter(Resolver):
     def ref(self, name, sizes, literal, groups, iargs, pos):
         if iargs is None:  # the common cases first, as the base class would do them
             if not sizes:
-                return self.lookup(self.name_term(name))
+                return self.name_value(name)
             if not self.is_callable(name):
                 return self.lookup(self.name_term(name, self._check_subscripts(name, groups[0])))
         elif len(sizes) == 2 or (len(sizes) == 1 and not (
@@ -430,9 +427,7 @@ class Interpreter(Resolver):
     def exec(self, st: ast.Statement) -> None:
         """Execute one statement; errors are located at it if not already."""
         try:
-            self.steps += 1
-            if self.max_steps is not None and self.steps > self.max_steps:
-                raise FormacEvalError(f"the script ran more than {self.max_steps} steps")
+            self._step()
             self._exec(st)
         except FormacError as e:
             raise self._at(e, st.pos) from None

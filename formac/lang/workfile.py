@@ -51,15 +51,6 @@ class WorkFile:
         self._f.seek(offset)
         return self._f.read(size).decode("utf-8")
 
-    def overwrite(self, place: tuple[int, int], data: bytes) -> None:
-        """Write ``data`` (at most the place's size) at ``place``: for tests that
-        show a read really comes from the file."""
-        offset, size = place
-        if len(data) > size:
-            raise ValueError("`data` is longer than the place it overwrites")
-        self._f.seek(offset)
-        self._f.write(data)
-
     def flush(self) -> None:
         if self._f is not None:
             self._f.flush()

@@ -149,8 +149,11 @@ def test_a_saved_value_dropped_from_memory_is_read_back_from_its_file():
     assert it._saved_refs[e1]() is None
     assert it.saved_text(formac.sym("E", (2,))) == "C\n"
     # what the file says is what comes back: overwrite E(1)'s place in it
-    size = it.saved[e1][1]
-    it.workfile.overwrite(it.saved[e1], b"C+D".ljust(size - 1) + b"\n")
+    offset, size = it.saved[e1]
+    it.workfile.flush()
+    with open(it.workfile.path, "r+b") as f:
+        f.seek(offset)
+        f.write(b"C+D".ljust(size - 1) + b"\n")
     it.run(parse_program("LET(F = E(1) + 1; G = E(2));", "s"))
     assert it.bindings[formac.sym("F")] is formac.parse("C+D+1")
     assert it.bindings[formac.sym("G")] is formac.sym("C")

@@ -2,8 +2,6 @@
 
 import os
 
-import pytest
-
 from formac.lang.workfile import WorkFile
 
 
@@ -25,12 +23,12 @@ def test_appended_texts_read_back_from_their_places_and_close_removes_the_file()
     w.close()
 
 
-def test_overwrite_cannot_spill_out_of_its_place():
+def test_a_read_comes_from_the_file_not_from_memory():
     w = WorkFile()
     place = w.append("AB\n")
-    with pytest.raises(ValueError, match="`data`"):
-        w.overwrite(place, b"ABCD")
-    w.overwrite(place, b"XY\n")
+    w.flush()
+    with open(w.path, "r+b") as f:  # change the file behind the WorkFile's back
+        f.write(b"XY\n")
     assert w.read(place) == "XY\n"
     w.close()
 
