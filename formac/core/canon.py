@@ -250,27 +250,9 @@ def content(s: Term) -> tuple:
     return ct
 
 
-def _build_mul(coeff, d: dict) -> Term:
-    if coeff == 0:
-        return num(coeff) if type(coeff) is float else ZERO
-    # the common case first: kernels to integer powers (no sums, powers or numbers)
-    pairs = []
-    for b, e in d.items():
-        h = b.head
-        if h is ADD or h is POW or h is NUM or type(e) is not int:
-            return _build_mul_general(coeff, d)
-        if e:
-            pairs.append((b, e))
-    coeff = _norm(coeff)
-    if not pairs:
-        return num(coeff)
-    if len(pairs) == 1 and pairs[0][1] == 1 and coeff == 1 and type(coeff) is int:
-        return pairs[0][0]
-    pairs.sort(key=_fid)
-    return make(MUL, (coeff, tuple(pairs)))
-
-
-def _build_mul_general(coeff, d: dict) -> Term:
+def _normalize_factors(coeff, d: dict):
+    """The passes a product with sums or symbolic powers among its factors needs
+    (``d`` is changed in place); returns the new coefficient."""
     # a sum that is a factor of a product is made primitive, its content going to
     # the coefficient: (2*A+2*B)*C is 2*C*(A+B) however it was built, and
     # (A+B)*(-A-B) is -(A+B)**2 (but a number times one sum is distributed below)
@@ -288,6 +270,16 @@ def _build_mul_general(coeff, d: dict) -> Term:
     for b, e in folded:
         del d[b]
         coeff = mul_into(coeff, d, power(b.args[0], mul(b.args[1], num(e))))
+    return coeff
+
+
+def _build_mul(coeff, d: dict) -> Term:
+    if coeff == 0:
+        return num(coeff) if type(coeff) is float else ZERO
+    for b, e in d.items():  # kernels to integer powers (the common case) need no pass
+        if b.head is ADD or b.head is POW or type(e) is not int:
+            coeff = _normalize_factors(coeff, d)
+            break
     pairs = []
     for b, e in d.items():
         if e == 0:
