@@ -230,12 +230,15 @@ def make(head: str, args: tuple) -> Term:
     # Digests combine ints only (hash() of ints and tuples of ints does not depend
     # on PYTHONHASHSEED); names go through the FNV digest of their UTF-8 bytes.
     if head is MUL or head is ADD:
-        d = hash((RANK[head], tuple([x.digest for x, _ in pairs]), args[0],
-                  tuple([c for _, c in pairs]), floats))
-        fid = (RANK[head], "", (), d)
+        ds = []  # one loop, not two list comprehensions (a call each in 3.11)
+        cs = []
         mask = 0
-        for x, _ in pairs:
+        for x, c in pairs:
+            ds.append(x.digest)
+            cs.append(c)
             mask |= x.mask
+        d = hash((RANK[head], tuple(ds), args[0], tuple(cs), floats))
+        fid = (RANK[head], "", (), d)
     elif head is NUM:
         d = number_digest(args[0])
         fid = (0, "", (), d)

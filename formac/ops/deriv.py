@@ -113,10 +113,21 @@ def _d_once(root: Term, x: Term, rules: ChainRules | None) -> Term:
     bits = x.mask | (rules.atom_mask(x) if rules is not None else 0)
     if not root.mask & bits:
         return ZERO
-    memo: dict[Term, Term] = {}
+    memo: dict[Term, Term | list] = {}
     for node in postorder(root, mask=bits):
         memo[node] = _d_node(node, x, memo, rules) if node.mask & bits else ZERO
-    return memo[root]
+    return _built(memo, root)
+
+
+def _built(memo: dict, node: Term) -> Term:
+    """The derivative of ``node`` as a term.  The derivative of a sum or a
+    product is kept as a list of ``(term, coefficient)`` summands until a
+    parent needs it as a term: a sum of such summands is collected once, not
+    once per level (``d(A*B*C + D*E)`` makes one sum of three products)."""
+    v = memo[node]
+    if type(v) is list:
+        v = memo[node] = linear_combination(v)
+    return v
 
 
 def _d_node(node: Term, x: Term, memo: dict, rules) -> Term:
@@ -134,7 +145,14 @@ def _d_node(node: Term, x: Term, memo: dict, rules) -> Term:
                 return r[1] if var is x else ZERO
         return ZERO
     if h is ADD:
-        return linear_combination([(memo[t], c) for t, c in a[1] if memo[t] is not ZERO])
+        parts = []
+        for t, c in a[1]:
+            v = memo[t]
+            if type(v) is list:
+                parts += v if c == 1 and type(c) is int else [(y, k * c) for y, k in v]
+            elif v is not ZERO:
+                parts.append((v, c))
+        return parts or ZERO
     if h is MUL:
         # product rule: for each factor b**e, coeff * e * b**(e-1) * db * (the rest)
         c0, pairs = a
@@ -143,12 +161,14 @@ def _d_node(node: Term, x: Term, memo: dict, rules) -> Term:
             db = memo[b]
             if db is ZERO:
                 continue
+            if type(db) is list:
+                db = _built(memo, b)
             d = dict(pairs)
             d[b] = e - 1
             parts.append((build_mul(mul_into(c0 * e, d, db), d), 1))
-        return linear_combination(parts)
+        return parts or ZERO
     if h is FN:
-        da = memo[a[1]]
+        da = _built(memo, a[1])
         if da is ZERO:
             return ZERO
         rule = DERIVATIVES.get(a[0])
@@ -160,7 +180,7 @@ def _d_node(node: Term, x: Term, memo: dict, rules) -> Term:
         rule = rules.get(base) if rules is not None else None
         parts = []
         for i, arg in enumerate(args):
-            da = memo[arg]
+            da = _built(memo, arg)
             if da is ZERO:
                 continue
             if rule is not None and len(args) == 1 and orders[0] == 0:
@@ -173,7 +193,7 @@ def _d_node(node: Term, x: Term, memo: dict, rules) -> Term:
         return add_seq(parts) if parts else ZERO
     # POW(b, e): d(b**e) = b**e * (de*LOG(b) + e*db/b)
     b, e = a
-    db, de = memo[b], memo[e]
+    db, de = _built(memo, b), _built(memo, e)
     if db is ZERO and de is ZERO:
         return ZERO
     inner = []

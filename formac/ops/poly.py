@@ -13,7 +13,6 @@ from __future__ import annotations
 
 from bisect import bisect_left
 from fractions import Fraction
-from math import factorial
 
 from formac.core import canon
 from formac.core.graph import postorder
@@ -80,6 +79,12 @@ def poly_add_into(acc: dict, p: dict, scale=1) -> None:
 def poly_mul(p: dict, q: dict) -> dict:
     if len(p) > len(q):
         p, q = q, p
+    if len(p) == 1:  # a monomial times a polynomial: no two products coincide
+        (m1, c1), = p.items()
+        if c1 == 1 and type(c1) is int:
+            return {mono_mul(m1, m2): c2 for m2, c2 in q.items()}
+        if c1 != 0:
+            return {mono_mul(m1, m2): c1 * c2 for m2, c2 in q.items() if c1 * c2 != 0}
     out: dict = {}
     get = out.get
     for m1, c1 in p.items():
@@ -141,6 +146,17 @@ def _pow_distinct_kernels(items: list, n: int, fact: list) -> dict:
     return out
 
 
+_FACT = [1]
+
+
+def _factorials(n: int) -> list:
+    """``[0!, 1!, ..., n!]`` (at least), from a table that grows as needed."""
+    f = _FACT
+    while len(f) <= n:
+        f.append(f[-1] * len(f))
+    return f
+
+
 def poly_pow(p: dict, n: int) -> dict:
     """``p**n`` for an int n >= 0, by the multinomial theorem."""
     if n == 0:
@@ -152,9 +168,18 @@ def poly_pow(p: dict, n: int) -> dict:
         (m, c), = items
         return {mono_pow(m, n): c**n}
     k = len(items)
-    fact = [factorial(i) for i in range(n + 1)]
-    if all(len(m) == 1 and m[0][1] == 1 for m, _ in items):
-        return {m: _norm(c) for m, c in _pow_distinct_kernels(items, n, fact).items()}
+    fact = _factorials(n)
+    distinct = True
+    ints = True
+    for m, c in items:
+        if len(m) != 1 or m[0][1] != 1:
+            distinct = False
+            break
+        if type(c) is not int:
+            ints = False
+    if distinct:
+        out = _pow_distinct_kernels(items, n, fact)
+        return out if ints else {m: _norm(c) for m, c in out.items()}
     mpows = [[()] * (n + 1) for _ in range(k)]
     pows = [[1] * (n + 1) for _ in range(k)]  # pows[i][j] = c_i**j
     for i, (m, c) in enumerate(items):

@@ -54,14 +54,13 @@ def _substitute(root: Term, f, bits: int, old: Term | None = None,
         return root
     memo: dict[Term, Term] = {}
     get = memo.get
-    stack: list = [root]  # a node to enter, or (node,) once its children are pushed
+    stack: list = [root]  # a node to enter, or (node, children) once they are pushed
     push = stack.append
     pop = stack.pop
     while stack:
         t = pop()
         if type(t) is tuple:
-            t = t[0]
-            kids = children(t)
+            t, kids = t
             rebuilt = t
             for c in kids:
                 if get(c, c) is not c:
@@ -72,8 +71,9 @@ def _substitute(root: Term, f, bits: int, old: Term | None = None,
                 continue
             h = t.head
             if h is not SYM and h is not NUM:
-                push((t,))
-                for c in children(t):
+                kids = children(t)
+                push((t, kids))
+                for c in kids:
                     if c.mask & bits == bits and c not in memo:
                         push(c)
                 continue
