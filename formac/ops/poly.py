@@ -115,6 +115,13 @@ def _compositions(n: int, k: int):
         c[j + 1] = tail + 1
 
 
+class _Sorted(dict):
+    """A polynomial whose monomials are in sorted order (``to_term`` need not
+    sort them)."""
+
+    __slots__ = ()
+
+
 def _pow_distinct_kernels(items: list, n: int, fact: list) -> dict:
     """Multinomial expansion of (c1*k1 + ... + cm*km)**n for distinct single
     kernels k1 < ... < km (by id): one leaf of the walk per output monomial."""
@@ -139,11 +146,16 @@ def _pow_distinct_kernels(items: list, n: int, fact: list) -> dict:
             continue
         ci = cs[i]
         kid = ids[i]
-        p = 1
-        for j in range(rem + 1):
-            push((i + 1, rem - j, cp * p, fp * fact[j], (*mono, (kid, j)) if j else mono))
-            p = p * ci
-    return out
+        # pushed so that they come off as j = 1, 2, ..., rem, then 0: the
+        # monomials come out sorted (all have degree n, so none is a prefix
+        # of another)
+        push((i + 1, rem, cp, fp, mono))
+        p = ci ** rem
+        for j in range(rem, 0, -1):
+            push((i + 1, rem - j, cp * p, fp * fact[j], (*mono, (kid, j))))
+            if j > 1:
+                p = p // ci if type(ci) is int and ci != 0 else ci ** (j - 1)
+    return _Sorted(out)
 
 
 _FACT = [1]
@@ -163,6 +175,8 @@ def poly_pow(p: dict, n: int) -> dict:
         return {(): 1}
     if n == 1:
         return dict(p)
+    if not p:
+        return {}  # 0**n
     items = sorted(p.items())
     if len(items) == 1:
         (m, c), = items
@@ -179,7 +193,7 @@ def poly_pow(p: dict, n: int) -> dict:
             ints = False
     if distinct:
         out = _pow_distinct_kernels(items, n, fact)
-        return out if ints else {m: _norm(c) for m, c in out.items()}
+        return out if ints else _Sorted({m: _norm(c) for m, c in out.items()})
     mpows = [[()] * (n + 1) for _ in range(k)]
     pows = [[1] * (n + 1) for _ in range(k)]  # pows[i][j] = c_i**j
     for i, (m, c) in enumerate(items):
@@ -345,6 +359,8 @@ class PolyContext:
                 kern = self.to_term(pb)  # an expanded sum, kept as a kernel base
                 k = self.kid(kern)
                 mono[k] = _norm(mono.get(k, 0) + e)
+        if not mono and coeff == 1 and type(coeff) is int and len(sums) == 1:
+            return sums[0]  # a power of a sum alone (fresh: nobody else holds it)
         acc: dict = {tuple(sorted(mono.items())): _norm(coeff)}
         for factor in sums:
             acc = poly_mul(acc, factor)
@@ -388,7 +404,7 @@ class PolyContext:
         ks = self.kernels
         if self.in_order:  # the ids already rank the kernels
             ranked = ks
-            items = sorted(p.items())
+            items = p.items() if type(p) is _Sorted else sorted(p.items())
         else:
             # rank only the kernels p uses (not all of the expansion's: a deep nest
             # of function arguments would make that quadratic)

@@ -1,0 +1,108 @@
+"""The sparse polynomials behind EXPAND, checked against naive dict arithmetic.
+
+The reference here multiplies monomials by adding exponents in a dict and
+polynomials term by term; it shares no code with ``formac.ops.poly``.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from formac import expand, parse
+from formac.core.canon import add_seq, mul_seq, num, power, sym
+from formac.ops.poly import poly_mul, poly_pow
+
+
+def ref_mono_mul(a: tuple, b: tuple) -> tuple:
+    d: dict = {}
+    for k, e in (*a, *b):
+        d[k] = d.get(k, 0) + e
+    return tuple(sorted((k, e) for k, e in d.items() if e != 0))
+
+
+def ref_mul(p: dict, q: dict) -> dict:
+    out: dict = {}
+    for m1, c1 in p.items():
+        for m2, c2 in q.items():
+            m = ref_mono_mul(m1, m2)
+            out[m] = out.get(m, 0) + c1 * c2
+    return {m: c for m, c in out.items() if c != 0}
+
+
+def ref_pow(p: dict, n: int) -> dict:
+    out = {(): 1}
+    for _ in range(n):
+        out = ref_mul(out, p)
+    return out
+
+
+coefficients = st.one_of(st.integers(-5, 5).filter(bool),
+                         st.fractions(-3, 3, max_denominator=4).filter(bool))
+monomials = st.lists(st.tuples(st.integers(0, 4), st.integers(-2, 3).filter(bool)),
+                     max_size=3).map(lambda xs: tuple(sorted(dict(xs).items())))
+polys = st.dictionaries(monomials, coefficients, max_size=4)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(coefficients, min_size=2, max_size=5), st.integers(0, 7))
+def test_power_of_distinct_kernels_is_the_repeated_product_in_sorted_order(cs, n):
+    # (c0*k0 + c1*k1 + ...)**n: the multinomial walk, against n multiplications
+    p = {((i, 1),): c for i, c in enumerate(cs)}
+    got = poly_pow(p, n)
+    assert got == ref_pow(p, n)
+    if n >= 2:  # the walk promises sorted monomials (to_term relies on it)
+        assert list(got) == sorted(got)
+
+
+@settings(max_examples=300, deadline=None)
+@given(polys, st.integers(0, 4))
+def test_power_of_any_polynomial(p, n):
+    assert poly_pow(p, n) == ref_pow(p, n)
+
+
+@settings(max_examples=300, deadline=None)
+@given(polys, polys)
+def test_product(p, q):
+    assert poly_mul(p, q) == ref_mul(p, q)
+
+
+@settings(max_examples=300, deadline=None)
+@given(monomials, coefficients, polys)
+def test_monomial_times_polynomial(m, c, q):
+    assert poly_mul({m: c}, q) == ref_mul({m: c}, q)
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(coefficients, min_size=2, max_size=4), st.integers(2, 6))
+def test_expanded_power_of_a_sum_is_canonical(cs, n):
+    # the sum is built from the sorted walk without a sort: it must still be
+    # the canonical term (the one-line form reads back as the same object),
+    # and equal to the expansion of the power written as a product
+    names = [sym(x) for x in "ABCD"[:len(cs)]]
+    s = add_seq([mul_seq([num(c), k]) for c, k in zip(cs, names, strict=True)])
+    r = expand(power(s, num(n)))
+    assert parse(str(r)) is r
+    # the same sum built by the canonicalising constructors from the reference
+    ref = ref_pow({((i, 1),): c for i, c in enumerate(cs)}, n)
+    built = add_seq([mul_seq([num(c)] + [power(names[i], num(e)) for i, e in m])
+                     for m, c in ref.items()])
+    assert r is built
+
+
+def test_hand_worked_square():
+    # (A + 2*B)**2 = A**2 + 4*A*B + 4*B**2
+    r = expand(parse("(A+2*B)**2"))
+    assert r is parse("A**2+4*A*B+4*B**2")
+    assert expand(parse("(A/2-B)**3")) is parse("A**3/8-3*A**2*B/4+3*A*B**2/2-B**3")
+
+
+def test_fraction_coefficients_are_normalised():
+    # (A/2 + B/2)**2 = A**2/4 + A*B/2 + B**2/4: no Fraction with denominator 1 left
+    p = poly_pow({((0, 1),): Fraction(1, 2), ((1, 1),): Fraction(1, 2)}, 2)
+    assert p == {((0, 2),): Fraction(1, 4), ((0, 1), (1, 1)): Fraction(1, 2),
+                 ((1, 2),): Fraction(1, 4)}
+    q = poly_pow({((0, 1),): Fraction(2, 1), ((1, 1),): 1}, 2)
+    assert all(type(c) is int for c in q.values())
