@@ -215,3 +215,30 @@ def test_print_out_of_an_expression_has_no_label():
 def test_program_without_main_procedure_and_with_one_are_the_same():
     body = "LET(A = X**2); PRINT_OUT(A);"
     assert _run_text(body) == _run_text(f"P: PROCEDURE OPTIONS(MAIN); {body} END P;")
+
+
+def test_a_run_pauses_the_cycle_collector_and_restores_it():
+    import gc
+
+    from formac.errors import FormacError
+
+    seen = []
+
+    class Spy(Interpreter):
+        def exec_let_item(self, item):
+            seen.append(gc.isenabled())
+            super().exec_let_item(item)
+
+    assert gc.isenabled()
+    it = Spy(out=io.StringIO())
+    it.run(parse_program("LET(A=1); LET(B=A+1);"))
+    assert seen == [False, False] and gc.isenabled()
+    with pytest.raises(FormacError):  # restored after an error too
+        Spy(out=io.StringIO()).run(parse_program("LET(A=1/0);"))
+    assert gc.isenabled()
+    gc.disable()  # and a collector the caller turned off stays off
+    try:
+        Spy(out=io.StringIO()).run(parse_program("LET(A=1);"))
+        assert not gc.isenabled()
+    finally:
+        gc.enable()
