@@ -35,7 +35,6 @@ from __future__ import annotations
 import gc
 import sys
 import weakref
-from contextlib import contextmanager
 
 from formac.core.canon import num, sym
 from formac.core.term import NUM, SYM, Term
@@ -52,22 +51,6 @@ __all__ = ["MAX_CALL_DEPTH", "MAX_SUBSCRIPT", "Interpreter", "run_script"]
 
 MAX_SUBSCRIPT = 32767  # PL/I FIXED BINARY(15): the largest subscript
 MAX_CALL_DEPTH = 20  # F_PROCEDURE calls nested deeper than this are an error
-
-
-@contextmanager
-def _cycle_collector_paused():
-    """Python's cyclic garbage collector, off for the duration.  Terms never
-    form reference cycles (reference counting frees them), and neither does
-    the interpreter's own state, so the collector has nothing to find during
-    a run; it would walk the young objects every 700 allocations and cost
-    about 6 % of Appendix A.  Its previous state comes back afterwards."""
-    was = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if was:
-            gc.enable()
 
 
 class _Return(Exception):  # control flow, not an error
@@ -237,8 +220,18 @@ class Interpreter(Resolver):
         """Load and execute ``program``."""
         self.src, self.source = program.src, program.source
         self.load(program)
-        with _cycle_collector_paused():
+        # Terms never form reference cycles (reference counting frees them), and
+        # neither does the interpreter's state: Python's cyclic collector has
+        # nothing to find during a run, and would cost about 6 % of Appendix A
+        # walking young objects every 700 allocations.  It is paused for the
+        # run, and its previous state restored.
+        collecting = gc.isenabled()
+        gc.disable()
+        try:
             self.exec_block(program.body)
+        finally:
+            if collecting:
+                gc.enable()
 
     def run_text(self, text: str, source: str | None = None) -> None:
         """Parse and run script text."""
