@@ -117,7 +117,7 @@ def _ref(name, sizes, literal, group_fs, impl_fs, pos: int):
         def one(res):
             args = [h(res) for h in grp]
             try:
-                return res.ref(name, sizes, literal, [args], None, pos)
+                return res.ref1(name, sizes, literal, args, pos)
             except FormacError as e:
                 raise res.locate(e, pos) from None
 

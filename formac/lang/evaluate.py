@@ -63,6 +63,61 @@ def _eval_call(args):
     return num(evaluate(e, values))
 
 
+# The FORMAC operations as functions: one entry per name, each checks its
+# own arguments.
+def _op_expand(res, name, args):
+    _nargs(name, args, 1)
+    return expand(args[0])
+
+
+def _op_coeff(res, name, args):
+    _nargs(name, args, 2, 3)
+    n = _as_int(args[2], "the power in COEFF") if len(args) == 3 else None
+    return coeff(args[0], args[1], n)
+
+
+def _op_deriv(res, name, args):
+    _nargs(name, args, 2, 99)
+    return deriv(args[0], *args[1:], rules=res.rules)
+
+
+def _op_replace(res, name, args):
+    _nargs(name, args, 1, 999)
+    return replace(args[0], *args[1:])
+
+
+def _op_highpow(res, name, args):
+    _nargs(name, args, 2)
+    return num(highpow(args[0], args[1]))
+
+
+def _op_lowpow(res, name, args):
+    _nargs(name, args, 2)
+    return num(lowpow(args[0], args[1]))
+
+
+def _op_num(res, name, args):
+    _nargs(name, args, 1)
+    return numerator(args[0])
+
+
+def _op_den(res, name, args):
+    _nargs(name, args, 1)
+    return denominator(args[0])
+
+
+def _op_eval(res, name, args):
+    _nargs(name, args, 1, 999)
+    return _eval_call(args)
+
+
+_OPERATIONS = {
+    "EXPAND": _op_expand, "COEFF": _op_coeff, "DERIV": _op_deriv, "REPLACE": _op_replace,
+    "HIGHPOW": _op_highpow, "LOWPOW": _op_lowpow, "NUM": _op_num, "DEN": _op_den,
+    "EVAL": _op_eval,
+}
+
+
 class Resolver:
     """Meaning of names for expressions with no bindings (``formac.parse``)."""
 
@@ -96,34 +151,9 @@ class Resolver:
             return r
         if name in FUNCTIONS:
             return canon.fn(name, *args)
-        if name == "EXPAND":
-            _nargs(name, args, 1)
-            return expand(args[0])
-        if name == "COEFF":
-            _nargs(name, args, 2, 3)
-            n = _as_int(args[2], "the power in COEFF") if len(args) == 3 else None
-            return coeff(args[0], args[1], n)
-        if name == "DERIV":
-            _nargs(name, args, 2, 99)
-            return deriv(args[0], *args[1:], rules=self.rules)
-        if name == "REPLACE":
-            _nargs(name, args, 1, 999)
-            return replace(args[0], *args[1:])
-        if name == "HIGHPOW":
-            _nargs(name, args, 2)
-            return num(highpow(args[0], args[1]))
-        if name == "LOWPOW":
-            _nargs(name, args, 2)
-            return num(lowpow(args[0], args[1]))
-        if name == "NUM":
-            _nargs(name, args, 1)
-            return numerator(args[0])
-        if name == "DEN":
-            _nargs(name, args, 1)
-            return denominator(args[0])
-        if name == "EVAL":
-            _nargs(name, args, 1, 999)
-            return _eval_call(args)
+        op = _OPERATIONS.get(name)
+        if op is not None:
+            return op(self, name, args)
         if name in ("CHAIN", "DIFF"):
             raise FormacEvalError(f"{name} is only allowed in LET(DIFF(name)=CHAIN(expr))")
         raise FormacEvalError(f"unknown function {name}")  # pragma: no cover
@@ -153,6 +183,10 @@ class Resolver:
             pass  # a bare NUM, EXPAND, ... is an atom like any other name
         idx = tuple(_as_int(x, f"a subscript of {name}") for x in groups[0]) if sizes else ()
         return self.lookup(sym(name, idx))
+
+    def ref1(self, name: str, sizes: tuple, literal: tuple, args: list, pos: int):
+        """``ref`` of ``NAME(a, ...)``: one group of arguments, no ``.(``."""
+        return self.ref(name, sizes, literal, [args], None, pos)
 
     def locate(self, err: FormacError, pos: int) -> FormacError:
         if err.line is not None:

@@ -255,7 +255,17 @@ class Interpreter(Resolver):
         return name
 
     def name_value(self, name: str) -> Term:
-        return self.lookup(self.name_term(name))
+        t = self._names.get(name)
+        if t is None:
+            t = self.name_term(name)
+        if self.frames:
+            v = self.frames[-1].get(t)
+            if v is not None:
+                return v
+        v = self.bindings.get(t)
+        if v is not None:
+            return v
+        return self._restore(t) if t in self.saved else t
 
     def string(self, text: str, pos: int) -> Term:
         if text not in self.pli:
@@ -284,6 +294,11 @@ class Interpreter(Resolver):
                 literal[0] and len(groups[0]) == len(iargs) and name not in self.subscripted)):
             self._check_subscripts(name, groups[0])
         return super().ref(name, sizes, literal, groups, iargs, pos)
+
+    def ref1(self, name, sizes, literal, args, pos):
+        if name in CALLABLE_NAMES or name in self.procs or name in self.declared:
+            return self.call(name, args, pos)
+        return self.lookup(self.name_term(name, self._check_subscripts(name, args)))
 
     def name_term(self, name: str, idx: tuple = ()) -> Term:
         """``sym(name, idx)``, remembered: a script names the same few names
@@ -366,8 +381,10 @@ class Interpreter(Resolver):
             self.frames[-1][name] = value
             return
         self.bindings[name] = value
-        self.atomized.discard(name)
-        self._forget_saved(name)
+        if self.atomized:
+            self.atomized.discard(name)
+        if name in self.saved or name in self._saved_refs:
+            self._forget_saved(name)
 
     # -- SAVE -------------------------------------------------------------------------
     def _save(self, name: Term) -> None:
@@ -505,7 +522,7 @@ class Interpreter(Resolver):
                 raise AssertionError(st)
 
     def exec_let_item(self, item: ast.Assign | ast.ChainDecl) -> None:
-        if isinstance(item, ast.ChainDecl):
+        if type(item) is ast.ChainDecl:
             name = self.target_sym(item.target)
             variable = None if item.variable is None else run(item.variable, self)
             value = run(item.expr, self)
