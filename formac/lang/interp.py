@@ -180,6 +180,7 @@ class Interpreter(Resolver):
         self._nsaved = 0
         self._last_text: tuple | None = None
         self._names: dict = {}  # name or (name, idx) -> its term
+        self._subscripted: dict = {}  # (name, *subscript terms) -> its term
         self._labels: dict[Term, str] = {}  # name -> its printed form
         self._pli = _PliResolver(self.pli)
 
@@ -289,7 +290,7 @@ class Interpreter(Resolver):
             if not sizes:
                 return self.name_value(name)
             if not self.is_callable(name):
-                return self.lookup(self.name_term(name, self._check_subscripts(name, groups[0])))
+                return self.lookup(self.subscripted_name(name, groups[0]))
         elif len(sizes) == 2 or (len(sizes) == 1 and not (
                 literal[0] and len(groups[0]) == len(iargs) and name not in self.subscripted)):
             self._check_subscripts(name, groups[0])
@@ -298,7 +299,18 @@ class Interpreter(Resolver):
     def ref1(self, name, sizes, literal, args, pos):
         if name in CALLABLE_NAMES or name in self.procs or name in self.declared:
             return self.call(name, args, pos)
-        return self.lookup(self.name_term(name, self._check_subscripts(name, args)))
+        return self.lookup(self.subscripted_name(name, args))
+
+    def subscripted_name(self, name: str, args, array: bool = False) -> Term:
+        """The term of ``name(args)`` for subscript values ``args`` (terms),
+        remembered by the subscript terms themselves (interned numbers), so a
+        loop that names ``X(J,K)`` again and again checks each subscript once."""
+        key = (name, *args)
+        t = self._subscripted.get(key)
+        if t is None:
+            t = self.name_term(name, self._check_subscripts(name, args, array))
+            self._subscripted[key] = t
+        return t
 
     def name_term(self, name: str, idx: tuple = ()) -> Term:
         """``sym(name, idx)``, remembered: a script names the same few names
@@ -348,7 +360,10 @@ class Interpreter(Resolver):
     def _step(self) -> None:
         self.steps += 1
         if self.max_steps is not None and self.steps > self.max_steps:
-            raise FormacEvalError(f"the script ran more than {self.max_steps} steps")
+            raise self._too_many_steps()
+
+    def _too_many_steps(self) -> FormacEvalError:
+        return FormacEvalError(f"the script ran more than {self.max_steps} steps")
 
     def pli_int(self, expr, what: str) -> int:
         res = self._pli
@@ -366,7 +381,7 @@ class Interpreter(Resolver):
             raise self._at(FormacEvalError(f"{t.name} is a function, not a variable"), t.pos)
         vals = [run(e, self) for e in t.subscripts]
         try:
-            return self.name_term(t.name, self._check_subscripts(t.name, vals, array=True))
+            return self.subscripted_name(t.name, vals, array=True)
         except FormacError as e:
             raise self._at(e, t.pos) from None
 
@@ -456,7 +471,9 @@ class Interpreter(Resolver):
     def exec(self, st: ast.Statement) -> None:
         """Execute one statement; errors are located at it if not already."""
         try:
-            self._step()
+            self.steps += 1
+            if self.max_steps is not None and self.steps > self.max_steps:
+                raise self._too_many_steps()
             self._exec(st)
         except FormacError as e:
             raise self._at(e, st.pos) from None
