@@ -155,7 +155,7 @@ def _impl_text(t: Term, subscripted, clash) -> str:
     return text + ".("
 
 
-def _items(t: Term, subscripted, clash, leaf) -> list:
+def _items(t: Term, subscripted, clash, leaf, monomial) -> list:
     """The pieces of ``t`` (strings and (child, context) pairs), in order."""
     h = t.head
     a = t.args
@@ -184,6 +184,20 @@ def _items(t: Term, subscripted, clash, leaf) -> list:
         items.append(number_text(a[0]))
     for x, c in a[1]:
         if x.head is MUL:
+            text = monomial(x) if type(c) is not float else None
+            if text is not None:  # names to positive integer powers: one string
+                if c < 0:
+                    items.append("-")
+                    c = -c
+                elif items:
+                    items.append("+")
+                if type(c) is int:
+                    items.append(text if c == 1 else f"{c}*{text}")
+                elif c.numerator == 1:
+                    items.append(f"{text}/{c.denominator}")
+                else:
+                    items.append(f"{c.numerator}*{text}/{c.denominator}")
+                continue
             negative, sub = _product_items(c, x.args[1], leaf)
         elif type(c) is int and (c == 1 or c == -1):
             text = leaf(x)
@@ -237,6 +251,23 @@ def linear(t: Term, subscripted=frozenset()) -> str:
         texts[x] = text
         return text
 
+    monomials: dict = {}  # coefficient-free product of leaves -> its text, or ""
+
+    def monomial(x: Term):
+        """The text of a product of leaves to positive integer powers (``A*B**2``),
+        or None for any other product."""
+        text = monomials.get(x)
+        if text is None:
+            parts = []
+            for b, e in x.args[1]:
+                bt = leaf(b)
+                if bt is None or type(e) is not int or e < 0:
+                    parts = None
+                    break
+                parts.append(bt if e == 1 else f"{bt}**{e}")
+            text = monomials[x] = "" if parts is None else "*".join(parts)
+        return text or None
+
     out: list[str] = []
     stack: list = [(t, _TOP)]
     push = stack.append
@@ -250,7 +281,7 @@ def linear(t: Term, subscripted=frozenset()) -> str:
         parens = _needs_parens(x, ctx)
         if parens:
             push(")")
-        for piece in reversed(_items(x, subscripted, clash, leaf)):
+        for piece in reversed(_items(x, subscripted, clash, leaf, monomial)):
             push(piece)
         if parens:
             push("(")
