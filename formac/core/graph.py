@@ -8,6 +8,8 @@ with common subexpressions) does its work once per distinct subterm.
 
 from __future__ import annotations
 
+from operator import itemgetter
+
 from formac.core import canon
 from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, make
 
@@ -103,23 +105,29 @@ def _swapped(pairs, new_children, allowed) -> list | None:
     """The ``(child, number)`` pairs with the new children, when every changed
     child has a head in ``allowed`` and all children stay distinct (then the
     node needs no re-collection, only re-sorting); else None.  A child that
-    became 0 is left out (the caller decides what 0 means)."""
+    became 0 is left out (the caller decides what 0 means).  Unchanged
+    children keep their pair."""
     out = []
     changed = False
-    for x, (old, k) in zip(new_children, pairs, strict=True):
-        if x is not old:
-            changed = True
-            if x is canon.ZERO:
-                continue
-            h = x.head
-            if h not in allowed or (h is MUL and (x.args[0] != 1 or type(x.args[0]) is float)):
-                return None
-            if h is ADD and canon.content(x)[0] != 1:  # a product's sums are primitive
-                return None
-        out.append((x, k))
-    if changed and len({x for x, _ in out}) != len(out):
+    for x, p in zip(new_children, pairs, strict=True):
+        if x is p[0]:
+            out.append(p)
+            continue
+        changed = True
+        if x is canon.ZERO:
+            continue
+        h = x.head
+        if h not in allowed or (h is MUL and (x.args[0] != 1 or type(x.args[0]) is float)):
+            return None
+        if h is ADD and canon.content(x)[0] != 1:  # a product's sums are primitive
+            return None
+        out.append((x, p[1]))
+    if changed and len(set(map(_first, out))) != len(out):
         return None
     return out
+
+
+_first = itemgetter(0)
 
 
 _FACTORS = frozenset((SYM, FN, IMPL, ADD))  # a primitive ADD only
