@@ -110,9 +110,23 @@ def parse_expr(ts: list, i: int, src: str, source: str | None = None) -> tuple[i
     while True:
         tok = ts[i]
         f = frames[-1]
+        kind = tok.kind
+        text = tok.text if kind == "OP" else None  # the operator, if tok is one
         if expect_operand:
-            kind = tok.kind
-            if kind == "INT" or kind == "REAL":
+            if kind == "NAME":
+                nxt = ts[i + 1]
+                nt = nxt.text if nxt.kind == "OP" else None
+                if nt == "(":
+                    open_frame("group", tok.pos, tok.text)
+                    i += 2
+                elif nt == "." and _is_op(ts[i + 2], "("):
+                    open_frame("impl", tok.pos, tok.text)
+                    i += 3
+                else:
+                    out.append(("ref", tok.pos, tok.text, (), (), -1))
+                    i += 1
+                    expect_operand = False
+            elif kind == "INT" or kind == "REAL":
                 out.append(("num", tok.pos, tok.value))
                 i += 1
                 expect_operand = False
@@ -120,27 +134,15 @@ def parse_expr(ts: list, i: int, src: str, source: str | None = None) -> tuple[i
                 out.append(("str", tok.pos, tok.value))
                 i += 1
                 expect_operand = False
-            elif kind == "NAME":
-                nxt = ts[i + 1]
-                if _is_op(nxt, "("):
-                    open_frame("group", tok.pos, tok.text)
-                    i += 2
-                elif _is_op(nxt, ".") and _is_op(ts[i + 2], "("):
-                    open_frame("impl", tok.pos, tok.text)
-                    i += 3
-                else:
-                    out.append(("ref", tok.pos, tok.text, (), (), -1))
-                    i += 1
-                    expect_operand = False
-            elif _is_op(tok, "-"):
+            elif text == "-":
                 f.ops.append((_NEG_PREC, ("neg", tok.pos)))
                 i += 1
-            elif _is_op(tok, "+"):
+            elif text == "+":
                 i += 1
-            elif _is_op(tok, "("):
+            elif text == "(":
                 open_frame("paren", tok.pos)
                 i += 1
-            elif (_is_op(tok, ")") and f.kind == "group" and f.items == 0
+            elif (text == ")" and f.kind == "group" and f.items == 0
                   and len(out) == f.item_start and _is_op(ts[i + 1], "(")):
                 # Q()(1).(T): an empty subscript list, then derivative orders
                 frames.pop()
@@ -148,56 +150,59 @@ def parse_expr(ts: list, i: int, src: str, source: str | None = None) -> tuple[i
                 open_frame("group2", f.pos, f.name, f.groups)
                 i += 2
             else:
-                what = "the end of the input" if tok.kind == "END" else repr(tok.text)
+                what = "the end of the input" if kind == "END" else repr(tok.text)
                 raise syntax_error(src, tok.pos, f"expected an expression, found {what}", source)
             continue
         # expecting an operator, a separator or the end
-        if tok.kind == "OP" and tok.text in _BINARY:
-            prec, right = _BINARY[tok.text]
-            ops = f.ops
-            while ops and (ops[-1][0] > prec or (ops[-1][0] == prec and not right)):
-                out.append(ops.pop()[1])
-            ops.append((prec, (tok.text, tok.pos)))
-            i += 1
-            expect_operand = True
-            continue
-        if _is_op(tok, ",") and f.kind in ("group", "group2", "impl"):
-            end_item(f)
-            f.item_start = len(out)
-            i += 1
-            expect_operand = True
-            continue
-        if _is_op(tok, ")") and f.kind != "root":
-            end_item(f)
-            frames.pop()
-            i += 1
-            if f.kind == "paren":
-                if f.items != 1:  # pragma: no cover - commas never reach a paren frame
-                    raise syntax_error(src, tok.pos, "expected ')'", source)
-                expect_operand = False
-                continue
-            f.groups.append((f.items, f.literal))
-            nxt = ts[i]
-            if f.kind == "group" and _is_op(nxt, "("):
-                open_frame("group2", f.pos, f.name, f.groups)
+        if text is not None:
+            binary = _BINARY.get(text)
+            if binary is not None:
+                prec, right = binary
+                ops = f.ops
+                while ops and (ops[-1][0] > prec or (ops[-1][0] == prec and not right)):
+                    out.append(ops.pop()[1])
+                ops.append((prec, (text, tok.pos)))
                 i += 1
                 expect_operand = True
-            elif f.kind in ("group", "group2") and _is_op(nxt, ".") and _is_op(ts[i + 1], "("):
-                open_frame("impl", f.pos, f.name, f.groups)
-                i += 2
+                continue
+            if text == "," and f.kind != "root" and f.kind != "paren":
+                end_item(f)
+                f.item_start = len(out)
+                i += 1
                 expect_operand = True
-            elif f.kind == "group2":
-                raise syntax_error(
-                    src, nxt.pos, f"expected '.(' after the derivative orders of {f.name}", source
-                )
-            elif f.kind == "impl":
-                f.groups.pop()
-                emit_ref(f, f.items)
-                expect_operand = False
-            else:
-                emit_ref(f, -1)
-                expect_operand = False
-            continue
+                continue
+            if text == ")" and f.kind != "root":
+                end_item(f)
+                frames.pop()
+                i += 1
+                if f.kind == "paren":
+                    if f.items != 1:  # pragma: no cover - commas never reach a paren frame
+                        raise syntax_error(src, tok.pos, "expected ')'", source)
+                    expect_operand = False
+                    continue
+                f.groups.append((f.items, f.literal))
+                nxt = ts[i]
+                if f.kind == "group" and _is_op(nxt, "("):
+                    open_frame("group2", f.pos, f.name, f.groups)
+                    i += 1
+                    expect_operand = True
+                elif f.kind != "impl" and _is_op(nxt, ".") and _is_op(ts[i + 1], "("):
+                    open_frame("impl", f.pos, f.name, f.groups)
+                    i += 2
+                    expect_operand = True
+                elif f.kind == "group2":
+                    raise syntax_error(
+                        src, nxt.pos, f"expected '.(' after the derivative orders of {f.name}",
+                        source
+                    )
+                elif f.kind == "impl":
+                    f.groups.pop()
+                    emit_ref(f, f.items)
+                    expect_operand = False
+                else:
+                    emit_ref(f, -1)
+                    expect_operand = False
+                continue
         # the end of this expression
         if f.kind != "root":
             found = "the end of the input" if tok.kind == "END" else repr(tok.text)
