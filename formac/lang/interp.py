@@ -181,6 +181,7 @@ class Interpreter(Resolver):
         self._last_text: tuple | None = None
         self._names: dict = {}  # name or (name, idx) -> its term
         self._subscripted: dict = {}  # (name, *subscript terms) -> its term
+        self._implicit: dict = {}  # an implicit function's reference -> its term
         self._labels: dict[Term, str] = {}  # name -> its printed form
         self._pli = _PliResolver(self.pli)
 
@@ -206,7 +207,9 @@ class Interpreter(Resolver):
         arrays, loops, procs = _static_info(program.body)
         self.arrays |= arrays
         self.loop_vars |= loops
-        self.subscripted |= program.subscripted
+        if not program.subscripted <= self.subscripted:
+            self.subscripted |= program.subscripted
+            self._implicit.clear()  # Q(1).(T) may now read as the function Q(1)
         for p in procs:
             where = (program.src, program.source)
             if p.name in self.procs and self.procs[p.name][0] is not p:
@@ -291,9 +294,16 @@ class Interpreter(Resolver):
                 return self.name_value(name)
             if not self.is_callable(name):
                 return self.lookup(self.subscripted_name(name, groups[0]))
-        elif len(sizes) == 2 or (len(sizes) == 1 and not (
-                literal[0] and len(groups[0]) == len(iargs) and name not in self.subscripted)):
-            self._check_subscripts(name, groups[0])
+        else:  # an implicit function: remembered by its name, subscripts and arguments
+            key = (name, sizes, literal, *[x for g in groups for x in g], None, *iargs)
+            t = self._implicit.get(key)
+            if t is None:
+                if len(sizes) == 2 or (len(sizes) == 1 and not (
+                        literal[0] and len(groups[0]) == len(iargs)
+                        and name not in self.subscripted)):
+                    self._check_subscripts(name, groups[0])
+                t = self._implicit[key] = super().ref(name, sizes, literal, groups, iargs, pos)
+            return t
         return super().ref(name, sizes, literal, groups, iargs, pos)
 
     def ref1(self, name, sizes, literal, args, pos):
@@ -474,7 +484,14 @@ class Interpreter(Resolver):
             self.steps += 1
             if self.max_steps is not None and self.steps > self.max_steps:
                 raise self._too_many_steps()
-            self._exec(st)
+            if type(st) is ast.Let:  # most statements: no dispatch
+                for item in st.items:
+                    try:
+                        self.exec_let_item(item)
+                    except FormacError as e:
+                        raise self._at(e, item.pos) from None
+            else:
+                self._exec(st)
         except FormacError as e:
             raise self._at(e, st.pos) from None
         except (_Return, KeyboardInterrupt):
