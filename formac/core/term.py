@@ -47,6 +47,8 @@ digest only by a 2**-61 accident.
 
 from __future__ import annotations
 
+import functools
+import gc
 import math
 import struct
 import sys
@@ -237,8 +239,9 @@ def make(head: str, args: tuple) -> Term:
             ds.append(x.digest)
             cs.append(c)
             mask |= x.mask
-        d = hash((RANK[head], tuple(ds), args[0], tuple(cs), floats))
-        fid = (RANK[head], "", (), d)
+        rank = 5 if head is MUL else 6
+        d = hash((rank, tuple(ds), args[0], tuple(cs), floats))
+        fid = (rank, "", (), d)
     elif head is NUM:
         d = number_digest(args[0])
         fid = (0, "", (), d)
@@ -272,6 +275,26 @@ def make(head: str, args: tuple) -> Term:
     if len(_table) > _sweep_at:
         sweep()
     return t
+
+
+def acyclic(f):
+    """Run ``f`` with Python's cyclic garbage collector paused (its previous
+    state restored after).  Terms never form reference cycles, so the
+    collector has nothing to find among them; an operation that builds
+    thousands of terms would otherwise pay for it walking its young objects
+    every 700 allocations (a fifth of a large EXPAND)."""
+
+    @functools.wraps(f)
+    def run(*args, **kwargs):
+        if not gc.isenabled():
+            return f(*args, **kwargs)
+        gc.disable()
+        try:
+            return f(*args, **kwargs)
+        finally:
+            gc.enable()
+
+    return run
 
 
 def sweep() -> int:

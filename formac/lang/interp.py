@@ -32,12 +32,11 @@ statement that caused them (``FILE:LINE:COLUMN: message``).
 
 from __future__ import annotations
 
-import gc
 import sys
 import weakref
 
 from formac.core.canon import num, sym
-from formac.core.term import NUM, SYM, Term
+from formac.core.term import NUM, SYM, Term, acyclic
 from formac.errors import FormacError, FormacEvalError, UnknownFunctionError
 from formac.lang import ast
 from formac.lang.evaluate import Resolver, run
@@ -224,18 +223,11 @@ class Interpreter(Resolver):
         """Load and execute ``program``."""
         self.src, self.source = program.src, program.source
         self.load(program)
-        # Terms never form reference cycles (reference counting frees them), and
-        # neither does the interpreter's state: Python's cyclic collector has
-        # nothing to find during a run, and would cost about 6 % of Appendix A
-        # walking young objects every 700 allocations.  It is paused for the
-        # run, and its previous state restored.
-        collecting = gc.isenabled()
-        gc.disable()
-        try:
-            self.exec_block(program.body)
-        finally:
-            if collecting:
-                gc.enable()
+        self._run_body(program.body)
+
+    @acyclic  # terms form no cycles, nor does the interpreter's state
+    def _run_body(self, body) -> None:
+        self.exec_block(body)
 
     def run_text(self, text: str, source: str | None = None) -> None:
         """Parse and run script text."""

@@ -10,12 +10,13 @@ numerator-level expansion as in FORMAC.
 
 from __future__ import annotations
 
-from formac.core.term import Term, mark_expanded
+from formac.core.term import Term, acyclic, mark_expanded
 from formac.ops.poly import PolyContext
 
 __all__ = ["expand"]
 
 
+@acyclic
 def expand(t: Term) -> Term:
     """EXPAND(t).
 

@@ -222,3 +222,40 @@ def test_deriv_of_a_deep_function_nest_takes_linear_time():
         d = deriv(e, A)
         assert d.head == "MUL" and len(d.args[1]) == {QUADRATIC_DEPTH}
     """)
+
+
+def test_acyclic_pauses_the_cycle_collector_and_restores_it():
+    from formac.core.term import acyclic
+
+    @acyclic
+    def state(fail=False):
+        if fail:
+            raise ValueError("boom")
+        return gc.isenabled()
+
+    assert gc.isenabled()
+    assert state() is False and gc.isenabled()
+    with pytest.raises(ValueError):
+        state(fail=True)
+    assert gc.isenabled()  # restored after an exception
+    gc.disable()
+    try:
+        assert state() is False and not gc.isenabled()  # a paused collector stays paused
+    finally:
+        gc.enable()
+
+
+def test_terms_form_no_reference_cycles():
+    # what acyclic relies on: after building and dropping terms, the cycle
+    # collector finds nothing of ours to free
+    from formac import expand, parse
+
+    gc.collect()
+    gc.disable()
+    try:
+        e = expand(parse("(A+B*SIN(Q.(T))+C/D)**6*COS(X)"))
+        del e
+        sweep()
+        assert gc.collect() == 0
+    finally:
+        gc.enable()
