@@ -126,9 +126,20 @@ def _pow_distinct_kernels(items: list, n: int, fact: list) -> dict:
     """Multinomial expansion of (c1*k1 + ... + cm*km)**n for distinct single
     kernels k1 < ... < km (by id): one leaf of the walk per output monomial."""
     m = len(items)
+    if m == 2:  # the binomial theorem, in the same (sorted) order as the walk below
+        ((x, _),), a = items[0]
+        ((y, _),), b = items[1]
+        out = {}
+        binom = 1
+        for j in range(1, n):
+            binom = binom * (n - j + 1) // j
+            out[((x, j), (y, n - j))] = binom * a**j * b**(n - j)
+        out[((x, n),)] = a**n
+        out[((y, n),)] = b**n
+        return _Sorted(out)
     ids = [mono[0][0] for mono, _ in items]
     cs = [c for _, c in items]
-    out: dict = {}
+    out = {}
     fn = fact[n]
     # stack of (index, remaining degree, coefficient product, factorial product, monomial)
     stack = [(0, n, 1, 1, ())]
