@@ -174,7 +174,8 @@ def _d_node(node: Term, x: Term, memo: dict, rules) -> Term:
         rule = DERIVATIVES.get(a[0])
         if rule is None:
             raise NoRuleError(f"DERIV: no derivative rule for function {a[0]}")
-        return mul_seq([rule(a[1]), da])
+        outer = rule(a[1])
+        return outer if da is ONE else mul_seq([outer, da])
     if h is IMPL:
         base, orders, args = a[0], a[1], a[2:]
         rule = rules.get(base) if rules is not None else None
@@ -189,7 +190,9 @@ def _d_node(node: Term, x: Term, memo: dict, rules) -> Term:
                 o = list(orders)
                 o[i] += 1
                 partial = impl(base, args, o)
-            parts.append(mul_seq([partial, da]))
+            parts.append(partial if da is ONE else mul_seq([partial, da]))
+        if len(parts) == 1:
+            return parts[0]
         return add_seq(parts) if parts else ZERO
     # POW(b, e): d(b**e) = b**e * (de*LOG(b) + e*db/b)
     b, e = a

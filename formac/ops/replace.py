@@ -69,6 +69,9 @@ def _substitute(root: Term, f, bits: int, old: Term | None = None,
         else:
             if t in memo:
                 continue
+            if t is old:  # a kernel target: what is inside it does not matter
+                memo[t] = new
+                continue
             h = t.head
             if h is not SYM and h is not NUM:
                 kids = children(t)
