@@ -187,8 +187,9 @@ class Term(_Slots):
         """Sort key of this term as a member of a sum."""
         k = self._okey
         if k is None:
-            if self.head is MUL and self.args[0] == 1 and type(self.args[0]) is int:
-                k = tuple((b.fid, e) for b, e in self.args[1])
+            a = self.args
+            if self.head is MUL and a[0] == 1 and type(a[0]) is int:
+                k = tuple([(b.fid, e) for b, e in a[1]])
             else:
                 k = ((self.fid, 1),)
             _set(self, "_okey", k)
