@@ -17,7 +17,7 @@ the stack machine, which never recurses.
 from __future__ import annotations
 
 from formac.core import canon
-from formac.core.canon import num
+from formac.core.canon import num, sym
 from formac.errors import FormacError
 
 __all__ = ["MAX_DEPTH", "compile_expr"]
@@ -53,9 +53,11 @@ def _const(t):
 
 
 def _name(name: str, pos: int):
+    t = sym(name)  # the atom, made once: the resolver says what it stands for
+
     def f(res):
         try:
-            return res.name_value(name)
+            return res.lookup(t)
         except FormacError as e:
             raise res.locate(e, pos) from None
 
