@@ -36,15 +36,18 @@ def syntax_error(src: str, pos: int, msg: str, source: str | None = None) -> For
     return FormacSyntaxError(msg, source=source, line=line, column=col)
 
 
+# Names come first (the commonest token).  An operator "/" or "." must not
+# take the start of a comment "/*" or of a real ".5"; a comment is matched
+# without a lazy quantifier (the unrolled C-comment pattern).
 _TOKEN = re.compile(
     r"""
-    (?P<comment>/\*.*?\*/)
+    (?P<NAME>[A-Za-z_#@$][A-Za-z0-9_#@$]*)
+  | (?P<OP>\*\*|[-+*(),;=:]|/(?!\*)|\.(?!\d))
+  | (?P<comment>/\*[^*]*\*+(?:[^/*][^*]*\*+)*/)
   | (?P<opencomment>/\*)
-  | (?P<NAME>[A-Za-z_#@$][A-Za-z0-9_#@$]*)
   | (?P<REAL>(?:\d+\.(?!\()\d*|\.\d+)(?:[EeDd][+-]?\d+)?|\d+[EeDd][+-]?\d+)
   | (?P<INT>\d+)
   | (?P<STR>"[^"]*"|'[^']*')
-  | (?P<OP>\*\*|[-+*/(),;=:.])
   | (?P<bad>\S)
     """,
     re.VERBOSE | re.DOTALL,

@@ -1,0 +1,61 @@
+"""The tokenizer against a plain reference: the same alternation written in
+its most obvious order (comments first, matched lazily).  The project's own
+pattern is ordered for speed; both must cut every text the same way."""
+
+from __future__ import annotations
+
+import re
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from formac.errors import FormacSyntaxError
+from formac.lang.lexer import tokenize
+
+REFERENCE = re.compile(
+    r"""
+    (?P<comment>/\*.*?\*/)
+  | (?P<opencomment>/\*)
+  | (?P<NAME>[A-Za-z_#@$][A-Za-z0-9_#@$]*)
+  | (?P<REAL>(?:\d+\.(?!\()\d*|\.\d+)(?:[EeDd][+-]?\d+)?|\d+[EeDd][+-]?\d+)
+  | (?P<INT>\d+)
+  | (?P<STR>"[^"]*"|'[^']*')
+  | (?P<OP>\*\*|[-+*/(),;=:.])
+  | (?P<bad>\S)
+    """,
+    re.VERBOSE | re.DOTALL,
+)
+
+
+def reference(text: str):
+    """(kind, text, pos) of every token, or the offset of the first bad one."""
+    out = []
+    for m in REFERENCE.finditer(text):
+        kind = m.lastgroup
+        if kind == "comment":
+            continue
+        if kind in ("opencomment", "bad") or (kind == "STR" and len(m.group()) < 2):
+            return m.start()
+        out.append((kind, m.group()[1:-1] if kind == "STR" else m.group(), m.start()))
+    return out
+
+
+@settings(max_examples=3000, deadline=None)
+@given(st.text(alphabet="AB1.2E+-*/()\"' ,;=:\n#$@_xD", max_size=30))
+def test_tokens_agree_with_the_reference(text):
+    want = reference(text)
+    try:
+        got = [(t.kind, t.text, t.pos) for t in tokenize(text)][:-1]  # without END
+    except FormacSyntaxError as e:
+        assert isinstance(want, int), (text, want)
+        line = text.count("\n", 0, want) + 1
+        assert (e.line, e.column) == (line, want - (text.rfind("\n", 0, want) + 1) + 1)
+        return
+    assert got == want
+
+
+def test_comments_and_reals_by_hand():
+    toks = [(t.kind, t.text) for t in tokenize("A/* x ** / y */+.5*B(1).(T)/2.E3/**/")]
+    assert toks == [("NAME", "A"), ("OP", "+"), ("REAL", ".5"), ("OP", "*"), ("NAME", "B"),
+                    ("OP", "("), ("INT", "1"), ("OP", ")"), ("OP", "."), ("OP", "("),
+                    ("NAME", "T"), ("OP", ")"), ("OP", "/"), ("REAL", "2.E3"), ("END", "")]
