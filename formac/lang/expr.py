@@ -54,7 +54,9 @@ class Expr:
 
     ``runs`` and ``fn`` belong to :func:`formac.lang.evaluate.run`: an
     expression run more than once (in a DO loop or a procedure) is compiled to
-    closures, and ``fn`` keeps them."""
+    closures, and ``fn`` keeps them.  The parser starts ``runs`` at 1 for an
+    expression inside a loop or procedure, so it is compiled on its first
+    run."""
 
     code: tuple
     pos: int
@@ -80,8 +82,11 @@ def _is_op(tok: Token, text: str) -> bool:
     return tok.kind == "OP" and tok.text == text
 
 
-def parse_expr(ts: list, i: int, src: str, source: str | None = None) -> tuple[int, Expr]:
-    """Parse one expression starting at token ``i``; return the index after it."""
+def parse_expr(ts: list, i: int, src: str, source: str | None = None,
+               hot: bool = False) -> tuple[int, Expr]:
+    """Parse one expression starting at token ``i``; return the index after it.
+    ``hot``: the expression will run many times (it is in a DO loop or a
+    procedure), so it is compiled on its first run."""
     out: list = []
     start_pos = ts[i].pos
     frames = [_Frame("root", start_pos)]
@@ -213,7 +218,7 @@ def parse_expr(ts: list, i: int, src: str, source: str | None = None) -> tuple[i
             )
         while f.ops:
             out.append(f.ops.pop()[1])
-        return i, Expr(tuple(out), start_pos)
+        return i, Expr(tuple(out), start_pos, 1 if hot else 0)
 
 
 def subscripted_names(ts: list) -> set:

@@ -50,13 +50,14 @@ STATEMENT_KEYWORDS = (
 class _Ctx:
     """What every parse function needs: the tokens, the text, and the options."""
 
-    __slots__ = ("allow_expr", "source", "src", "ts")
+    __slots__ = ("allow_expr", "loops", "source", "src", "ts")
 
     def __init__(self, ts: list, src: str, source: str | None, allow_expr: bool) -> None:
         self.ts = ts
         self.src = src
         self.source = source
         self.allow_expr = allow_expr
+        self.loops = 0  # DO loops and procedures around the statement being parsed
 
     def error(self, pos: int, msg: str) -> FormacSyntaxError:
         return syntax_error(self.src, pos, msg, self.source)
@@ -118,7 +119,7 @@ def parse_name(ctx: _Ctx, i: int, what: str) -> tuple[int, str]:
 
 
 def parse_expression(ctx: _Ctx, i: int) -> tuple[int, Expr]:
-    return parse_expr(ctx.ts, i, ctx.src, ctx.source)
+    return parse_expr(ctx.ts, i, ctx.src, ctx.source, ctx.loops > 0)
 
 
 def parse_target(ctx: _Ctx, i: int) -> tuple[int, ast.Target]:
@@ -397,16 +398,21 @@ def parse_block(ctx: _Ctx, i: int, blk: _Block) -> tuple[int, tuple, int]:
         raise ctx.error(blk.pos, f"blocks nested more than {MAX_DEPTH} deep")
     ts = ctx.ts
     body = []
-    while True:
-        tok = ts[i]
-        if tok.kind == "END":
-            if blk.kind == "top":
-                return i, tuple(body), tok.pos
-            raise _unclosed(ctx, blk)
-        if tok.kind == "NAME" and tok.text in ("END", "F_END") and not is_op(ts[i + 1], ":"):
-            return parse_end(ctx, i, blk), tuple(body), tok.pos
-        i, st = parse_statement(ctx, i, blk)
-        body.append(st)
+    loop = blk.kind == "do" or blk.kind == "proc"
+    ctx.loops += loop
+    try:
+        while True:
+            tok = ts[i]
+            if tok.kind == "END":
+                if blk.kind == "top":
+                    return i, tuple(body), tok.pos
+                raise _unclosed(ctx, blk)
+            if tok.kind == "NAME" and tok.text in ("END", "F_END") and not is_op(ts[i + 1], ":"):
+                return parse_end(ctx, i, blk), tuple(body), tok.pos
+            i, st = parse_statement(ctx, i, blk)
+            body.append(st)
+    finally:
+        ctx.loops -= loop
 
 
 def parse_program(src: str, source: str | None = None, *,
