@@ -6,8 +6,11 @@ left, as in a fresh process), the first run, and warm runs that find the
 previous run's dropped terms still interned.  Measures the tracemalloc peak
 of one run and, when SymPy is importable, times SymPy's derivation of the
 same X and Y following the same steps with SymPy's own ``diff``, ``expand``,
-``coeff`` and ``subs``.  Both results are checked against each other
-numerically at a random point before any number is reported.  Prints a table
+``coeff`` and ``subs``, twice: the derivation alone, and the derivation
+with the script's printing (each E(J), X(J,K) and Y(J) written once with
+SymPy's ``str``, as the formac run's PRINT_OUT writes them).  Both results
+are checked against each other numerically at a random point before any
+number is reported.  Prints a table
 and writes ``benchmarks/results/derive_rotor.json``.
 
 Usage::
@@ -94,8 +97,11 @@ def time_formac(src: str, repeats: int) -> dict:
 
 
 # -- SymPy: the same steps with SymPy's own operations -----------------------------------
-def sympy_derive():
-    """Appendix A step by step in SymPy; returns (X dict, Y dict, symbols)."""
+def sympy_derive(out=None):
+    """Appendix A step by step in SymPy; returns (X dict, Y dict, symbols).
+    With ``out`` (a text file), also prints what the script's PRINT_OUT
+    statements print, each E(J), X(J,K) and Y(J) as ``NAME = value``, with
+    SymPy's own ``str`` (the formac run prints them too)."""
     import sympy as sp
 
     t = sp.Symbol("T")
@@ -141,13 +147,19 @@ def sympy_derive():
         e = sum((f[k] - mb * ab[k]) * sp.diff(vb[k], u[j]) - mr * ar[k] * sp.diff(vr[k], u[j])
                 + (tq[k] + tb[k]) * sp.diff(ob[k], u[j]) + tr[k] * sp.diff(orr[k], u[j])
                 for k in range(3))
+        if out is not None:
+            out.write(f"E({j + 1}) = {e}\n")
         xe = sp.expand(e)
         for k in range(7):
             xjk = xe.coeff(ud[k])
             xjk = sp.expand(xjk.subs(cq**2, 1 - sq**2))
             xjk = xjk.subs(mr, 0) + mr * xjk.coeff(mr)
             x[f"X({j + 1},{k + 1})"] = xjk
+            if out is not None:
+                out.write(f"X({j + 1},{k + 1}) = {xjk}\n")
         y[f"Y({j + 1})"] = (-e).subs({ud[k]: 0 for k in range(7)})
+        if out is not None:
+            out.write(f"Y({j + 1}) = {y[f'Y({j + 1})']}\n")
     names = {"SQ": sq, "CQ": cq, "MB": mb, "MR": mr}
     for i in range(3):
         for key, syms in (("BETA", beta), ("RHO", rho), ("B", b), ("R", r), ("F", f),
@@ -164,7 +176,7 @@ def time_sympy(repeats: int) -> dict | None:
         from sympy.core.cache import clear_cache
     except ImportError:
         return None
-    times = []
+    times, printing = [], []
     result = None
     for _ in range(repeats):
         clear_cache()
@@ -172,7 +184,13 @@ def time_sympy(repeats: int) -> dict | None:
         t0 = time.perf_counter()
         result = sympy_derive()
         times.append(time.perf_counter() - t0)
+        clear_cache()
+        gc.collect()
+        t0 = time.perf_counter()
+        sympy_derive(io.StringIO())
+        printing.append(time.perf_counter() - t0)
     return {"median_s": statistics.median(times), "min_s": min(times), "repeats": repeats,
+            "with_printing_median_s": statistics.median(printing),
             "version": sympy.__version__, "result": result}
 
 
@@ -224,9 +242,13 @@ def main(argv=None) -> int:
         assert worst < 1e-9, f"formac and SymPy disagree (relative difference {worst:g})"
         sy["max_relative_difference"] = worst
         sy["speedup_formac_vs_sympy"] = sy["median_s"] / fm["median_s"]
+        sy["speedup_formac_vs_sympy_with_printing"] = sy["with_printing_median_s"] / fm["median_s"]
         report["sympy"] = sy
-        rows += [(f"SymPy {sy['version']} (median)", f"{sy['median_s'] * 1e3:9.1f} ms"),
-                 ("SymPy / formac", f"{sy['speedup_formac_vs_sympy']:9.1f} x")]
+        rows += [(f"SymPy {sy['version']} derivation (median)", f"{sy['median_s'] * 1e3:9.1f} ms"),
+                 ("SymPy / formac", f"{sy['speedup_formac_vs_sympy']:9.1f} x"),
+                 ("SymPy derivation + printing", f"{sy['with_printing_median_s'] * 1e3:9.1f} ms"),
+                 ("SymPy with printing / formac",
+                  f"{sy['speedup_formac_vs_sympy_with_printing']:9.1f} x")]
     rows.append(("paper: FORMAC on Amdahl 470", "   27.0 s, 196 KB"))
     width = max(len(a) for a, _ in rows)
     print(f"{'what':<{width}}  value")
