@@ -13,7 +13,7 @@ from operator import itemgetter
 from formac.core import canon
 from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, make
 
-__all__ = ["children", "node_count", "postorder", "rebuild"]
+__all__ = ["children", "node_count", "postorder", "rebuild", "rebuild_mapped"]
 
 
 def children(t: Term):
@@ -140,6 +140,53 @@ def _fid(p):
 
 def _okey(p):
     return p[0].okey
+
+
+def rebuild_mapped(t: Term, get) -> Term:
+    """``t`` with each child ``c`` replaced by ``get(c, c)`` (a memo's ``get``),
+    re-canonicalised; ``t`` itself when no child changed.  The same as
+    ``rebuild(t, [get(c, c) for c in children(t)])``, without building the
+    list of children for a sum or product."""
+    h = t.head
+    if h is not ADD and h is not MUL:
+        kids = children(t)
+        for c in kids:
+            if get(c, c) is not c:
+                return rebuild(t, [get(c, c) for c in kids])
+        return t
+    pairs = t.args[1]
+    out = None
+    allowed = _SUMMANDS if h is ADD else _FACTORS
+    for i, p in enumerate(pairs):
+        x = p[0]
+        y = get(x, x)
+        if y is x:
+            if out is not None:
+                out.append(p)
+            continue
+        if out is None:
+            out = list(pairs[:i])
+        if y is canon.ZERO:
+            if h is MUL:  # a product with a zero factor: let the canonicaliser decide
+                return rebuild(t, [get(c, c) for c, _ in pairs])
+            continue
+        yh = y.head
+        if (yh not in allowed or (yh is MUL and (y.args[0] != 1 or type(y.args[0]) is float))
+                or (yh is ADD and canon.content(y)[0] != 1)):
+            return rebuild(t, [get(c, c) for c, _ in pairs])
+        out.append((y, p[1]))
+    if out is None:
+        return t
+    if len(set(map(_first, out))) != len(out):  # two children became one
+        return rebuild(t, [get(c, c) for c, _ in pairs])
+    if h is MUL:
+        out.sort(key=_fid)
+        return make(MUL, (t.args[0], tuple(out)))
+    const = t.args[0]
+    if len(out) > 1 or (out and const != 0):
+        out.sort(key=_okey)
+        return make(ADD, (const, tuple(out)))
+    return canon.linear_combination(out, const)
 
 
 def rebuild(t: Term, new_children: list) -> Term:

@@ -32,7 +32,7 @@ divisibility, no sub-sums): ``REPLACE(CQ**3, CQ**2, X, literal)`` leaves
 from __future__ import annotations
 
 from formac.core import canon
-from formac.core.graph import children, postorder, rebuild
+from formac.core.graph import children, postorder, rebuild_mapped
 from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term
 from formac.errors import FormacEvalError, ReplaceLimitError
 
@@ -54,18 +54,14 @@ def _substitute(root: Term, f, bits: int, old: Term | None = None,
         return root
     memo: dict[Term, Term] = {}
     get = memo.get
-    stack: list = [root]  # a node to enter, or (node, children) once they are pushed
+    stack: list = [root]  # a node to enter, or (node,) once its children are pushed
     push = stack.append
     pop = stack.pop
     while stack:
         t = pop()
         if type(t) is tuple:
-            t, kids = t
-            rebuilt = t
-            for c in kids:
-                if get(c, c) is not c:
-                    rebuilt = rebuild(t, [get(c, c) for c in kids])
-                    break
+            t = t[0]
+            rebuilt = rebuild_mapped(t, get)
         else:
             if t in memo:
                 continue
@@ -74,11 +70,15 @@ def _substitute(root: Term, f, bits: int, old: Term | None = None,
                 continue
             h = t.head
             if h is not SYM and h is not NUM:
-                kids = children(t)
-                push((t, kids))
-                for c in kids:
-                    if c.mask & bits == bits and c not in memo:
-                        push(c)
+                push((t,))
+                if h is ADD or h is MUL:
+                    for c, _ in t.args[1]:
+                        if c.mask & bits == bits and c not in memo:
+                            push(c)
+                else:
+                    for c in children(t):
+                        if c.mask & bits == bits and c not in memo:
+                            push(c)
                 continue
             rebuilt = t
         if f is None:

@@ -28,6 +28,7 @@ import os
 from fractions import Fraction
 from functools import reduce
 
+import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
@@ -59,7 +60,8 @@ from formac import (
     sym,
 )
 from formac.core.canon import add_seq, mul_seq
-from formac.core.graph import children, rebuild
+from formac.core.graph import children, rebuild, rebuild_mapped
+from formac.errors import FormacError
 
 # A longer bug hunt: ``FORMAC_PROPERTY_SCALE=20`` runs twenty times the examples,
 # ``FORMAC_PROPERTY_RANDOM=1`` draws them at random instead of from the fixed seed.
@@ -588,3 +590,42 @@ def test_every_node_is_canonical(e):
     # the canonical constructors, applied to a node's own children, give the node
     for node in postorder(e):
         assert rebuild(node, list(children(node))) is node, node
+
+
+def _from_scratch(node: Term, kids: list) -> Term:
+    """``node`` with children ``kids``, built by the canonicalising constructors."""
+    if node.head == "ADD":
+        return add_seq([num(node.args[0])] + [mul_seq([num(c), k])
+                                              for k, (_, c) in zip(kids, node.args[1],
+                                                                   strict=True)])
+    if node.head == "MUL":
+        return mul_seq([num(node.args[0])] + [power(k, num(e))
+                                              for k, (_, e) in zip(kids, node.args[1],
+                                                                   strict=True)])
+    return rebuild(node, kids)
+
+
+@budget(150)
+@given(ANY_TERM, st.data())
+def test_rebuilding_with_new_children_is_canonical(e, data):
+    # replace some nodes by others (0, a sum, a product, another kernel): every
+    # node rebuilt from the new children, by the fast paths of REPLACE and by
+    # the generic one, is the term the constructors build from scratch
+    nodes = postorder(e)
+    pool = [ZERO, A, B * C, A + B, 2 * A - 2 * B, num(3), fn("SIN", A)]
+    chosen = data.draw(st.lists(st.sampled_from(nodes), max_size=3, unique=True))
+    memo = {n: data.draw(st.sampled_from(pool)) for n in chosen}
+    for node in nodes:
+        if node in memo or node.head in ("SYM", "NUM"):
+            continue
+        kids = [memo.get(c, c) for c in children(node)]
+        try:
+            want = _from_scratch(node, kids)
+        except FormacError as err:  # 0 in a denominator: both paths say so
+            with pytest.raises(type(err)):
+                rebuild(node, kids)
+            with pytest.raises(type(err)):
+                rebuild_mapped(node, memo.get)
+            continue
+        assert rebuild(node, kids) is want, node
+        assert rebuild_mapped(node, memo.get) is want, node
