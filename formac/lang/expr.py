@@ -227,32 +227,37 @@ def subscripted_names(ts: list) -> set:
     and not a known function.  See the module docstring for why."""
     from formac.lang.names import CALLABLE_NAMES
 
-    # one pass: the matching ')' of every '(' and whether the group holds only
-    # integer literals and commas at its own depth
-    close: dict = {}
-    simple: dict = {}
-    stack: list = []
-    for j, tj in enumerate(ts):
-        if tj.kind == "OP" and (tj.text == "(" or tj.text == ")"):
-            if tj.text == "(":
-                stack.append(j)
-                simple[j] = True
-            elif stack:
-                close[stack.pop()] = j
-        elif stack and not (tj.kind == "INT" or (tj.kind == "OP" and tj.text == ",")):
-            simple[stack[-1]] = False
+    # one pass: at each ')' the group it closes is known, and whether it held
+    # only integer literals and commas at its own depth
     found: set = set()
+    stack: list = []  # [index of '(', simple so far]
     n = len(ts)
-    for k in range(n - 1):
-        t = ts[k]
-        if t.kind != "NAME" or t.text in CALLABLE_NAMES:
+    for j, tj in enumerate(ts):
+        kind = tj.kind
+        if kind == "OP":
+            text = tj.text
+            if text == "(":
+                stack.append([j, True])
+                continue
+            if text == ")":
+                if not stack:
+                    continue
+                k, simple = stack.pop()
+                if k == 0 or j + 1 >= n:
+                    continue
+                name = ts[k - 1]
+                if name.kind != "NAME" or name.text in CALLABLE_NAMES:
+                    continue
+                after = ts[j + 1]
+                if not simple or _is_op(after, "("):
+                    found.add(name.text)
+                elif not (_is_op(after, ".") and j + 2 < n and _is_op(ts[j + 2], "(")):
+                    found.add(name.text)
+                continue
+            if text == ",":
+                continue
+        elif kind == "INT":
             continue
-        j = close.get(k + 1)
-        if j is None or j + 1 >= n:
-            continue
-        after = ts[j + 1]
-        if not simple[k + 1] or _is_op(after, "("):
-            found.add(t.text)
-        elif not (_is_op(after, ".") and j + 2 < n and _is_op(ts[j + 2], "(")):
-            found.add(t.text)
+        if stack:
+            stack[-1][1] = False
     return found

@@ -59,3 +59,44 @@ def test_comments_and_reals_by_hand():
     assert toks == [("NAME", "A"), ("OP", "+"), ("REAL", ".5"), ("OP", "*"), ("NAME", "B"),
                     ("OP", "("), ("INT", "1"), ("OP", ")"), ("OP", "."), ("OP", "("),
                     ("NAME", "T"), ("OP", ")"), ("OP", "/"), ("REAL", "2.E3"), ("END", "")]
+
+
+def reference_subscripted_names(ts) -> set:
+    """The names used with subscripts, found the plain way: match every '('
+    with its ')' first, then look at each name followed by a group."""
+    from formac.lang.names import CALLABLE_NAMES
+
+    def op(t, text):
+        return t.kind == "OP" and t.text == text
+
+    close, simple, stack = {}, {}, []
+    for j, tj in enumerate(ts):
+        if op(tj, "("):
+            stack.append(j)
+            simple[j] = True
+        elif op(tj, ")"):
+            if stack:
+                close[stack.pop()] = j
+        elif stack and not (tj.kind == "INT" or op(tj, ",")):
+            simple[stack[-1]] = False
+    found, n = set(), len(ts)
+    for k in range(n - 1):
+        t = ts[k]
+        j = close.get(k + 1)
+        if t.kind != "NAME" or t.text in CALLABLE_NAMES or j is None or j + 1 >= n:
+            continue
+        after = ts[j + 1]
+        if not simple[k + 1] or op(after, "(") or not (
+                op(after, ".") and j + 2 < n and op(ts[j + 2], "(")):
+            found.add(t.text)
+    return found
+
+
+@settings(max_examples=3000, deadline=None)
+@given(st.lists(st.sampled_from(["U", "SIN", "X", "(", ")", ",", "1", "J", ".", "*", "+",
+                                 "T", "EXPAND", "2"]), max_size=16))
+def test_subscripted_names_agree_with_the_reference(pieces):
+    from formac.lang.expr import subscripted_names
+
+    ts = tokenize(" ".join(pieces))
+    assert subscripted_names(ts) == reference_subscripted_names(ts)
