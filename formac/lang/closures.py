@@ -115,6 +115,28 @@ def _collect(seq, fs: list, pos: int):
 def _ref(name, sizes, literal, group_fs, impl_fs, pos: int):
     if impl_fs is None and len(group_fs) == 1:
         (grp,) = group_fs
+        if len(grp) == 1:  # NAME(a): the commonest reference, unrolled
+            (h0,) = grp
+
+            def one1(res):
+                args = [h0(res)]
+                try:
+                    return res.ref1(name, sizes, literal, args, pos)
+                except FormacError as e:
+                    raise res.locate(e, pos) from None
+
+            return one1
+        if len(grp) == 2:  # NAME(a, b)
+            h0, h1 = grp
+
+            def one2(res):
+                args = [h0(res), h1(res)]
+                try:
+                    return res.ref1(name, sizes, literal, args, pos)
+                except FormacError as e:
+                    raise res.locate(e, pos) from None
+
+            return one2
 
         def one(res):
             args = [h(res) for h in grp]

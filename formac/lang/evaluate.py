@@ -29,7 +29,7 @@ from formac.ops import (
     replace,
 )
 
-__all__ = ["Resolver", "run"]
+__all__ = ["OPERATION_TABLE", "Resolver", "run"]
 
 _set = object.__setattr__  # an Expr is frozen but for its compiled form
 
@@ -111,7 +111,7 @@ def _op_eval(res, name, args):
     return _eval_call(args)
 
 
-_OPERATIONS = {
+OPERATION_TABLE = {
     "EXPAND": _op_expand, "COEFF": _op_coeff, "DERIV": _op_deriv, "REPLACE": _op_replace,
     "HIGHPOW": _op_highpow, "LOWPOW": _op_lowpow, "NUM": _op_num, "DEN": _op_den,
     "EVAL": _op_eval,
@@ -151,7 +151,7 @@ class Resolver:
             return r
         if name in FUNCTIONS:
             return canon.fn(name, *args)
-        op = _OPERATIONS.get(name)
+        op = OPERATION_TABLE.get(name)
         if op is not None:
             return op(self, name, args)
         if name in ("CHAIN", "DIFF"):

@@ -39,7 +39,7 @@ from formac.core.canon import num, sym
 from formac.core.term import NUM, SYM, Term, acyclic
 from formac.errors import FormacError, FormacEvalError, UnknownFunctionError
 from formac.lang import ast
-from formac.lang.evaluate import Resolver, run
+from formac.lang.evaluate import OPERATION_TABLE, Resolver, run
 from formac.lang.names import CALLABLE_NAMES
 from formac.lang.parser import parse_program
 from formac.lang.workfile import WorkFile
@@ -300,6 +300,9 @@ class Interpreter(Resolver):
 
     def ref1(self, name, sizes, literal, args, pos):
         if name in CALLABLE_NAMES or name in self.procs or name in self.declared:
+            op = OPERATION_TABLE.get(name)
+            if op is not None and name not in self.declared:
+                return op(self, name, args)  # what call() would do, without its checks
             return self.call(name, args, pos)
         return self.lookup(self.subscripted_name(name, args))
 
