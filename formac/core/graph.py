@@ -101,34 +101,7 @@ def node_count(root: Term) -> int:
     return len(postorder(root))
 
 
-def _swapped(pairs, new_children, allowed) -> list | None:
-    """The ``(child, number)`` pairs with the new children, when every changed
-    child has a head in ``allowed`` and all children stay distinct (then the
-    node needs no re-collection, only re-sorting); else None.  A child that
-    became 0 is left out (the caller decides what 0 means).  Unchanged
-    children keep their pair."""
-    out = []
-    changed = False
-    for x, p in zip(new_children, pairs, strict=True):
-        if x is p[0]:
-            out.append(p)
-            continue
-        changed = True
-        if x is canon.ZERO:
-            continue
-        h = x.head
-        if h not in allowed or (h is MUL and (x.args[0] != 1 or type(x.args[0]) is float)):
-            return None
-        if h is ADD and canon.content(x)[0] != 1:  # a product's sums are primitive
-            return None
-        out.append((x, p[1]))
-    if changed and len(set(map(_first, out))) != len(out):
-        return None
-    return out
-
-
 _first = itemgetter(0)
-
 
 _FACTORS = frozenset((SYM, FN, IMPL, ADD))  # a primitive ADD only
 _SUMMANDS = frozenset((SYM, FN, IMPL, POW, MUL))  # a coefficient-free MUL only
@@ -142,20 +115,33 @@ def _okey(p):
     return p[0].okey
 
 
+def rebuild(t: Term, new_children: list) -> Term:
+    """``t`` with its children replaced by ``new_children`` (same order as
+    :func:`children`), re-canonicalised."""
+    h = t.head
+    if h is ADD or h is MUL:  # their children are distinct: a map says it all
+        return rebuild_mapped(t, dict(zip(children(t), new_children, strict=True)).get)
+    return _recollected(t, new_children)
+
+
 def rebuild_mapped(t: Term, get) -> Term:
     """``t`` with each child ``c`` replaced by ``get(c, c)`` (a memo's ``get``),
-    re-canonicalised; ``t`` itself when no child changed.  The same as
-    ``rebuild(t, [get(c, c) for c in children(t)])``, without building the
-    list of children for a sum or product."""
+    re-canonicalised; ``t`` itself when no child changed.
+
+    A sum or product whose changed children are still kernels (or, in a sum,
+    coefficient-free products; in a product, primitive sums) and still
+    distinct is the same node re-sorted, and is built directly; a child that
+    became 0 leaves a sum.  Anything else is collected again by the
+    canonicalising constructors."""
     h = t.head
     if h is not ADD and h is not MUL:
         kids = children(t)
         for c in kids:
             if get(c, c) is not c:
-                return rebuild(t, [get(c, c) for c in kids])
+                return _recollected(t, [get(c, c) for c in kids])
         return t
     pairs = t.args[1]
-    out = None
+    out = None  # the new pairs, once a child has changed
     allowed = _SUMMANDS if h is ADD else _FACTORS
     for i, p in enumerate(pairs):
         x = p[0]
@@ -166,19 +152,17 @@ def rebuild_mapped(t: Term, get) -> Term:
             continue
         if out is None:
             out = list(pairs[:i])
-        if y is canon.ZERO:
-            if h is MUL:  # a product with a zero factor: let the canonicaliser decide
-                return rebuild(t, [get(c, c) for c, _ in pairs])
+        if y is canon.ZERO and h is ADD:
             continue
         yh = y.head
         if (yh not in allowed or (yh is MUL and (y.args[0] != 1 or type(y.args[0]) is float))
                 or (yh is ADD and canon.content(y)[0] != 1)):
-            return rebuild(t, [get(c, c) for c, _ in pairs])
+            return _recollected(t, [get(c, c) for c, _ in pairs])
         out.append((y, p[1]))
     if out is None:
         return t
     if len(set(map(_first, out))) != len(out):  # two children became one
-        return rebuild(t, [get(c, c) for c, _ in pairs])
+        return _recollected(t, [get(c, c) for c, _ in pairs])
     if h is MUL:
         out.sort(key=_fid)
         return make(MUL, (t.args[0], tuple(out)))
@@ -189,27 +173,14 @@ def rebuild_mapped(t: Term, get) -> Term:
     return canon.linear_combination(out, const)
 
 
-def rebuild(t: Term, new_children: list) -> Term:
-    """``t`` with its children replaced by ``new_children`` (same order as
-    :func:`children`), re-canonicalised."""
+def _recollected(t: Term, new_children: list) -> Term:
+    """``t`` with new children, built by the canonicalising constructors."""
     h = t.head
     if h is ADD:
-        pairs = _swapped(t.args[1], new_children, _SUMMANDS)
-        if pairs is not None:  # kernels renamed or terms gone: the same sum, re-sorted
-            const = t.args[0]
-            if len(pairs) > 1 or (pairs and const != 0):
-                pairs.sort(key=_okey)
-                return make(ADD, (const, tuple(pairs)))
-            return canon.linear_combination(pairs, const)
         pairs = zip(new_children, t.args[1], strict=True)
         return canon.linear_combination([(x, c) for x, (_, c) in pairs], t.args[0])
     if h is MUL:
         coeff = t.args[0]
-        pairs = _swapped(t.args[1], new_children, _FACTORS)
-        if pairs is not None and len(pairs) == len(t.args[1]):
-            # kernels renamed: the same product, re-sorted
-            pairs.sort(key=_fid)
-            return make(MUL, (coeff, tuple(pairs)))
         d: dict = {}
         for x, (_, e) in zip(new_children, t.args[1], strict=True):
             coeff = canon.mul_into(coeff, d, x if e == 1 else canon.power(x, canon.num(e)))
