@@ -326,6 +326,13 @@ def mul_into(coeff, d: dict, x: Term):
     return coeff
 
 
+def build_add(const, d: dict) -> Term:
+    """The canonical sum ``const + sum(c*t for t, c in d.items())`` for distinct
+    terms ``t`` that are kernels or coefficient-free products (not numbers or
+    sums); the fast path for algorithms that collect terms themselves."""
+    return _build_add(const, d)
+
+
 def build_mul(coeff, d: dict) -> Term:
     """The canonical product ``coeff * prod(b**e for b, e in d.items())`` (d is
     consumed); the fast path for algorithms that collect factors themselves."""

@@ -16,7 +16,7 @@ Anything else (a number, a sum, a product of two kernels) raises
 
 from __future__ import annotations
 
-from formac.core.canon import ONE, coeff_rest, linear_combination
+from formac.core.canon import ONE, build_add, coeff_rest
 from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, make, mark_expanded
 from formac.errors import NotAKernelError
 from formac.ops.poly import PolyContext
@@ -104,17 +104,20 @@ def _coeff_expanded(t: Term, kern: Term, e) -> Term:
     # t is already a sum of distinct monomials: read the coefficient off directly
     const, members = _expanded_members(t)
     bits = kern.mask
-    items = []
+    found: dict = {}  # monomial without kern -> its coefficient
+    rest_const = const if e == 0 else 0
     for x, c in members:
         if x.mask & bits != bits:  # the Bloom mask proves kern is not in x
             if e == 0:
-                items.append((x, c))
+                found[x] = c
             continue
         xe, rest = _split(x, kern)
         if xe == e:
-            items.append((rest, c))
-    # distinct monomials less the same power of kern stay distinct
-    r = linear_combination(items, const if e == 0 else 0)
+            if rest is ONE:
+                rest_const += c
+            else:
+                found[rest] = c  # distinct monomials less the same power of kern stay distinct
+    r = build_add(rest_const, found)
     mark_expanded(r)
     return r
 
