@@ -10,9 +10,11 @@ SymEngine in the same process (so the numbers share the machine's load):
     ``REPLACE(CQ*CQ, CQ*CQ, 1-SQ*SQ)``.  Each step is timed call by call and
     the median reported, "warm" (the step's previous result is still alive, so
     formac's intern table finds its nodes, and SymPy's cache is as the last
-    call left it) and "cold" (results dropped and the intern table swept
-    between calls, untimed, so formac builds fresh nodes; SymPy's cache
-    cleared before each call).  SymEngine has no
+    call left it: what ``timeit`` of the step measures, since a dropped term
+    stays interned until the next sweep; formac still does all of the step's
+    work, only its result's nodes exist already) and "cold" (results dropped
+    and the intern table swept between calls, untimed, so formac builds fresh
+    nodes; SymPy's cache cleared before each call).  SymEngine has no
     cache: one column.
 (b) ``EXPAND((A+B+C+D+E)**k)`` for k = 5, 10, 15: number of terms and ms.
 (c) a 3-rotation direction-cosine matrix ``R1(q1)*R2(q2)*R3(q3)`` with
