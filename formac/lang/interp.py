@@ -251,17 +251,7 @@ class Interpreter(Resolver):
         return name
 
     def name_value(self, name: str) -> Term:
-        t = self._names.get(name)
-        if t is None:
-            t = self.name_term(name)
-        if self.frames:
-            v = self.frames[-1].get(t)
-            if v is not None:
-                return v
-        v = self.bindings.get(t)
-        if v is not None:
-            return v
-        return self._restore(t) if t in self.saved else t
+        return self.lookup(self.name_term(name))
 
     def string(self, text: str, pos: int) -> Term:
         if text not in self.pli:
@@ -299,7 +289,7 @@ class Interpreter(Resolver):
         return super().ref(name, sizes, literal, groups, iargs, pos)
 
     def ref1(self, name, sizes, literal, args, pos):
-        if name in CALLABLE_NAMES or name in self.procs or name in self.declared:
+        if self.is_callable(name):
             op = OPERATION_TABLE.get(name)
             if op is not None and name not in self.declared:
                 return op(self, name, args)  # what call() would do, without its checks
@@ -403,7 +393,7 @@ class Interpreter(Resolver):
         self.bindings[name] = value
         if self.atomized:
             self.atomized.discard(name)
-        if name in self.saved or name in self._saved_refs:
+        if name in self.saved:  # (_saved_refs holds only saved names)
             self._forget_saved(name)
 
     # -- SAVE -------------------------------------------------------------------------
