@@ -126,18 +126,6 @@ def _ref(name, sizes, literal, group_fs, impl_fs, pos: int):
                     raise res.locate(e, pos) from None
 
             return one1
-        if len(grp) == 2:  # NAME(a, b)
-            h0, h1 = grp
-
-            def one2(res):
-                args = [h0(res), h1(res)]
-                try:
-                    return res.ref1(name, sizes, literal, args, pos)
-                except FormacError as e:
-                    raise res.locate(e, pos) from None
-
-            return one2
-
         def one(res):
             args = [h(res) for h in grp]
             try:
