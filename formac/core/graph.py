@@ -40,41 +40,9 @@ def postorder(root: Term, keep=None, *, mask: int | None = None) -> list:
     ``mask``, the same, without a call per node, for nodes whose Bloom mask
     shares no bit with ``mask`` (they hold none of its kernels).
     """
-    if keep is not None or mask is not None:
-        return _postorder_pruned(root, keep, mask)
     seen: set = set()
     out: list = []
     stack = [root]  # a term to visit, or the 1-tuple (term,) once its children are pushed
-    push = stack.append
-    pop = stack.pop
-    add = seen.add
-    while stack:
-        t = pop()
-        if type(t) is tuple:
-            out.append(t[0])
-            continue
-        if t in seen:
-            continue
-        add(t)
-        h = t.head
-        if h is NUM or h is SYM:
-            out.append(t)
-            continue
-        push((t,))
-        if h is ADD or h is MUL:
-            kids = [x for x, _ in t.args[1]]
-        else:
-            kids = children(t)
-        for c in reversed(kids):  # so children come out in their own order
-            if c not in seen:
-                push(c)
-    return out
-
-
-def _postorder_pruned(root: Term, keep, mask) -> list:
-    seen: set = set()
-    out: list = []
-    stack = [root]
     push = stack.append
     pop = stack.pop
     while stack:
@@ -90,7 +58,7 @@ def _postorder_pruned(root: Term, keep, mask) -> list:
             out.append(t)
             continue
         push((t,))
-        for c in reversed(children(t)):
+        for c in reversed(children(t)):  # so children come out in their own order
             if c not in seen:
                 push(c)
     return out
