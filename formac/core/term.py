@@ -332,11 +332,6 @@ def set_content(t: Term, value) -> None:
     _set(t, "_ct", value)
 
 
-def set_okey(t: Term, value: tuple) -> None:
-    """Cache the sum-order key of a term computed by the caller."""
-    _set(t, "_okey", value)
-
-
 def mark_expanded(t: Term) -> None:
     """Record that ``t`` is in EXPAND's fully expanded form (an intrinsic
     property of the term, so a later EXPAND or COEFF can read it directly)."""

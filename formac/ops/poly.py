@@ -16,7 +16,7 @@ from fractions import Fraction
 
 from formac.core import canon
 from formac.core.graph import postorder
-from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, make, set_okey
+from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, make
 
 __all__ = ["PolyContext", "poly_add_into", "poly_mul", "poly_pow"]
 
@@ -233,10 +233,6 @@ def poly_pow(p: dict, n: int) -> dict:
     return {m: _norm(c) for m, c in out.items()}
 
 
-def _first_fid(p):
-    return p[0].fid
-
-
 def _fid_of(t):
     return t.fid
 
@@ -380,21 +376,6 @@ class PolyContext:
         return acc
 
     # ---- polynomial -> Term -----------------------------------------------------
-
-    def mono_term(self, m: tuple, sort: bool = True) -> Term:
-        """The coefficient-free term of monomial ``m`` (m non-empty); ``sort=False``
-        when the kernel ids are known to be in ``fid`` order."""
-        ks = self.kernels
-        if len(m) == 1 and m[0][1] == 1:
-            return ks[m[0][0]]
-        if sort:
-            pairs = tuple(sorted(((ks[i], e) for i, e in m), key=_first_fid))
-        else:
-            pairs = tuple([(ks[i], e) for i, e in m])
-        t = make(MUL, (1, pairs))
-        if t._okey is None:
-            set_okey(t, tuple([(b.fid, e) for b, e in pairs]))
-        return t
 
     def _to_term_slow(self, p: dict) -> Term:
         ks = self.kernels

@@ -93,13 +93,6 @@ def _replace_kernel(t: Term, old: Term, new: Term) -> Term:
     return _substitute(t, None, old.mask, old, new)
 
 
-def _factors(t: Term) -> dict:
-    """``{base: exponent}`` of a coefficient-free product or a kernel."""
-    if t.head is MUL:
-        return dict(t.args[1])
-    return {t: 1}
-
-
 def _times(have, want) -> int:
     """How many whole times exponent ``want`` fits in ``have`` (same sign only)."""
     if want > 0:
