@@ -62,6 +62,7 @@ from pathlib import Path
 import numpy as np
 
 from rotor_example import geometric, kinematics, rigid_body
+from rotor_example.derivation import write_atomic
 from rotor_example.integrate import integrate
 
 __all__ = ["DEFAULT_LEVELS", "Point", "Problem", "accuracy_main", "make_problems", "run_problem",
@@ -587,7 +588,7 @@ def accuracy_main(argv=None) -> int:
     print(f"total {results['seconds']:.1f} s")
     if args.json:
         path = Path(args.json)
-        _write_atomic(path, json.dumps(_jsonable(results), indent=1) + "\n")
+        write_atomic(path, json.dumps(_jsonable(results), indent=1) + "\n", mode=0o644)
         print(f"wrote {path}")
     return 0
 
@@ -600,23 +601,6 @@ def _thin(point: dict, keep: int = 201) -> dict:
         idx = np.unique(np.linspace(0, n - 1, min(n, keep)).astype(int))
         point["series"] = {k: [float(f"{v[i]:.4g}") for i in idx] for k, v in series.items()}
     return point
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file and a rename."""
-    import tempfile
-
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def _jsonable(obj):

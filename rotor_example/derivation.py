@@ -62,13 +62,16 @@ def key(script: str, effects: tuple) -> str:
     return h.hexdigest()[:16]
 
 
-def write_atomic(path: Path, text: str) -> None:
-    """Write atomically: a temporary file in the same folder, then a rename."""
+def write_atomic(path: Path, text: str, mode: int | None = None) -> None:
+    """Write atomically: a temporary file in the same folder, then a rename.
+    ``mode``: the file's permissions (else those of ``tempfile.mkstemp``)."""
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
     try:
         with os.fdopen(fd, "w") as f:
             f.write(text)
+        if mode is not None:
+            os.chmod(tmp, mode)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
