@@ -159,55 +159,55 @@ def parse_expr(ts: list, i: int, src: str, source: str | None = None,
                 raise syntax_error(src, tok.pos, f"expected an expression, found {what}", source)
             continue
         # expecting an operator, a separator or the end
-        if text is not None:
-            binary = _BINARY.get(text)
-            if binary is not None:
-                prec, right = binary
-                ops = f.ops
-                while ops and (ops[-1][0] > prec or (ops[-1][0] == prec and not right)):
-                    out.append(ops.pop()[1])
-                ops.append((prec, (text, tok.pos)))
+        # (text is None for a token that is no operator: it matches none of these)
+        binary = _BINARY.get(text)
+        if binary is not None:
+            prec, right = binary
+            ops = f.ops
+            while ops and (ops[-1][0] > prec or (ops[-1][0] == prec and not right)):
+                out.append(ops.pop()[1])
+            ops.append((prec, (text, tok.pos)))
+            i += 1
+            expect_operand = True
+            continue
+        if text == "," and f.kind != "root" and f.kind != "paren":
+            end_item(f)
+            f.item_start = len(out)
+            i += 1
+            expect_operand = True
+            continue
+        if text == ")" and f.kind != "root":
+            end_item(f)
+            frames.pop()
+            i += 1
+            if f.kind == "paren":
+                if f.items != 1:  # pragma: no cover - commas never reach a paren frame
+                    raise syntax_error(src, tok.pos, "expected ')'", source)
+                expect_operand = False
+                continue
+            f.groups.append((f.items, f.literal))
+            nxt = ts[i]
+            if f.kind == "group" and _is_op(nxt, "("):
+                open_frame("group2", f.pos, f.name, f.groups)
                 i += 1
                 expect_operand = True
-                continue
-            if text == "," and f.kind != "root" and f.kind != "paren":
-                end_item(f)
-                f.item_start = len(out)
-                i += 1
+            elif f.kind != "impl" and _is_op(nxt, ".") and _is_op(ts[i + 1], "("):
+                open_frame("impl", f.pos, f.name, f.groups)
+                i += 2
                 expect_operand = True
-                continue
-            if text == ")" and f.kind != "root":
-                end_item(f)
-                frames.pop()
-                i += 1
-                if f.kind == "paren":
-                    if f.items != 1:  # pragma: no cover - commas never reach a paren frame
-                        raise syntax_error(src, tok.pos, "expected ')'", source)
-                    expect_operand = False
-                    continue
-                f.groups.append((f.items, f.literal))
-                nxt = ts[i]
-                if f.kind == "group" and _is_op(nxt, "("):
-                    open_frame("group2", f.pos, f.name, f.groups)
-                    i += 1
-                    expect_operand = True
-                elif f.kind != "impl" and _is_op(nxt, ".") and _is_op(ts[i + 1], "("):
-                    open_frame("impl", f.pos, f.name, f.groups)
-                    i += 2
-                    expect_operand = True
-                elif f.kind == "group2":
-                    raise syntax_error(
-                        src, nxt.pos, f"expected '.(' after the derivative orders of {f.name}",
-                        source
-                    )
-                elif f.kind == "impl":
-                    f.groups.pop()
-                    emit_ref(f, f.items)
-                    expect_operand = False
-                else:
-                    emit_ref(f, -1)
-                    expect_operand = False
-                continue
+            elif f.kind == "group2":
+                raise syntax_error(
+                    src, nxt.pos, f"expected '.(' after the derivative orders of {f.name}",
+                    source
+                )
+            elif f.kind == "impl":
+                f.groups.pop()
+                emit_ref(f, f.items)
+                expect_operand = False
+            else:
+                emit_ref(f, -1)
+                expect_operand = False
+            continue
         # the end of this expression
         if f.kind != "root":
             found = "the end of the input" if tok.kind == "END" else repr(tok.text)
