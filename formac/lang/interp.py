@@ -355,10 +355,7 @@ class Interpreter(Resolver):
     def _step(self) -> None:
         self.steps += 1
         if self.max_steps is not None and self.steps > self.max_steps:
-            raise self._too_many_steps()
-
-    def _too_many_steps(self) -> FormacEvalError:
-        return FormacEvalError(f"the script ran more than {self.max_steps} steps")
+            raise FormacEvalError(f"the script ran more than {self.max_steps} steps")
 
     def pli_int(self, expr, what: str) -> int:
         res = self._pli
@@ -466,9 +463,7 @@ class Interpreter(Resolver):
     def exec(self, st: ast.Statement) -> None:
         """Execute one statement; errors are located at it if not already."""
         try:
-            self.steps += 1
-            if self.max_steps is not None and self.steps > self.max_steps:
-                raise self._too_many_steps()
+            self._step()
             if type(st) is ast.Let:  # most statements: no dispatch
                 for item in st.items:
                     try:
@@ -489,13 +484,7 @@ class Interpreter(Resolver):
             raise
 
     def _exec(self, st: ast.Statement) -> None:
-        match st:
-            case ast.Let():
-                for item in st.items:
-                    try:
-                        self.exec_let_item(item)
-                    except FormacError as e:
-                        raise self._at(e, item.pos) from None
+        match st:  # (a LET is run by exec itself)
             case ast.Do():
                 self.exec_do(st)
             case ast.MainProcedure():
