@@ -283,7 +283,15 @@ def acyclic(f):
     state restored after).  Terms never form reference cycles, so the
     collector has nothing to find among them; an operation that builds
     thousands of terms would otherwise pay for it walking its young objects
-    every 700 allocations (a fifth of a large EXPAND)."""
+    every 700 allocations (a fifth of a large EXPAND).
+
+    On the way out, the objects ``f`` left alive are handed to the oldest
+    generation (``gc.freeze()`` then ``gc.unfreeze()``, two list splices)
+    instead of staying young: otherwise the first allocation after ``f``
+    would walk them all at once (about 0.7 ms after Appendix A).  Any cycle
+    among them, or among the caller's young objects, is still found, by the
+    next full collection.  Not done when the caller has frozen objects of
+    its own (``gc.freeze()``): those stay frozen."""
 
     @functools.wraps(f)
     def run(*args, **kwargs):
@@ -293,6 +301,9 @@ def acyclic(f):
         try:
             return f(*args, **kwargs)
         finally:
+            if not gc.get_freeze_count():  # (never unfreeze what a caller froze)
+                gc.freeze()
+                gc.unfreeze()
             gc.enable()
 
     return run

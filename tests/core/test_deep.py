@@ -245,6 +245,36 @@ def test_acyclic_pauses_the_cycle_collector_and_restores_it():
         gc.enable()
 
 
+def test_acyclic_leaves_cycles_collectable_and_a_callers_frozen_objects_frozen():
+    from formac.core.term import acyclic
+
+    class Node:
+        pass
+
+    @acyclic
+    def make_cycle():
+        a, b = Node(), Node()
+        a.other, b.other = b, a
+        return weakref.ref(a)
+
+    gc.collect()
+    ref = make_cycle()  # the cycle is garbage once make_cycle returns
+    assert ref() is not None and gc.get_freeze_count() == 0
+    gc.collect()  # a full collection still finds it
+    assert ref() is None
+
+    frozen = [Node()]
+    gc.freeze()
+    try:
+        count = gc.get_freeze_count()
+        assert count > 0
+        make_cycle()
+        assert gc.get_freeze_count() == count  # the caller's freeze is untouched
+    finally:
+        gc.unfreeze()
+    del frozen
+
+
 def test_terms_form_no_reference_cycles():
     # what acyclic relies on: after building and dropping terms, the cycle
     # collector finds nothing of ours to free
