@@ -309,12 +309,28 @@ def acyclic(f):
     return run
 
 
+# Caches of pure results keyed by terms (REPLACE's kernel substitutions, by
+# target and replacement): sweep() empties them first, so what they hold is
+# freed with everything else nothing holds.
+_caches: list[dict] = []
+
+
+def term_cache() -> dict:
+    """A new dict for memoising pure results keyed by terms, emptied by every
+    :func:`sweep` (a result found in it is always right: terms are immutable)."""
+    cache: dict = {}
+    _caches.append(cache)
+    return cache
+
+
 def sweep() -> int:
     """Free every interned term that nothing outside the table holds; return
     how many were freed.  Runs by itself as the table grows; call it to free
     dropped terms at once (terms never form reference cycles, so no garbage
-    collection is needed)."""
+    collection is needed).  Empties the :func:`term_cache` dicts first."""
     global _sweep_at
+    for cache in _caches:
+        cache.clear()
     table = _table
     getrc = sys.getrefcount
     # a probe, newest of all, is looked at exactly as a term is: its count is

@@ -33,7 +33,7 @@ from __future__ import annotations
 
 from formac.core import canon
 from formac.core.graph import children, postorder, rebuild_mapped
-from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term
+from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, term_cache
 from formac.errors import FormacEvalError, ReplaceLimitError
 
 __all__ = ["replace"]
@@ -42,17 +42,19 @@ MAX_COUNT = 100
 
 
 def _substitute(root: Term, f, bits: int, old: Term | None = None,
-                new: Term | None = None) -> Term:
+                new: Term | None = None, memo: dict | None = None) -> Term:
     """Rebuild ``root`` bottom-up, where ``f(node, rebuilt)`` may return a
     replacement for a node (``rebuilt`` is the node with new children); with
     ``f`` None, the node ``old`` is replaced by ``new`` (a kernel target).
     Subterms whose mask lacks any of ``bits`` cannot hold the target: they are
     neither entered nor offered to ``f``.  (Not ``graph.postorder``: the walk
     is fused with the rebuild and prunes on *all* of ``bits``, which REPLACE's
-    many passes feel: about 2 % of Appendix A.)"""
+    many passes feel: about 2 % of Appendix A.)  ``memo`` may hold the
+    results of earlier calls with the same ``f``, ``old`` and ``new``."""
     if root.mask & bits != bits:
         return root
-    memo: dict[Term, Term] = {}
+    if memo is None:
+        memo = {}
     get = memo.get
     stack: list = [root]  # a node to enter, or (node,) once its children are pushed
     push = stack.append
@@ -89,8 +91,17 @@ def _substitute(root: Term, f, bits: int, old: Term | None = None,
     return memo[root]
 
 
+# (old, new) -> {node: node with old replaced by new}, across calls: a script
+# replaces the same kernel in many values that share subterms (SQUISH's U(J).(T)
+# in every velocity, Y(J)'s UD(K) in every E(J)); emptied by sweep().
+_kernel_memos = term_cache()
+
+
 def _replace_kernel(t: Term, old: Term, new: Term) -> Term:
-    return _substitute(t, None, old.mask, old, new)
+    memo = _kernel_memos.get((old, new))
+    if memo is None:
+        memo = _kernel_memos[(old, new)] = {}
+    return _substitute(t, None, old.mask, old, new, memo)
 
 
 def _times(have, want) -> int:

@@ -192,6 +192,22 @@ def test_a_sweep_frees_a_dropped_chain_of_parents_and_children_at_once():
     assert len(term_module._table) <= before + 1  # B_SWEEP itself, held by ``b``
 
 
+def test_a_sweep_empties_the_term_caches_so_what_they_held_is_freed():
+    b = sym("B_CACHE")
+    sweep()
+    before = len(term_module._table)
+    c = sym("C_CACHE")
+    e = replace(fn("SIN", b) * (b + 1) + fn("COS", b), b, c)
+    assert e == fn("SIN", c) * (c + 1) + fn("COS", c)
+    del e
+    sweep()  # REPLACE's remembered substitutions go first, then the terms they held
+    assert len(term_module._table) <= before + 2  # B_CACHE and C_CACHE
+    cache = term_module.term_cache()
+    cache["k"] = b
+    sweep()
+    assert cache == {}
+
+
 # ---- kernel bug: quadratic time in the depth -----------------------------------------
 
 QUADRATIC_DEPTH = 10**4

@@ -61,6 +61,7 @@ from formac import (
 )
 from formac.core.canon import add_seq, mul_seq
 from formac.core.graph import children, rebuild, rebuild_mapped
+from formac.core.term import sweep
 from formac.errors import FormacError
 
 # A longer bug hunt: ``FORMAC_PROPERTY_SCALE=20`` runs twenty times the examples,
@@ -413,6 +414,20 @@ def test_deriv_uses_chain_rules(e, point):
 def test_replace_of_a_kernel_then_eval(e, p, point, k):
     r = replaced(e, k, p)
     assert exact(r, point) == exact(e, {**point, k: exact(p, point)})
+
+
+@budget(60)
+@given(trigs(), trigs(), trigs(2), st.sampled_from([A, X1]))
+def test_replace_of_a_kernel_reuses_earlier_calls_exactly(e1, e2, p, k):
+    # REPLACE remembers kernel substitutions across calls (until a sweep):
+    # replacing in e1 first must not change what replacing in e1*e2 + e1 gives
+    both = e1 * e2 + e1
+    sweep()
+    alone = replace(both, k, p)
+    sweep()
+    replace(e1, k, p)
+    replace(e2, k, p)
+    assert replace(both, k, p) is alone
 
 
 @budget(60)
