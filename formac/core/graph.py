@@ -8,6 +8,7 @@ with common subexpressions) does its work once per distinct subterm.
 
 from __future__ import annotations
 
+from fractions import Fraction
 from operator import itemgetter
 
 from formac.core import canon
@@ -71,6 +72,10 @@ def node_count(root: Term) -> int:
 
 _first = itemgetter(0)
 
+
+def _norm(c):
+    return c.numerator if type(c) is Fraction and c.denominator == 1 else c
+
 _FACTORS = frozenset((SYM, FN, IMPL, ADD))  # a primitive ADD only
 _SUMMANDS = frozenset((SYM, FN, IMPL, POW, MUL))  # a coefficient-free MUL only
 
@@ -98,9 +103,11 @@ def rebuild_mapped(t: Term, get) -> Term:
 
     A sum or product whose changed children are still kernels (or, in a sum,
     coefficient-free products; in a product, primitive sums) and still
-    distinct is the same node re-sorted, and is built directly; a child that
-    became 0 leaves a sum.  Anything else is collected again by the
-    canonicalising constructors."""
+    distinct is the same node re-sorted, and is built directly.  In a sum, a
+    summand that became a number joins the constant and one that became
+    ``c*x`` adds ``c`` to its coefficient; a product with a factor that
+    became 0 is 0.  Anything else (and anything with a float coefficient) is
+    collected again by the canonicalising constructors."""
     h = t.head
     if h is not ADD and h is not MUL:
         kids = children(t)
@@ -110,6 +117,7 @@ def rebuild_mapped(t: Term, get) -> Term:
         return t
     pairs = t.args[1]
     out = None  # the new pairs, once a child has changed
+    const = None  # a sum's new constant, once a summand has become a number
     allowed = _SUMMANDS if h is ADD else _FACTORS
     for i, p in enumerate(pairs):
         x = p[0]
@@ -120,11 +128,23 @@ def rebuild_mapped(t: Term, get) -> Term:
             continue
         if out is None:
             out = list(pairs[:i])
-        if y is canon.ZERO and h is ADD:
-            continue
         yh = y.head
-        if (yh not in allowed or (yh is MUL and (y.args[0] != 1 or type(y.args[0]) is float))
-                or (yh is ADD and canon.content(y)[0] != 1)):
+        if yh is NUM or (yh is MUL and y.args[0] != 1):
+            c = y.args[0]
+            if type(c) is float or type(p[1]) is float or type(t.args[0]) is float:
+                return _recollected(t, [get(x, x) for x, _ in pairs])  # (floats: the long way)
+            if h is MUL:
+                if yh is NUM and c == 0 and _vanishes(pairs, get):
+                    return canon.ZERO  # a factor became 0
+                return _recollected(t, [get(x, x) for x, _ in pairs])
+            if yh is NUM:  # a summand became a number: it joins the constant
+                const = (t.args[0] if const is None else const) + p[1] * c
+                continue
+            c, y = canon.coeff_rest(y)  # a summand became c*y: c joins its coefficient
+            out.append((y, _norm(c * p[1])))
+            continue
+        if yh not in allowed or (yh is MUL and type(y.args[0]) is float) or (
+                yh is ADD and canon.content(y)[0] != 1):
             return _recollected(t, [get(c, c) for c, _ in pairs])
         out.append((y, p[1]))
     if out is None:
@@ -132,13 +152,30 @@ def rebuild_mapped(t: Term, get) -> Term:
     if len(set(map(_first, out))) != len(out):  # two children became one
         return _recollected(t, [get(c, c) for c, _ in pairs])
     if h is MUL:
+        if len(out) == 1 and out[0][1] == 1 and out[0][0].head is ADD:
+            return canon.mul(canon.num(t.args[0]), out[0][0])  # c*(A+B) is distributed
         out.sort(key=_fid)
         return make(MUL, (t.args[0], tuple(out)))
-    const = t.args[0]
+    if const is None:
+        const = t.args[0]
+    else:
+        const = _norm(const)
     if len(out) > 1 or (out and const != 0):
         out.sort(key=_okey)
         return make(ADD, (const, tuple(out)))
     return canon.linear_combination(out, const)
+
+
+def _vanishes(pairs, get) -> bool:
+    """Whether a product whose factors become ``get(b, b)`` is 0 without
+    more ado: every factor that becomes a number 0 has a positive integer
+    exponent (``0**-1`` must still raise), and no factor becomes a float."""
+    for b, e in pairs:
+        y = get(b, b)
+        if y.head is NUM and (type(y.args[0]) is float or (
+                y.args[0] == 0 and not (type(e) is int and e > 0))):
+            return False
+    return True
 
 
 def _recollected(t: Term, new_children: list) -> Term:

@@ -163,6 +163,9 @@ def _replace_sum(t: Term, old: Term, new: Term) -> Term:
 
 
 def _contains_any(t: Term, bases) -> bool:
+    bases = [b for b in bases if b.mask & t.mask == b.mask]  # (the others cannot be in t)
+    if not bases:
+        return False
     nodes = set(postorder(t))
     return any(b in nodes for b in bases)
 

@@ -103,6 +103,20 @@ def test_replace_is_sequential():
     assert replace(parse("A-B"), A, B, B, A) is parse("0")
 
 
+def test_replace_results_are_canonical_where_the_fast_rebuild_applies():
+    # a number times a sum is distributed, however it arises (this was -(A+B))
+    assert replace(parse("-X"), parse("X"), parse("A+B")) is parse("-A-B")
+    assert replace(parse("-2*X"), parse("X"), parse("A+B")) is parse("-2*A-2*B")
+    # a summand that becomes a number or a multiple joins the constant or its coefficient
+    assert replace(parse("A*B+3*C+1"), B, parse("2/3")) is parse("1+2*A/3+3*C")
+    assert replace(parse("A*B+3*C+1"), A, parse("3*C")) is parse("1+3*C+3*B*C")
+    assert replace(parse("A*B+3*C+1"), A, parse("-3*C/B")) is parse("1")
+    # a factor that becomes 0 makes the product 0, unless it is in a denominator
+    assert replace(parse("X*Y+Z"), parse("X"), parse("0")) is parse("Z")
+    with pytest.raises(FormacEvalError, match="negative power"):
+        replace(parse("X/Y+Z"), parse("Y"), parse("0"))
+
+
 def test_cq_cq_identity():
     # CQ*CQ is stored as CQ**2; the target is a power: the divisibility rule.
     cq2, one_minus = parse("CQ*CQ"), parse("1-SQ*SQ")

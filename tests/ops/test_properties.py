@@ -623,11 +623,13 @@ def _from_scratch(node: Term, kids: list) -> Term:
 @budget(150)
 @given(ANY_TERM, st.data())
 def test_rebuilding_with_new_children_is_canonical(e, data):
-    # replace some nodes by others (0, a sum, a product, another kernel): every
-    # node rebuilt from the new children, by the fast paths of REPLACE and by
-    # the generic one, is the term the constructors build from scratch
+    # replace some nodes by others (0, numbers, a sum, products with and
+    # without a coefficient, another kernel, floats): every node rebuilt from
+    # the new children, by the fast paths of REPLACE and by the generic one,
+    # is the term the constructors build from scratch
     nodes = postorder(e)
-    pool = [ZERO, A, B * C, A + B, 2 * A - 2 * B, num(3), fn("SIN", A)]
+    pool = [ZERO, A, B * C, A + B, 2 * A - 2 * B, num(3), fn("SIN", A), 3 * A * B,
+            num(Fraction(-2, 3)), Fraction(1, 2) * C, num(2.5), num(0.0), 1.5 * A]
     chosen = data.draw(st.lists(st.sampled_from(nodes), max_size=3, unique=True))
     memo = {n: data.draw(st.sampled_from(pool)) for n in chosen}
     for node in nodes:
