@@ -33,13 +33,14 @@ def children(t: Term):
     return ()
 
 
-def postorder(root: Term, keep=None, *, mask: int | None = None) -> list:
+def postorder(root: Term, keep=None, *, mask: int | None = None, skip=None) -> list:
     """Every distinct node of ``root``, each after all of its children.
 
     With ``keep`` (a predicate), the walk does not enter nodes for which
     ``keep(node)`` is false: they are listed, but not their children.  With
     ``mask``, the same, without a call per node, for nodes whose Bloom mask
-    shares no bit with ``mask`` (they hold none of its kernels).
+    shares no bit with ``mask`` (they hold none of its kernels); with
+    ``skip`` (a set or dict), for the nodes in it.
     """
     seen: set = set()
     out: list = []
@@ -55,7 +56,7 @@ def postorder(root: Term, keep=None, *, mask: int | None = None) -> list:
             continue
         seen.add(t)
         if (t.head is NUM or t.head is SYM or (mask is not None and not t.mask & mask)
-                or (keep is not None and not keep(t))):
+                or (skip is not None and t in skip) or (keep is not None and not keep(t))):
             out.append(t)
             continue
         push((t,))

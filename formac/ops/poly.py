@@ -13,10 +13,11 @@ from __future__ import annotations
 
 from bisect import bisect_left
 from fractions import Fraction
+from itertools import pairwise
 
 from formac.core import canon
 from formac.core.graph import postorder
-from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, make
+from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, make, term_cache
 
 __all__ = ["PolyContext", "poly_add_into", "poly_mul", "poly_pow"]
 
@@ -250,6 +251,37 @@ def _plain_args(t: Term) -> bool:
     return True
 
 
+# node -> [its expanded polynomial, the kernels of the expansion that made it
+# (by id), then (the ids it uses, their kernels) once asked for], for sums and
+# products of at least REMEMBER_MIN monomials; emptied by sweep(), and
+# whenever it would hold more than REMEMBER_MAX monomials.
+_expanded = term_cache()
+REMEMBER_MIN = 4
+REMEMBER_MAX = 200_000
+_remembered = 0
+
+
+def _remember(node: Term, entry: list) -> None:
+    """Remember ``entry`` = [polynomial, the kernels of its context, None]."""
+    global _remembered
+    _remembered += len(entry[0])
+    if _remembered > REMEMBER_MAX:  # a bound on what the cache holds
+        _expanded.clear()
+        _remembered = len(entry[0])
+    _expanded[node] = entry
+
+
+def _used_kernels(entry: list) -> tuple:
+    """(sorted ids, their kernels) that a remembered polynomial uses (found
+    when first asked for, and kept in the entry)."""
+    used = entry[2]
+    if used is None:
+        ks = entry[1]
+        ids = sorted({i for m in entry[0] for i, _ in m})
+        used = entry[2] = (ids, [ks[i] for i in ids])
+    return used
+
+
 class PolyContext:
     """Kernel ids for one expansion, and the conversions Term <-> polynomial."""
 
@@ -297,21 +329,50 @@ class PolyContext:
 
     def expand_poly(self, root: Term) -> dict:
         """The fully expanded polynomial of ``root`` (sums distributed, integer
-        powers of sums multiplied out, function arguments expanded)."""
+        powers of sums multiplied out, function arguments expanded).
+
+        Large sums and products met on the way are remembered across
+        expansions (``_expanded``, emptied by sweep): a later expansion
+        that meets one again takes its polynomial, renumbered, instead of
+        walking into it (Appendix A's E(1) .. E(7) share the accelerations)."""
         if root._xp:
             return self.term_poly(root)
-        nodes = postorder(root)
+        cache = _expanded
+        nodes = postorder(root, skip=cache)
         # number the kernels in fid order up front where the input shows them
-        # (names, and functions of names), so to_term need not rank them
+        # (names, functions of names, and those of remembered polynomials), so
+        # to_term need not rank them
         plain = [t for t in nodes if t.head is SYM or (
             (t.head is FN or t.head is IMPL) and _plain_args(t))]
+        hits = [cache[t] for t in nodes if t in cache] if cache else ()
+        for entry in hits:
+            plain += _used_kernels(entry)[1]
         plain.sort(key=_fid_of)
         for k in plain:
             self.kid(k)
         memo: dict[Term, dict] = {}
         for node in nodes:
-            memo[node] = self._node_poly(node, memo)
+            if hits and node in cache:
+                memo[node] = self._adopt(cache[node])
+                continue
+            p = memo[node] = self._node_poly(node, memo)
+            if len(p) >= REMEMBER_MIN and (node.head is ADD or node.head is MUL):
+                _remember(node, [p, self.kernels, None])
         return memo[root]
+
+    def _adopt(self, entry: list) -> dict:
+        """A remembered polynomial in this context's ids (the caller has
+        numbered its kernels already)."""
+        p = entry[0]
+        ids, kernels = _used_kernels(entry)
+        index = self.index
+        new = [index[k] for k in kernels]
+        if new == ids:
+            return p  # the same ids (polynomials are never changed in place once made)
+        tr = dict(zip(ids, new, strict=True))
+        if all(a < b for a, b in pairwise(new)):  # same order: monomials stay sorted
+            return {tuple([(tr[i], e) for i, e in m]): c for m, c in p.items()}
+        return {tuple(sorted([(tr[i], e) for i, e in m])): c for m, c in p.items()}
 
     def _node_poly(self, node: Term, memo: dict) -> dict:
         h = node.head

@@ -289,6 +289,22 @@ def test_expand_is_a_ring_homomorphism(e1, e2):
     assert expand(e1 * e2) is expand(expand(e1) * expand(e2))
 
 
+@budget(80)
+@given(st.one_of(polys(2), trigs(2)), st.one_of(polys(2), trigs(2)), polys(2))
+def test_expand_reuses_earlier_expansions_exactly(e1, e2, p):
+    # EXPAND remembers the polynomials of large subterms across calls (until a
+    # sweep), in its own numbering of the kernels: expanding e1 and e2 first
+    # must not change what expanding a term built from them gives
+    both = (e1 * p + e2) * (e2 + A) + e1 ** 2
+    sweep()
+    alone = expand(both)
+    sweep()
+    expand(e1)
+    expand(e2 * p)
+    assert expand(both) is alone
+    assert coeff(both, A) is coeff(alone, A)
+
+
 # ---- COEFF, HIGHPOW, LOWPOW ----------------------------------------------------------
 
 @budget(120)
