@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from fractions import Fraction
 
-from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term
+from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, term_cache
 
 __all__ = ["linear", "number_text", "split_product", "sym_text"]
 
@@ -225,6 +225,12 @@ def _subscripted_in(t: Term) -> set:
     return found
 
 
+# the texts of names and of products of names, the same in every call
+# (emptied by sweep)
+_name_texts = term_cache()
+_name_monomials = term_cache()
+
+
 def linear(t: Term, subscripted=frozenset()) -> str:
     """The one-line form of ``t``."""
     found: list = []
@@ -234,16 +240,21 @@ def linear(t: Term, subscripted=frozenset()) -> str:
             found.append(frozenset(subscripted) | _subscripted_in(t))
         return found[0]
 
-    texts: dict = {}  # leaf -> its text (names, and implicit functions of names)
+    texts: dict = {}  # leaf -> its text (implicit functions of names)
+    names = _name_texts
 
     def leaf(x: Term):
+        text = names.get(x)
+        if text is not None:
+            return text
         text = texts.get(x)
         if text is not None:
             return text
         h = x.head
-        if h is SYM:
-            text = sym_text(x.args[0], x.args[1])
-        elif h is IMPL and all(y.head is SYM for y in x.args[2:]):
+        if h is SYM:  # the same in every call: remembered across them
+            text = names[x] = sym_text(x.args[0], x.args[1])
+            return text
+        if h is IMPL and all(y.head is SYM for y in x.args[2:]):
             text = (_impl_text(x, subscripted, clash)
                     + ",".join([sym_text(y.args[0], y.args[1]) for y in x.args[2:]]) + ")")
         else:
@@ -252,20 +263,30 @@ def linear(t: Term, subscripted=frozenset()) -> str:
         return text
 
     monomials: dict = {}  # coefficient-free product of leaves -> its text, or ""
+    name_monomials = _name_monomials
 
     def monomial(x: Term):
         """The text of a product of leaves to positive integer powers (``A*B**2``),
         or None for any other product."""
+        text = name_monomials.get(x)
+        if text is not None:
+            return text
         text = monomials.get(x)
         if text is None:
             parts = []
+            names_only = True
             for b, e in x.args[1]:
                 bt = leaf(b)
                 if bt is None or type(e) is not int or e < 0:
                     parts = None
                     break
+                names_only = names_only and b.head is SYM
                 parts.append(bt if e == 1 else f"{bt}**{e}")
-            text = monomials[x] = "" if parts is None else "*".join(parts)
+            text = "" if parts is None else "*".join(parts)
+            if names_only and text:  # the same in every call
+                name_monomials[x] = text
+            else:
+                monomials[x] = text
         return text or None
 
     out: list[str] = []
