@@ -223,7 +223,18 @@ def content(s: Term) -> tuple:
     coeffs = [c for _, c in pairs]
     if const != 0:
         coeffs.append(const)
-    if any(type(c) is float for c in coeffs):
+    lead = const if const != 0 else pairs[0][1]
+    if all(type(c) is int for c in coeffs):  # the common case: plain integer arithmetic
+        k = gcd(*coeffs)
+        if lead < 0:
+            k = -k
+        if k == 1:
+            ct = (1, s)
+        else:
+            p = make(ADD, (const // k, tuple([(t, c // k) for t, c in pairs])))
+            set_content(p, 1)
+            ct = (k, p)
+    elif any(type(c) is float for c in coeffs):
         ct = (1, s)
     else:
         num_g = 0
@@ -235,7 +246,6 @@ def content(s: Term) -> tuple:
             else:
                 num_g = gcd(num_g, c)
         k = Fraction(num_g, den_l)
-        lead = const if const != 0 else pairs[0][1]
         if lead < 0:
             k = -k
         k = _norm(k)
@@ -389,7 +399,18 @@ def mul(*xs) -> Term:
 
 
 def neg(x) -> Term:
-    return mul_seq([MINUS_ONE, as_term(x)])
+    x = as_term(x)
+    h = x.head
+    if h is MUL:  # -(c*A*B) is (-c)*A*B: the same factors
+        c = -x.args[0]
+        pairs = x.args[1]
+        if c == 1 and type(c) is int and len(pairs) == 1 and pairs[0][1] == 1:
+            return pairs[0][0]
+        return make(MUL, (c, pairs))
+    if h is ADD:  # -(k + c1*t1 + ...): the same terms, in the same order
+        const, pairs = x.args
+        return make(ADD, (-const if const != 0 else const, tuple([(t, -c) for t, c in pairs])))
+    return mul_seq([MINUS_ONE, x])
 
 
 def sub(a, b) -> Term:

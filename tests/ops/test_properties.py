@@ -59,7 +59,7 @@ from formac import (
     sub,
     sym,
 )
-from formac.core.canon import add_seq, mul_seq
+from formac.core.canon import add_seq, content, mul_seq
 from formac.core.graph import children, rebuild, rebuild_mapped
 from formac.core.term import sweep
 from formac.errors import FormacError
@@ -534,6 +534,35 @@ ANY_TERM = st.one_of(
     st.tuples(polys(2), st.integers(-3, 3).filter(bool), st.sampled_from([2, 3])).map(
         lambda t: power(add(t[0], 1) if t[0] is ZERO else t[0], Fraction(t[1], t[2]))),
 )
+
+
+@budget(150)
+@given(ANY_TERM)
+def test_negation_is_the_product_with_minus_one(e):
+    assert neg(e) is mul_seq([num(-1), e])
+    assert neg(neg(e)) is e
+
+
+def _content_by_fractions(s: Term) -> Fraction:
+    # the content of a sum, the long way: gcd of numerators over lcm of
+    # denominators, with the sign of the leading coefficient
+    const, pairs = s.args
+    cs = [Fraction(c) for _, c in pairs] + ([Fraction(const)] if const != 0 else [])
+    g, lcm = 0, 1
+    for c in cs:
+        g = math.gcd(g, c.numerator)
+        lcm = lcm * c.denominator // math.gcd(lcm, c.denominator)
+    k = Fraction(g, lcm)
+    return -k if (const if const != 0 else pairs[0][1]) < 0 else k
+
+
+@budget(150)
+@given(st.one_of(polys(), rationals()))
+def test_content_splits_a_sum_into_number_and_primitive_part(e):
+    assume(e.head == "ADD")
+    k, p = content(e)
+    assert k == _content_by_fractions(e)
+    assert mul_seq([num(k), p]) is e and content(p) == (1, p)
 
 
 @budget(200)
