@@ -179,7 +179,8 @@ class Interpreter(Resolver):
         self._nsaved = 0
         self._last_text: tuple | None = None
         self._names: dict = {}  # name or (name, idx) -> its term
-        self._subscripted: dict = {}  # (name, *subscript terms) -> its term
+        self._subscripted: dict = {}  # (name, *subscript terms) -> its term (names that
+        # are not functions: emptied when a function is declared or defined)
         self._implicit: dict = {}  # an implicit function's reference -> its term
         self._labels: dict[Term, str] = {}  # name -> its printed form
         self._pli = _PliResolver(self.pli)
@@ -218,6 +219,7 @@ class Interpreter(Resolver):
                 raise self._at(FormacEvalError(f"{p.name} is a built-in function and cannot be "
                                                "an F_PROCEDURE"), p.pos, *where)
             self.procs[p.name] = (p, *where)
+            self._subscripted.clear()
 
     def run(self, program: ast.Program) -> None:
         """Load and execute ``program``."""
@@ -289,6 +291,9 @@ class Interpreter(Resolver):
         return super().ref(name, sizes, literal, groups, iargs, pos)
 
     def ref1(self, name, sizes, literal, args, pos):
+        t = self._subscripted.get((name, *args))  # a subscripted name met before
+        if t is not None:
+            return self.lookup(t)
         if self.is_callable(name):
             op = OPERATION_TABLE.get(name)
             if op is not None and name not in self.declared:
@@ -518,6 +523,7 @@ class Interpreter(Resolver):
                 raise _Return(run(st.expr, self))
             case ast.FFunction():
                 self.declared.update(st.names)
+                self._subscripted.clear()  # a name declared now is a function from now on
             case ast.PutSkip():
                 n = 1 if st.count is None else self.pli_int(st.count, "the count of PUT SKIP")
                 if self.printer == "2d" and n > 1:
