@@ -358,11 +358,18 @@ class Interpreter(Resolver):
         return err.located(source, line, col)
 
     def _step(self) -> None:
+        """Count a step (a statement, or a DO pass); past ``max_steps``, stop."""
         self.steps += 1
         if self.max_steps is not None and self.steps > self.max_steps:
-            raise FormacEvalError(f"the script ran more than {self.max_steps} steps")
+            raise self._too_many_steps()
+
+    def _too_many_steps(self) -> FormacEvalError:
+        return FormacEvalError(f"the script ran more than {self.max_steps} steps")
 
     def pli_int(self, expr, what: str) -> int:
+        code = expr.code
+        if len(code) == 1 and code[0][0] == "num" and type(code[0][2]) is int:
+            return code[0][2]  # a literal: nothing to evaluate
         res = self._pli
         res.src, res.source = self.src, self.source
         v = run(expr, res)
@@ -468,7 +475,9 @@ class Interpreter(Resolver):
     def exec(self, st: ast.Statement) -> None:
         """Execute one statement; errors are located at it if not already."""
         try:
-            self._step()
+            self.steps += 1  # (what _step does, without a call: most statements are cheap)
+            if self.max_steps is not None and self.steps > self.max_steps:
+                raise self._too_many_steps()
             if type(st) is ast.Let:  # most statements: no dispatch
                 for item in st.items:
                     try:
@@ -489,26 +498,11 @@ class Interpreter(Resolver):
             raise
 
     def _exec(self, st: ast.Statement) -> None:
-        match st:  # (a LET is run by exec itself)
-            case ast.Do():
-                self.exec_do(st)
-            case ast.MainProcedure():
-                self.exec_block(st.body)
-            case ast.PrintOut():
-                for item in st.items:
-                    label, value = self.print_item(item)
-                    self.print_value(label, value)
-            case ast.PunchF():
-                for item in st.items:
-                    label, value = self.print_item(item)
-                    if label is None:
-                        raise self._at(FormacEvalError("PUNCH_F needs a variable name, such as "
-                                                       "PUNCH_F(X(1,1)), not an expression"),
-                                       item.pos)
-                    self.punch(label, value)
-            case ast.Save():
-                for t in st.targets:
-                    self._save(self.target_sym(t))
+        match st:  # (a LET is run by exec itself; the commonest first)
+            case ast.PutSkip():
+                n = 1 if st.count is None else self.pli_int(st.count, "the count of PUT SKIP")
+                if self.printer == "2d" and n > 1:
+                    self.write("\n" * (n - 1))
             case ast.Atomize():
                 self._last_text = None  # the printed-text memo must not keep a value alive
                 for t in st.targets:
@@ -519,15 +513,30 @@ class Interpreter(Resolver):
                     self.bindings.pop(name, None)
                     self._forget_saved(name)
                     self.atomized.add(name)
+            case ast.PrintOut():
+                for item in st.items:
+                    label, value = self.print_item(item)
+                    self.print_value(label, value)
+            case ast.Do():
+                self.exec_do(st)
+            case ast.PunchF():
+                for item in st.items:
+                    label, value = self.print_item(item)
+                    if label is None:
+                        raise self._at(FormacEvalError("PUNCH_F needs a variable name, such as "
+                                                       "PUNCH_F(X(1,1)), not an expression"),
+                                       item.pos)
+                    self.punch(label, value)
             case ast.FReturn():
                 raise _Return(run(st.expr, self))
+            case ast.Save():
+                for t in st.targets:
+                    self._save(self.target_sym(t))
+            case ast.MainProcedure():
+                self.exec_block(st.body)
             case ast.FFunction():
                 self.declared.update(st.names)
                 self._subscripted.clear()  # a name declared now is a function from now on
-            case ast.PutSkip():
-                n = 1 if st.count is None else self.pli_int(st.count, "the count of PUT SKIP")
-                if self.printer == "2d" and n > 1:
-                    self.write("\n" * (n - 1))
             case ast.ExprStmt():
                 self.print_value(None, run(st.expr, self))
             case ast.FProcedure() | ast.FormacOptions() | ast.Null():
@@ -546,8 +555,12 @@ class Interpreter(Resolver):
                 self.write(f"{self._where(item.pos)}: DIFF({linear(name)}{v}) = "
                            f"CHAIN({linear(value, self.subscripted)})\n")
             return
-        name = self.target_sym(item.target)
-        value = run(item.expr, self)
+        target = item.target
+        name = None if target.subscripts else self._names.get(target.name)  # (name_term's)
+        if name is None:
+            name = self.target_sym(target)
+        f = item.expr.fn  # compiled (what run() would call)
+        value = f(self) if f is not None else run(item.expr, self)
         self.bind(name, value)
         if self.echo:
             self.show(self.label(name), value)
