@@ -36,7 +36,8 @@ def syntax_error(src: str, pos: int, msg: str, source: str | None = None) -> For
     return FormacSyntaxError(msg, source=source, line=line, column=col)
 
 
-# Names come first (the commonest token).  An operator "/" or "." must not
+# Names come first (the commonest token); tokenize() knows the groups NAME, OP
+# and comment by their numbers 1, 2 and 3.  An operator "/" or "." must not
 # take the start of a comment "/*" or of a real ".5"; a comment is matched
 # without a lazy quantifier (the unrolled C-comment pattern).
 _TOKEN = re.compile(
@@ -60,14 +61,18 @@ def tokenize(src: str, source: str | None = None) -> list[Token]:
     append = out.append
     new = tuple.__new__  # Token(...) without the NamedTuple constructor's extra call
     for m in _TOKEN.finditer(src):  # blanks between tokens are skipped by finditer
+        g = m.lastindex  # (a number is quicker to get than the group's name)
+        if g == 1:
+            append(new(Token, ("NAME", m[0], m.start(), None)))
+            continue
+        if g == 2:
+            append(new(Token, ("OP", m[0], m.start(), None)))
+            continue
+        if g == 3:  # a comment
+            continue
         kind = m.lastgroup
-        if kind == "NAME" or kind == "OP":
-            append(new(Token, (kind, m.group(), m.start(), None)))
-            continue
         i = m.start()
-        if kind == "comment":
-            continue
-        elif kind == "INT":
+        if kind == "INT":
             append(Token("INT", m.group(), i, int(m.group())))
         elif kind == "REAL":
             text = m.group()
