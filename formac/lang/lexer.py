@@ -42,14 +42,15 @@ def syntax_error(src: str, pos: int, msg: str, source: str | None = None) -> For
 # without a lazy quantifier (the unrolled C-comment pattern).
 _TOKEN = re.compile(
     r"""
-    (?P<NAME>[A-Za-z_#@$][A-Za-z0-9_#@$]*)
+    \s*  # blanks before the token are part of its match (one search step, not one per blank)
+    (?:(?P<NAME>[A-Za-z_#@$][A-Za-z0-9_#@$]*)
   | (?P<OP>\*\*|[-+*(),;=:]|/(?!\*)|\.(?!\d))
   | (?P<comment>/\*[^*]*\*+(?:[^/*][^*]*\*+)*/)
   | (?P<opencomment>/\*)
   | (?P<REAL>(?:\d+\.(?!\()\d*|\.\d+)(?:[EeDd][+-]?\d+)?|\d+[EeDd][+-]?\d+)
   | (?P<INT>\d+)
   | (?P<STR>"[^"]*"|'[^']*')
-  | (?P<bad>\S)
+  | (?P<bad>\S))
     """,
     re.VERBOSE | re.DOTALL,
 )
@@ -60,25 +61,26 @@ def tokenize(src: str, source: str | None = None) -> list[Token]:
     out: list[Token] = []
     append = out.append
     new = tuple.__new__  # Token(...) without the NamedTuple constructor's extra call
-    for m in _TOKEN.finditer(src):  # blanks between tokens are skipped by finditer
+    # (trailing blanks are left out: a match there would fail once per blank)
+    for m in _TOKEN.finditer(src, 0, len(src.rstrip())):
         g = m.lastindex  # (a number is quicker to get than the group's name)
         if g == 1:
-            append(new(Token, ("NAME", m[0], m.start(), None)))
+            append(new(Token, ("NAME", m[g], m.start(g), None)))
             continue
         if g == 2:
-            append(new(Token, ("OP", m[0], m.start(), None)))
+            append(new(Token, ("OP", m[g], m.start(g), None)))
             continue
         if g == 3:  # a comment
             continue
         kind = m.lastgroup
-        i = m.start()
+        i = m.start(g)
         if kind == "INT":
-            append(Token("INT", m.group(), i, int(m.group())))
+            append(Token("INT", m[g], i, int(m[g])))
         elif kind == "REAL":
-            text = m.group()
+            text = m[g]
             append(Token("REAL", text, i, float(text.replace("D", "E").replace("d", "e"))))
         elif kind == "STR":
-            append(Token("STR", m.group()[1:-1], i, m.group()[1:-1]))
+            append(Token("STR", m[g][1:-1], i, m[g][1:-1]))
         elif kind == "opencomment":
             raise syntax_error(src, i, "comment '/*' is never closed by '*/'", source)
         else:

@@ -100,3 +100,11 @@ def test_subscripted_names_agree_with_the_reference(pieces):
 
     ts = tokenize(" ".join(pieces))
     assert subscripted_names(ts) == reference_subscripted_names(ts)
+
+
+def test_blanks_before_tokens_and_at_the_end():
+    # blanks are matched with the token after them; a long run of blanks at
+    # the end (matched by nothing) is left out, not tried once per blank
+    toks = tokenize("  A \n\t B" + " \n" * 100_000)
+    assert [(t.kind, t.text, t.pos) for t in toks] == [
+        ("NAME", "A", 2), ("NAME", "B", 7), ("END", "", 200_008)]
