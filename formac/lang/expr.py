@@ -108,8 +108,13 @@ def parse_expr(ts: list, i: int, src: str, source: str | None = None,
         return f
 
     def emit_ref(f: _Frame, nimpl: int) -> None:
-        sizes = tuple(g[0] for g in f.groups)
-        literal = tuple(g[1] for g in f.groups)
+        groups = f.groups
+        if len(groups) == 1:
+            (size, lit), = groups
+            sizes, literal = (size,), (lit,)
+        else:
+            sizes = tuple([g[0] for g in groups])
+            literal = tuple([g[1] for g in groups])
         out.append(("ref", f.pos, f.name, sizes, literal, nimpl))
 
     while True:
