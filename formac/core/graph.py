@@ -8,8 +8,8 @@ with common subexpressions) does its work once per distinct subterm.
 
 from __future__ import annotations
 
+from bisect import bisect_left
 from fractions import Fraction
-from operator import itemgetter
 
 from formac.core import canon
 from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, make
@@ -71,9 +71,6 @@ def node_count(root: Term) -> int:
     return len(postorder(root))
 
 
-_first = itemgetter(0)
-
-
 def _norm(c):
     return c.numerator if type(c) is Fraction and c.denominator == 1 else c
 
@@ -117,18 +114,19 @@ def rebuild_mapped(t: Term, get) -> Term:
                 return _recollected(t, [get(c, c) for c in kids])
         return t
     pairs = t.args[1]
-    out = None  # the new pairs, once a child has changed
+    kept = None  # the unchanged pairs (in order), once a child has changed
+    fresh = []  # the changed ones
     const = None  # a sum's new constant, once a summand has become a number
     allowed = _SUMMANDS if h is ADD else _FACTORS
     for i, p in enumerate(pairs):
         x = p[0]
         y = get(x, x)
         if y is x:
-            if out is not None:
-                out.append(p)
+            if kept is not None:
+                kept.append(p)
             continue
-        if out is None:
-            out = list(pairs[:i])
+        if kept is None:
+            kept = list(pairs[:i])
         yh = y.head
         if yh is NUM or (yh is MUL and y.args[0] != 1):
             c = y.args[0]
@@ -142,29 +140,33 @@ def rebuild_mapped(t: Term, get) -> Term:
                 const = (t.args[0] if const is None else const) + p[1] * c
                 continue
             c, y = canon.coeff_rest(y)  # a summand became c*y: c joins its coefficient
-            out.append((y, _norm(c * p[1])))
+            fresh.append((y, _norm(c * p[1])))
             continue
         if yh not in allowed or (yh is MUL and type(y.args[0]) is float) or (
                 yh is ADD and canon.content(y)[0] != 1):
             return _recollected(t, [get(c, c) for c, _ in pairs])
-        out.append((y, p[1]))
-    if out is None:
+        fresh.append((y, p[1]))
+    if kept is None:
         return t
-    if len(set(map(_first, out))) != len(out):  # two children became one
-        return _recollected(t, [get(c, c) for c, _ in pairs])
+    # the changed pairs go in their places (the others are in order already);
+    # one that meets an equal key meets the same term: two children became one
+    key = _fid if h is MUL else _okey
+    for q in fresh:
+        j = bisect_left(kept, key(q), key=key)
+        if j < len(kept) and kept[j][0] is q[0]:
+            return _recollected(t, [get(c, c) for c, _ in pairs])
+        kept.insert(j, q)
     if h is MUL:
-        if len(out) == 1 and out[0][1] == 1 and out[0][0].head is ADD:
-            return canon.mul(canon.num(t.args[0]), out[0][0])  # c*(A+B) is distributed
-        out.sort(key=_fid)
-        return make(MUL, (t.args[0], tuple(out)))
+        if len(kept) == 1 and kept[0][1] == 1 and kept[0][0].head is ADD:
+            return canon.mul(canon.num(t.args[0]), kept[0][0])  # c*(A+B) is distributed
+        return make(MUL, (t.args[0], tuple(kept)))
     if const is None:
         const = t.args[0]
     else:
         const = _norm(const)
-    if len(out) > 1 or (out and const != 0):
-        out.sort(key=_okey)
-        return make(ADD, (const, tuple(out)))
-    return canon.linear_combination(out, const)
+    if len(kept) > 1 or (kept and const != 0):
+        return make(ADD, (const, tuple(kept)))
+    return canon.linear_combination(kept, const)
 
 
 def _vanishes(pairs, get) -> bool:
