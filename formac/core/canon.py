@@ -155,7 +155,7 @@ def _build_add(const, d: dict) -> Term:
 
 
 def _okey(p):
-    return p[0].okey
+    return p[0]._okey or p[0].okey  # (the property only when not yet cached)
 
 
 def _fid(p):

@@ -83,7 +83,7 @@ def _fid(p):
 
 
 def _okey(p):
-    return p[0].okey
+    return p[0]._okey or p[0].okey  # (the property only when not yet cached)
 
 
 def rebuild(t: Term, new_children: list) -> Term:
