@@ -384,6 +384,9 @@ class Interpreter(Resolver):
         if self.is_callable(t.name):
             raise self._at(FormacEvalError(f"{t.name} is a function, not a variable"), t.pos)
         vals = [run(e, self) for e in t.subscripts]
+        name = self._subscripted.get((t.name, *vals))
+        if name is not None:
+            return name
         try:
             return self.subscripted_name(t.name, vals, array=True)
         except FormacError as e:
