@@ -33,6 +33,8 @@ class WorkFile:
         self.path: str | None = None  # None until the first append
         self._f = None
         self._finalizer = None
+        self._size = 0  # bytes written so far
+        self._at_end = True  # the file's position is its end (no read since the last append)
 
     def append(self, text: str) -> tuple[int, int]:
         """Write ``text`` at the end of the file; return its place."""
@@ -40,14 +42,21 @@ class WorkFile:
             fd, self.path = tempfile.mkstemp(prefix="formac-save-", suffix=".txt")
             self._f = os.fdopen(fd, "w+b")
             self._finalizer = weakref.finalize(self, _remove, self._f, self.path)
+            self._size = 0
+            self._at_end = True
         data = text.encode("utf-8")
-        offset = self._f.seek(0, os.SEEK_END)
+        if not self._at_end:  # (a seek would also flush what is buffered: only after a read)
+            self._f.seek(0, os.SEEK_END)
+            self._at_end = True
+        offset = self._size
         self._f.write(data)
+        self._size += len(data)
         return offset, len(data)
 
     def read(self, place: tuple[int, int]) -> str:
         """The text at ``place`` (as :meth:`append` returned it)."""
         offset, size = place
+        self._at_end = False
         self._f.seek(offset)
         return self._f.read(size).decode("utf-8")
 

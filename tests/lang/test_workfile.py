@@ -23,6 +23,21 @@ def test_appended_texts_read_back_from_their_places_and_close_removes_the_file()
     w.close()
 
 
+def test_appends_after_reads_go_to_the_end():
+    w = WorkFile()
+    a = w.append("ONE\n")
+    assert w.read(a) == "ONE\n"  # the file's position is now after ONE, not at its end ...
+    b = w.append("TWO\n")
+    assert w.read(a) == "ONE\n"  # ... and here at its start
+    c = w.append("THREE\n")
+    assert (a, b, c) == ((0, 4), (4, 4), (8, 6))
+    assert [w.read(p) for p in (c, b, a)] == ["THREE\n", "TWO\n", "ONE\n"]
+    w.flush()
+    with open(w.path, encoding="utf-8") as f:
+        assert f.read() == "ONE\nTWO\nTHREE\n"
+    w.close()
+
+
 def test_a_read_comes_from_the_file_not_from_memory():
     w = WorkFile()
     place = w.append("AB\n")
