@@ -11,10 +11,12 @@ SymEngine in the same process (so the numbers share the machine's load):
     the median reported, "warm" (the step's previous result is still alive, so
     formac's intern table finds its nodes, and SymPy's cache is as the last
     call left it: what ``timeit`` of the step measures, since a dropped term
-    stays interned until the next sweep; formac still does all of the step's
-    work, only its result's nodes exist already) and "cold" (results dropped
-    and the intern table swept between calls, untimed, so formac builds fresh
-    nodes; SymPy's cache cleared before each call).  SymEngine has no
+    stays interned until the next sweep; EXPAND's remembered polynomials and
+    REPLACE's remembered substitutions are also as the last call left them, so
+    a warm X2 and X7 find their work done, as a warm SymPy call finds its
+    cache) and "cold" (results dropped and the intern table swept between
+    calls, untimed, so formac builds fresh nodes and its term caches start
+    empty; SymPy's cache cleared before each call).  SymEngine has no
     cache: one column.
 (b) ``EXPAND((A+B+C+D+E)**k)`` for k = 5, 10, 15: number of terms and ms.
 (c) a 3-rotation direction-cosine matrix ``R1(q1)*R2(q2)*R3(q3)`` with

@@ -283,15 +283,7 @@ def acyclic(f):
     state restored after).  Terms never form reference cycles, so the
     collector has nothing to find among them; an operation that builds
     thousands of terms would otherwise pay for it walking its young objects
-    every 700 allocations (a fifth of a large EXPAND).
-
-    On the way out, the objects ``f`` left alive are handed to the oldest
-    generation (``gc.freeze()`` then ``gc.unfreeze()``, two list splices)
-    instead of staying young: otherwise the first allocation after ``f``
-    would walk them all at once (about 0.7 ms after Appendix A).  Any cycle
-    among them, or among the caller's young objects, is still found, by the
-    next full collection.  Not done when the caller has frozen objects of
-    its own (``gc.freeze()``): those stay frozen."""
+    every 700 allocations (a fifth of a large EXPAND)."""
 
     @functools.wraps(f)
     def run(*args, **kwargs):
@@ -301,12 +293,23 @@ def acyclic(f):
         try:
             return f(*args, **kwargs)
         finally:
-            if not gc.get_freeze_count():  # (never unfreeze what a caller froze)
-                gc.freeze()
-                gc.unfreeze()
             gc.enable()
 
     return run
+
+
+def promote_survivors() -> None:
+    """Hand the objects made since the last collection to the oldest
+    generation (``gc.freeze()`` then ``gc.unfreeze()``: two list splices),
+    for the end of a long run with the collector paused: otherwise the first
+    allocation after it walks them all at once (about 0.7 ms after Appendix
+    A).  A cycle among them is still found, by the next full collection.
+    Nothing is done when objects are frozen already (``gc.freeze()`` by the
+    caller: they stay frozen); finding that out walks them, so this is for
+    the end of a script run, not for every operation."""
+    if not gc.get_freeze_count():
+        gc.freeze()
+        gc.unfreeze()
 
 
 # Caches of pure results keyed by terms (REPLACE's kernel substitutions, by

@@ -36,7 +36,7 @@ import sys
 import weakref
 
 from formac.core.canon import num, sym
-from formac.core.term import NUM, SYM, Term, acyclic
+from formac.core.term import NUM, SYM, Term, acyclic, promote_survivors
 from formac.errors import FormacError, FormacEvalError, UnknownFunctionError
 from formac.lang import ast
 from formac.lang.evaluate import OPERATION_TABLE, Resolver, run
@@ -230,6 +230,7 @@ class Interpreter(Resolver):
     @acyclic  # terms form no cycles, nor does the interpreter's state
     def _run_body(self, body) -> None:
         self.exec_block(body)
+        promote_survivors()
 
     def run_text(self, text: str, source: str | None = None) -> None:
         """Parse and run script text."""

@@ -261,20 +261,24 @@ def test_acyclic_pauses_the_cycle_collector_and_restores_it():
         gc.enable()
 
 
-def test_acyclic_leaves_cycles_collectable_and_a_callers_frozen_objects_frozen():
-    from formac.core.term import acyclic
+def test_promoted_survivors_stay_collectable_and_a_callers_frozen_objects_frozen():
+    from formac.core.term import promote_survivors
 
     class Node:
         pass
 
-    @acyclic
     def make_cycle():
         a, b = Node(), Node()
         a.other, b.other = b, a
         return weakref.ref(a)
 
     gc.collect()
-    ref = make_cycle()  # the cycle is garbage once make_cycle returns
+    gc.disable()
+    try:
+        ref = make_cycle()  # garbage once make_cycle returns
+        promote_survivors()
+    finally:
+        gc.enable()
     assert ref() is not None and gc.get_freeze_count() == 0
     gc.collect()  # a full collection still finds it
     assert ref() is None
@@ -284,7 +288,7 @@ def test_acyclic_leaves_cycles_collectable_and_a_callers_frozen_objects_frozen()
     try:
         count = gc.get_freeze_count()
         assert count > 0
-        make_cycle()
+        promote_survivors()
         assert gc.get_freeze_count() == count  # the caller's freeze is untouched
     finally:
         gc.unfreeze()
