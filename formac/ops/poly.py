@@ -257,7 +257,7 @@ def _plain_args(t: Term) -> bool:
 # whenever it would hold more than REMEMBER_MAX monomials.
 _expanded = term_cache()
 REMEMBER_MIN = 4
-REMEMBER_MAX = 200_000
+REMEMBER_MAX = 50_000
 _remembered = 0
 
 
