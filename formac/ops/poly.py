@@ -264,6 +264,8 @@ _remembered = 0
 def _remember(node: Term, entry: list) -> None:
     """Remember ``entry`` = [polynomial, the kernels of its context, None]."""
     global _remembered
+    if not _expanded:  # (emptied by a sweep, or never filled)
+        _remembered = 0
     _remembered += len(entry[0])
     if _remembered > REMEMBER_MAX:  # a bound on what the cache holds
         _expanded.clear()
@@ -344,16 +346,18 @@ class PolyContext:
         # to_term need not rank them
         plain = [t for t in nodes if t.head is SYM or (
             (t.head is FN or t.head is IMPL) and _plain_args(t))]
-        hits = [cache[t] for t in nodes if t in cache] if cache else ()
-        for entry in hits:
+        # (held here: a sweep while this runs may empty the cache, and the walk
+        # did not enter these nodes)
+        hits = {t: cache[t] for t in nodes if t in cache} if cache else {}
+        for entry in hits.values():
             plain += _used_kernels(entry)[1]
         plain.sort(key=_fid_of)
         for k in plain:
             self.kid(k)
         memo: dict[Term, dict] = {}
         for node in nodes:
-            if hits and node in cache:
-                memo[node] = self._adopt(cache[node])
+            if hits and node in hits:
+                memo[node] = self._adopt(hits[node])
                 continue
             p = memo[node] = self._node_poly(node, memo)
             if len(p) >= REMEMBER_MIN and (node.head is ADD or node.head is MUL):

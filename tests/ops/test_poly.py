@@ -8,11 +8,14 @@ from __future__ import annotations
 
 from fractions import Fraction
 
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from formac import expand, parse
+from formac.core import term as term_module
 from formac.core.canon import add_seq, mul_seq, num, power, sym
+from formac.core.term import sweep
 from formac.ops.poly import poly_mul, poly_pow
 
 
@@ -106,3 +109,21 @@ def test_fraction_coefficients_are_normalised():
                  ((1, 2),): Fraction(1, 4)}
     q = poly_pow({((0, 1),): Fraction(2, 1), ((1, 1),): 1}, 2)
     assert all(type(c) is int for c in q.values())
+
+
+@pytest.mark.parametrize("text", ["(A+B+C+D)*(E+F)*SIN(X*(Y+1))", "SIN(X*(Y+Z))*(G+H+I+J)**2",
+                                  "COS(X+Y)+(A+B+C+D)*(E+F)"])
+def test_a_sweep_during_an_expansion_that_reuses_remembered_polynomials(text):
+    # EXPAND does not walk into a subterm whose polynomial it remembers; a sweep
+    # that empties that memory half-way (here forced at the first new term) must
+    # not leave it without the subterm's polynomial (was a KeyError)
+    e = parse(text)
+    sweep()
+    expand(parse("(A+B+C+D)*(E+F)+(G+H+I+J)**2"))  # remembers both sums' products
+    try:
+        term_module._sweep_at = 0
+        got = expand(e)
+    finally:
+        term_module._sweep_at = term_module.SWEEP_MIN
+    sweep()
+    assert got is expand(e)
