@@ -292,13 +292,13 @@ class Interpreter(Resolver):
         return super().ref(name, sizes, literal, groups, iargs, pos)
 
     def ref1(self, name, sizes, literal, args, pos):
+        op = OPERATION_TABLE.get(name)
+        if op is not None and name not in self.declared:
+            return op(self, name, args)  # what call() would do, without its checks
         t = self._subscripted.get((name, *args))  # a subscripted name met before
         if t is not None:
             return self.lookup(t)
         if self.is_callable(name):
-            op = OPERATION_TABLE.get(name)
-            if op is not None and name not in self.declared:
-                return op(self, name, args)  # what call() would do, without its checks
             return self.call(name, args, pos)
         return self.lookup(self.subscripted_name(name, args))
 
