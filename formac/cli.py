@@ -32,21 +32,35 @@ EXIT_OK = 0
 EXIT_ERROR = 2
 
 
-def write_atomically(path: str, text: str) -> None:
-    """Write ``text`` to ``path`` via a temporary file in the same folder and
-    :func:`os.replace`, so ``path`` is either the old file or the whole new one."""
+def write_atomically(path, data: str | bytes, mode: int | None = None) -> None:
+    """Write ``data`` (text, or bytes) to ``path`` via a temporary file in the
+    same folder and :func:`os.replace`, so ``path`` is either the old file or
+    the whole new one.  The new file gets ``mode``, by default the
+    permissions a plain ``open()`` would give it (0o666 less the umask; a
+    temporary file alone would be 0o600)."""
     folder = os.path.dirname(os.path.abspath(path))
     fd, tmp = tempfile.mkstemp(prefix=".formac-", suffix=".tmp", dir=folder)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
-            f.write(text)
+        if isinstance(data, bytes):
+            f = os.fdopen(fd, "wb")
+        else:
+            f = os.fdopen(fd, "w", encoding="utf-8", newline="\n")
+        with f:
+            f.write(data)
             f.flush()
             os.fsync(f.fileno())
+        os.chmod(tmp, _umask_mode() if mode is None else mode)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
             os.remove(tmp)
         raise
+
+
+def _umask_mode() -> int:
+    umask = os.umask(0o022)  # (the umask can only be read by setting it)
+    os.umask(umask)
+    return 0o666 & ~umask
 
 
 def _width(text: str) -> int:

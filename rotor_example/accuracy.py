@@ -588,7 +588,7 @@ def accuracy_main(argv=None) -> int:
     print(f"total {results['seconds']:.1f} s")
     if args.json:
         path = Path(args.json)
-        write_atomic(path, json.dumps(_jsonable(results), indent=1) + "\n", mode=0o644)
+        write_atomic(path, json.dumps(_jsonable(results), indent=1) + "\n")
         print(f"wrote {path}")
     return 0
 

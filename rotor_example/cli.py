@@ -63,15 +63,9 @@ class Progress:
 
 
 def _atomic_write(path: str, data: str | bytes) -> None:
-    from rotor_example.model import _write
+    from rotor_example.derivation import write_atomic
 
-    if isinstance(data, bytes):
-        p = Path(path)
-        tmp = p.with_name(p.name + ".tmp")
-        tmp.write_bytes(data)
-        os.replace(tmp, p)
-    else:
-        _write(Path(path), data)
+    write_atomic(Path(path), data)
 
 
 DEFAULTS = {"t_end": 100.0, "method": "DOP853", "rtol": 1e-10, "atol": 1e-12}

@@ -28,13 +28,13 @@ import inspect
 import io
 import json
 import os
-import tempfile
 import time
 from dataclasses import dataclass
 from importlib import util as importlib_util
 from pathlib import Path
 
 import formac
+from formac.cli import write_atomically
 
 __all__ = ["CODEGEN_VERSION", "SCRIPT", "Derivation", "cache_dir", "derive", "key",
            "write_products"]
@@ -62,21 +62,11 @@ def key(script: str, effects: tuple) -> str:
     return h.hexdigest()[:16]
 
 
-def write_atomic(path: Path, text: str, mode: int | None = None) -> None:
-    """Write atomically: a temporary file in the same folder, then a rename.
-    ``mode``: the file's permissions (else those of ``tempfile.mkstemp``)."""
+def write_atomic(path: Path, data: str | bytes, mode: int | None = None) -> None:
+    """Write atomically (:func:`formac.cli.write_atomically`), making the
+    folder first.  ``mode``: the file's permissions (else the umask's)."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        if mode is not None:
-            os.chmod(tmp, mode)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    write_atomically(path, data, mode)
 
 
 @dataclass

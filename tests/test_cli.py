@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import shutil
+import stat
 import subprocess
 import sys
 import types
@@ -250,3 +251,27 @@ def test_emit_writes_a_routine_for_the_punched_values(tmp_path):
     r = sp.run([_sys.executable, "-m", "formac", "emit", str(empty), "--lang", "c"],
                capture_output=True, text=True)
     assert r.returncode == 2 and "e.formac:1:1: the script punches nothing" in r.stderr
+
+
+def test_write_atomically_text_bytes_permissions_and_failure(tmp_path, monkeypatch):
+    from formac.cli import write_atomically
+
+    path = tmp_path / "out.txt"
+    old = os.umask(0o027)
+    try:
+        write_atomically(path, "A+B\n")
+    finally:
+        os.umask(old)
+    assert path.read_text() == "A+B\n"
+    assert stat.S_IMODE(path.stat().st_mode) == 0o640  # what open() would give, not 0o600
+    write_atomically(path, b"\x89PNG\r\n", mode=0o604)
+    assert path.read_bytes() == b"\x89PNG\r\n" and stat.S_IMODE(path.stat().st_mode) == 0o604
+
+    def fail(*args):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(os, "replace", fail)
+    with pytest.raises(OSError, match="disk full"):
+        write_atomically(path, "new text\n")
+    assert path.read_bytes() == b"\x89PNG\r\n"  # the old file, whole
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.txt"]  # no temporary left
