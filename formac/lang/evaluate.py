@@ -31,7 +31,6 @@ from formac.ops import (
 
 __all__ = ["OPERATION_TABLE", "Resolver", "run"]
 
-_set = object.__setattr__  # an Expr is frozen but for its compiled form
 
 
 def _as_int(t: Term, what: str) -> int:
@@ -215,12 +214,12 @@ def run(expr: Expr, res: Resolver) -> Term:
         return f(res)
     if expr.runs == 1:  # the second run: compile (None if too deep; then never again)
         f = compile_expr(expr)
-        _set(expr, "fn", f)
-        _set(expr, "runs", 2)
+        expr.fn = f
+        expr.runs = 2
         if f is not None:
             return f(res)
     elif expr.runs == 0:
-        _set(expr, "runs", 1)
+        expr.runs = 1
     code = expr.code
     st: list = []
     push = st.append

@@ -48,7 +48,7 @@ _BINARY = {"+": (1, False), "-": (1, False), "*": (2, False), "/": (2, False), "
 _NEG_PREC = 3
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Expr:
     """A parsed expression: postfix ``code`` and the offset where it starts.
 
@@ -56,12 +56,15 @@ class Expr:
     expression run more than once (in a DO loop or a procedure) is compiled to
     closures, and ``fn`` keeps them.  The parser starts ``runs`` at 1 for an
     expression inside a loop or procedure, so it is compiled on its first
-    run."""
+    run.  Nothing else changes an Expr; it is not a frozen dataclass only
+    because those two fields change, and a frozen one is three times as slow
+    to make (a parse makes hundreds).  Equality and hash are those of
+    ``code`` and ``pos``."""
 
     code: tuple
     pos: int
-    runs: int = field(default=0, compare=False, repr=False)
-    fn: object = field(default=None, compare=False, repr=False)
+    runs: int = field(default=0, compare=False, repr=False, hash=False)
+    fn: object = field(default=None, compare=False, repr=False, hash=False)
 
 
 class _Frame:
