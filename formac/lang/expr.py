@@ -74,7 +74,7 @@ class _Frame:
         self.kind = kind  # root, paren, group, group2, impl
         self.pos = pos
         self.name = name
-        self.groups = list(groups)  # [(size, literal)] of closed groups
+        self.groups = list(groups) if groups else []  # [(size, literal)] of closed groups
         self.ops: list = []
         self.items = 0
         self.literal = True
