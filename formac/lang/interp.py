@@ -384,7 +384,7 @@ class Interpreter(Resolver):
             return self.name_term(t.name)
         if self.is_callable(t.name):
             raise self._at(FormacEvalError(f"{t.name} is a function, not a variable"), t.pos)
-        vals = [run(e, self) for e in t.subscripts]
+        vals = [e.fn(self) if e.fn is not None else run(e, self) for e in t.subscripts]
         name = self._subscripted.get((t.name, *vals))
         if name is not None:
             return name
