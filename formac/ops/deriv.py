@@ -119,14 +119,31 @@ def _d_once(root: Term, x: Term, rules: ChainRules | None) -> Term:
     return _built(memo, root)
 
 
+class _Factors(tuple):
+    """A derivative kept as a pending product ``(factor, rest)``, ``rest`` a
+    term or another ``_Factors``: the chain rule through a nest of functions,
+    ``d SIN(SIN(A)) = COS(SIN(A)) * (COS(A) * 1)``, multiplies once at the end,
+    not once per level (which copied the growing product: quadratic)."""
+
+    __slots__ = ()
+
+
 def _built(memo: dict, node: Term) -> Term:
     """The derivative of ``node`` as a term.  The derivative of a sum or a
     product is kept as a list of ``(term, coefficient)`` summands until a
     parent needs it as a term: a sum of such summands is collected once, not
-    once per level (``d(A*B*C + D*E)`` makes one sum of three products)."""
+    once per level (``d(A*B*C + D*E)`` makes one sum of three products).
+    Likewise a chain of function derivatives (:class:`_Factors`)."""
     v = memo[node]
     if type(v) is list:
         v = memo[node] = linear_combination(v)
+    elif type(v) is _Factors:
+        factors = []
+        while type(v) is _Factors:
+            factors.append(v[0])
+            v = v[1]
+        factors.append(v)
+        v = memo[node] = mul_seq(factors)
     return v
 
 
@@ -148,6 +165,8 @@ def _d_node(node: Term, x: Term, memo: dict, rules) -> Term:
         parts = []
         for t, c in a[1]:
             v = memo[t]
+            if type(v) is _Factors:
+                v = _built(memo, t)
             if type(v) is list:
                 parts += v if c == 1 and type(c) is int else [(y, k * c) for y, k in v]
             elif v is not ZERO:
@@ -161,21 +180,23 @@ def _d_node(node: Term, x: Term, memo: dict, rules) -> Term:
             db = memo[b]
             if db is ZERO:
                 continue
-            if type(db) is list:
+            if type(db) is not Term:
                 db = _built(memo, b)
             d = dict(pairs)
             d[b] = e - 1
             parts.append((build_mul(mul_into(c0 * e, d, db), d), 1))
         return parts or ZERO
     if h is FN:
-        da = _built(memo, a[1])
+        da = memo[a[1]]
+        if type(da) is list:
+            da = _built(memo, a[1])
         if da is ZERO:
             return ZERO
         rule = DERIVATIVES.get(a[0])
         if rule is None:
             raise NoRuleError(f"DERIV: no derivative rule for function {a[0]}")
         outer = rule(a[1])
-        return outer if da is ONE else mul_seq([outer, da])
+        return outer if da is ONE else _Factors((outer, da))
     if h is IMPL:
         base, orders, args = a[0], a[1], a[2:]
         rule = rules.get(base) if rules is not None else None

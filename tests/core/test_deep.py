@@ -14,10 +14,10 @@ evaluated and differentiated exactly, substituted, and read back by
 A DAG of 200 levels whose tree would have 2**200 leaves checks that DERIV,
 EVAL and REPLACE do their work once per distinct subterm.
 
-DERIV of a pure function nest ``SIN(SIN(...(A)))`` takes time quadratic in
-the depth (a kernel bug, see the ``xfail`` test): it runs in a subprocess with
-a time limit, at a depth (10**4) where linear work takes well under a second
-and the quadratic one more than a minute.  A dropped deep term must be freed
+DERIV of a pure function nest ``SIN(SIN(...(A)))`` took time quadratic in
+the depth (a kernel bug, fixed): its test runs in a subprocess with a time
+limit, at a depth (10**4) where linear work takes well under a second and the
+quadratic one more than a minute.  A dropped deep term must be freed
 by one garbage collection (terms form no reference cycles).
 """
 
@@ -225,11 +225,9 @@ def _finishes(code: str) -> bool:
     return True
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError,
-                   reason="kernel bug: DERIV of SIN(SIN(...(A))) takes time quadratic in the "
-                   "depth (each chain-rule step copies the growing product of COS factors in "
-                   "mul_seq); ~70 s at depth 10**4")
 def test_deriv_of_a_deep_function_nest_takes_linear_time():
+    # was a kernel bug (a strict xfail until fixed): each chain-rule step
+    # copied the growing product of COS factors, ~70 s at depth 10**4
     assert _finishes(f"""
         A = sym("A")
         e = A
