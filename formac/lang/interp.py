@@ -584,13 +584,15 @@ class Interpreter(Resolver):
         step = 1 if st.step is None else self.pli_int(st.step, f"the step (BY) of DO {st.var}")
         if step == 0:
             raise self._at(FormacEvalError(f"DO {st.var}: BY 0 would loop forever"), st.step.pos)
+        pli, var, body, run_statement = self.pli, st.var, st.body, self.exec
         v = start
         while (v <= stop) if step > 0 else (v >= stop):
-            self.pli[st.var] = v
+            pli[var] = v
             self._step()
-            self.exec_block(st.body)
-            v = self.pli[st.var] + step
-        self.pli[st.var] = v
+            for s in body:
+                run_statement(s)
+            v = pli[var] + step
+        pli[var] = v
 
     # -- output ---------------------------------------------------------------------
     def print_item(self, item: ast.PrintItem) -> tuple[str | None, Term]:
