@@ -261,15 +261,16 @@ REMEMBER_MAX = 50_000
 _remembered = 0
 
 
-def _remember(node: Term, entry: list) -> None:
-    """Remember ``entry`` = [polynomial, the kernels of its context, None]."""
+def _remember(node: Term, entry: list, size: int) -> None:
+    """Remember ``entry`` = [polynomial, the kernels of its context, None]
+    (the polynomial has ``size`` monomials)."""
     global _remembered
     if not _expanded:  # (emptied by a sweep, or never filled)
         _remembered = 0
-    _remembered += len(entry[0])
+    _remembered += size
     if _remembered > REMEMBER_MAX:  # a bound on what the cache holds
         _expanded.clear()
-        _remembered = len(entry[0])
+        _remembered = size
     _expanded[node] = entry
 
 
@@ -360,8 +361,8 @@ class PolyContext:
                 memo[node] = self._adopt(hits[node])
                 continue
             p = memo[node] = self._node_poly(node, memo)
-            if len(p) >= REMEMBER_MIN and (node.head is ADD or node.head is MUL):
-                _remember(node, [p, self.kernels, None])
+            if (node.head is ADD or node.head is MUL) and len(p) >= REMEMBER_MIN:
+                _remember(node, [p, self.kernels, None], len(p))
         return memo[root]
 
     def _adopt(self, entry: list) -> dict:
