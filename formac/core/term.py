@@ -29,8 +29,11 @@ Memory: the intern table holds its terms strongly; :func:`sweep` frees the
 terms that nothing else holds, judged by their reference counts (CPython),
 and runs by itself whenever the table has doubled.  So a dropped term lives
 on until the next sweep, and a term built again before then is found, not
-rebuilt.  Terms never form reference cycles, so no garbage collection is
-needed to free them.
+rebuilt.  The operations' caches of results (:func:`term_cache`: REPLACE's
+kernel substitutions, EXPAND's polynomials of large subterms, the printer's
+texts of names) are emptied by every sweep, before it frees anything.
+Terms never form reference cycles, so no garbage collection is needed to
+free them.
 
 Nothing here simplifies: these are the raw constructors, and they trust their
 input.  ``formac.core.canon`` holds the canonicalising ``add``, ``mul``, ``power``
