@@ -135,6 +135,22 @@ def _ref(name, sizes, literal, group_fs, impl_fs, pos: int):
 
         return one
 
+    if impl_fs is not None and len(impl_fs) == 1 and (
+            not group_fs or (len(group_fs) == 1 and len(group_fs[0]) == 1)):
+        # Q.(T) or U(J).(T): an implicit function of one argument, unrolled
+        (i0,) = impl_fs
+        h0 = group_fs[0][0] if group_fs else None
+
+        def impl1(res):
+            args = [h0(res)] if h0 is not None else []
+            arg = i0(res)
+            try:
+                return res.impl1(name, sizes, literal, args, arg, pos)
+            except FormacError as e:
+                raise res.locate(e, pos) from None
+
+        return impl1
+
     def f(res):
         groups = [[h(res) for h in grp] for grp in group_fs]
         iargs = None if impl_fs is None else [h(res) for h in impl_fs]

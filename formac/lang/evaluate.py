@@ -187,6 +187,11 @@ class Resolver:
         """``ref`` of ``NAME(a, ...)``: one group of arguments, no ``.(``."""
         return self.ref(name, sizes, literal, [args], None, pos)
 
+    def impl1(self, name: str, sizes: tuple, literal: tuple, args: list, arg: Term, pos: int):
+        """``ref`` of ``NAME.(arg)`` or ``NAME(a).(arg)``: at most one group
+        (``args``, empty for none), one argument after ``.(``."""
+        return self.ref(name, sizes, literal, [args] if sizes else [], [arg], pos)
+
     def locate(self, err: FormacError, pos: int) -> FormacError:
         if err.line is not None:
             return err

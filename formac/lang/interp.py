@@ -291,6 +291,12 @@ class Interpreter(Resolver):
             return t
         return super().ref(name, sizes, literal, groups, iargs, pos)
 
+    def impl1(self, name, sizes, literal, args, arg, pos):
+        t = self._implicit.get((name, sizes, literal, *args, None, arg))  # (ref's key)
+        if t is None:
+            t = self.ref(name, sizes, literal, [args] if sizes else [], [arg], pos)
+        return t
+
     def ref1(self, name, sizes, literal, args, pos):
         op = OPERATION_TABLE.get(name)
         if op is not None and name not in self.declared:
