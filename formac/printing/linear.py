@@ -290,20 +290,22 @@ def linear(t: Term, subscripted=frozenset()) -> str:
         return text or None
 
     out: list[str] = []
-    stack: list = [(t, _TOP)]
-    push = stack.append
-    pop = stack.pop
+    emit = out.append
+    # a stack of the pieces still to print, one iterator per open node: a
+    # string piece goes straight out, a (child, context) piece opens the child
+    stack: list = [iter(((t, _TOP),))]
     while stack:
-        item = pop()
-        if type(item) is str:
-            out.append(item)
-            continue
-        x, ctx = item
-        parens = _needs_parens(x, ctx)
-        if parens:
-            push(")")
-        for piece in reversed(_items(x, subscripted, clash, leaf, monomial)):
-            push(piece)
-        if parens:
-            push("(")
+        for item in stack[-1]:
+            if type(item) is str:
+                emit(item)
+                continue
+            x, ctx = item
+            items = _items(x, subscripted, clash, leaf, monomial)
+            if _needs_parens(x, ctx):
+                emit("(")
+                items.append(")")
+            stack.append(iter(items))
+            break
+        else:
+            stack.pop()
     return "".join(out)
