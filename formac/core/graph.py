@@ -74,6 +74,7 @@ def node_count(root: Term) -> int:
 def _norm(c):
     return c.numerator if type(c) is Fraction and c.denominator == 1 else c
 
+
 _FACTORS = frozenset((SYM, FN, IMPL, ADD))  # a primitive ADD only
 _SUMMANDS = frozenset((SYM, FN, IMPL, POW, MUL))  # a coefficient-free MUL only
 

@@ -32,7 +32,6 @@ from formac.ops import (
 __all__ = ["OPERATION_TABLE", "Resolver", "run"]
 
 
-
 def _as_int(t: Term, what: str) -> int:
     if t.head is NUM and type(t.args[0]) is int:
         return t.args[0]
