@@ -358,7 +358,8 @@ def linear_combination(items, const=0) -> Term:
         if h is NUM:
             const += k * x.args[0]
         elif h is ADD:
-            const += k * x.args[0]
+            if x.args[0] != 0:  # (a sum without a constant has the exact 0: 1.0*0 is no float)
+                const += k * x.args[0]
             for t, c in x.args[1]:
                 d[t] = get(t, 0) + k * c
         elif h is MUL and (x.args[0] != 1 or type(x.args[0]) is float):

@@ -84,3 +84,17 @@ def test_terms_are_immutable():
 def test_exact_big_numbers():
     assert parse("10**30+1").value == 10**30 + 1
     assert num(Fraction(6, 4)).value == Fraction(3, 2)
+
+
+def test_a_float_multiple_of_a_sum_adds_no_float_constant():
+    # 1 + 1.0*(A+B) is 1+1.0*A+1.0*B however it is built: the sum's missing
+    # constant is the exact 0, and 1.0*0 must not make the 1 a float (REPLACE's
+    # rebuild made 1.0+1.0*A+1.0*B; found by the random property runs)
+    from formac.core.canon import add_seq, linear_combination, mul_seq
+    from formac.core.graph import rebuild
+
+    a, b = sym("A"), sym("B")
+    want = add_seq([num(1), mul_seq([num(1.0), a + b])])
+    assert want.args[0] == 1 and type(want.args[0]) is int
+    assert linear_combination([(a + b, 1.0)], 1) is want
+    assert rebuild(parse("1+1.0*A"), [a + b]) is want
