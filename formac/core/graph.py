@@ -171,13 +171,13 @@ def rebuild_mapped(t: Term, get) -> Term:
 
 
 def _vanishes(pairs, get) -> bool:
-    """Whether a product whose factors become ``get(b, b)`` is 0 without
-    more ado: every factor that becomes a number 0 has a positive integer
-    exponent (``0**-1`` must still raise), and no factor becomes a float."""
+    """Whether a product whose factors become ``get(b, b)`` is the exact 0
+    without more ado: every factor that changes becomes the exact 0 and has a
+    positive integer exponent (``0**-1`` must still raise, and a factor that
+    became ``1.5*A`` would make the product the float 0.0)."""
     for b, e in pairs:
         y = get(b, b)
-        if y.head is NUM and (type(y.args[0]) is float or (
-                y.args[0] == 0 and not (type(e) is int and e > 0))):
+        if y is not b and not (y is canon.ZERO and type(e) is int and e > 0):
             return False
     return True
 

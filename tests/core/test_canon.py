@@ -98,3 +98,15 @@ def test_a_float_multiple_of_a_sum_adds_no_float_constant():
     assert want.args[0] == 1 and type(want.args[0]) is int
     assert linear_combination([(a + b, 1.0)], 1) is want
     assert rebuild(parse("1+1.0*A"), [a + b]) is want
+
+
+def test_a_product_with_a_factor_replaced_by_0_is_the_float_0_when_floats_join_in():
+    # A*B with A -> 0 and B -> 1.5*A is 0*1.5*A: the float 0.0, as the
+    # constructors make it (REPLACE's fast rebuild made the exact 0)
+    from formac.core.canon import mul_seq
+    from formac.core.graph import rebuild
+
+    want = mul_seq([num(0), parse("1.5*A")])
+    assert want is num(0.0)
+    assert rebuild(parse("A*B"), [num(0), parse("1.5*A")]) is want
+    assert rebuild(parse("A*B"), [num(0), sym("B")]) is num(0)
