@@ -19,6 +19,8 @@ valgrind``).
 Usage::
 
     python benchmarks/instructions.py [--only derive,parse,...]
+
+With ``--only``, the other workloads' rows already in the JSON are kept.
 """
 
 from __future__ import annotations
@@ -120,6 +122,14 @@ def main(argv=None) -> int:
         print(f"{what:48s} {per:28,.0f}")
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
+    if args.only and out.is_file():  # keep the other workloads' rows (in their order)
+        measured = {r["workload"]: r for r in rows}
+        try:
+            old = json.loads(out.read_text()).get("rows", [])
+        except (OSError, ValueError):
+            old = []
+        kept = [measured.pop(r["workload"], r) for r in old if r.get("workload") in WORKLOADS]
+        rows = kept + list(measured.values())
     out.write_text(json.dumps({"benchmark": "instructions per workload (callgrind)",
                                "python": sys.version.split()[0], "rows": rows}, indent=2) + "\n")
     print(f"\nwrote {out}")
