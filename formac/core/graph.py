@@ -9,9 +9,8 @@ with common subexpressions) does its work once per distinct subterm.
 from __future__ import annotations
 
 from bisect import bisect_left
-from fractions import Fraction
 
-from formac.core import canon
+from formac.core import canon, numbers
 from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, make
 
 __all__ = ["children", "node_count", "postorder", "rebuild", "rebuild_mapped"]
@@ -71,20 +70,8 @@ def node_count(root: Term) -> int:
     return len(postorder(root))
 
 
-def _norm(c):
-    return c.numerator if type(c) is Fraction and c.denominator == 1 else c
-
-
 _FACTORS = frozenset((SYM, FN, IMPL, ADD))  # a primitive ADD only
 _SUMMANDS = frozenset((SYM, FN, IMPL, POW, MUL))  # a coefficient-free MUL only
-
-
-def _fid(p):
-    return p[0].fid
-
-
-def _okey(p):
-    return p[0]._okey or p[0].okey  # (the property only when not yet cached)
 
 
 def rebuild(t: Term, new_children: list) -> Term:
@@ -141,7 +128,7 @@ def rebuild_mapped(t: Term, get) -> Term:
                 const = (t.args[0] if const is None else const) + p[1] * c
                 continue
             c, y = canon.coeff_rest(y)  # a summand became c*y: c joins its coefficient
-            fresh.append((y, _norm(c * p[1])))
+            fresh.append((y, numbers.normalize(c * p[1])))
             continue
         if yh not in allowed or (yh is MUL and type(y.args[0]) is float) or (
                 yh is ADD and canon.content(y)[0] != 1):
@@ -151,7 +138,7 @@ def rebuild_mapped(t: Term, get) -> Term:
         return t
     # the changed pairs go in their places (the others are in order already);
     # one that meets an equal key meets the same term: two children became one
-    key = _fid if h is MUL else _okey
+    key = canon._fid if h is MUL else canon._okey
     for q in fresh:
         j = bisect_left(kept, key(q), key=key)
         if j < len(kept) and kept[j][0] is q[0]:
@@ -164,7 +151,7 @@ def rebuild_mapped(t: Term, get) -> Term:
     if const is None:
         const = t.args[0]
     else:
-        const = _norm(const)
+        const = numbers.normalize(const)
     if len(kept) > 1 or (kept and const != 0):
         return make(ADD, (const, tuple(kept)))
     return canon.linear_combination(kept, const)

@@ -315,9 +315,8 @@ def promote_survivors() -> None:
         gc.unfreeze()
 
 
-# Caches of pure results keyed by terms (REPLACE's kernel substitutions, by
-# target and replacement): sweep() empties them first, so what they hold is
-# freed with everything else nothing holds.
+# Caches of pure results keyed by terms (made by term_cache()): sweep() empties
+# them first, so what they hold is freed with everything else nothing holds.
 _caches: list[dict] = []
 
 

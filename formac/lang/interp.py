@@ -390,10 +390,7 @@ class Interpreter(Resolver):
             return self.name_term(t.name)
         if self.is_callable(t.name):
             raise self._at(FormacEvalError(f"{t.name} is a function, not a variable"), t.pos)
-        vals = [e.fn(self) if e.fn is not None else run(e, self) for e in t.subscripts]
-        name = self._subscripted.get((t.name, *vals))
-        if name is not None:
-            return name
+        vals = [run(e, self) for e in t.subscripts]
         try:
             return self.subscripted_name(t.name, vals, array=True)
         except FormacError as e:
@@ -569,7 +566,7 @@ class Interpreter(Resolver):
         name = None if target.subscripts else self._names.get(target.name)  # (name_term's)
         if name is None:
             name = self.target_sym(target)
-        f = item.expr.fn  # compiled (what run() would call)
+        f = item.expr.fn  # compiled (what run() would call): the hottest path of a script
         value = f(self) if f is not None else run(item.expr, self)
         self.bind(name, value)
         if self.echo:
