@@ -31,7 +31,7 @@ and runs by itself whenever the table has doubled.  So a dropped term lives
 on until the next sweep, and a term built again before then is found, not
 rebuilt.  The operations' caches of results (:func:`term_cache`: REPLACE's
 kernel substitutions, EXPAND's polynomials of large subterms, the printer's
-texts of names) are emptied by every sweep, before it frees anything.
+texts of names and of sums) are emptied by every sweep, before it frees anything.
 Terms never form reference cycles, so no garbage collection is needed to
 free them.
 

@@ -13,7 +13,9 @@ derivative of ``U``); pass ``subscripted={"U"}`` to print the short form when
 the reader knows ``U`` is subscripted (the interpreter does).
 
 The printer walks the term with an explicit stack, so a term nested 10**5 deep
-prints without recursion, in time linear in the printed length.
+prints without recursion, in time linear in the printed length.  The texts
+of sums are remembered across calls (until the next sweep), so values that
+share subterms print their common parts once.
 """
 
 from __future__ import annotations
@@ -291,21 +293,69 @@ def linear(t: Term, subscripted=frozenset()) -> str:
 
     out: list[str] = []
     emit = out.append
+    # The texts of sums are shared across calls (_subtree_texts: Appendix A's
+    # E(J) hold the same accelerations, and Y(J) the unchanged parts of E(J)).
+    # A text is the same in every call if no ``subscripted`` names are given
+    # and it did not look at ``clash`` (which depends on the whole term): once
+    # clash has been looked at, or a text is long (a deep nest would copy its
+    # growing text at every level), this call remembers nothing more.
+    shared = _subtree_texts if not subscripted else None
+    record = shared is not None
     # a stack of the pieces still to print, one iterator per open node: a
     # string piece goes straight out, a (child, context) piece opens the child
     stack: list = [iter(((t, _TOP),))]
+    opened: list = [None]  # per stack entry: (node, where its text starts, parens)
     while stack:
         for item in stack[-1]:
             if type(item) is str:
                 emit(item)
                 continue
             x, ctx = item
-            items = _items(x, subscripted, clash, leaf, monomial)
-            if _needs_parens(x, ctx):
+            parens = _needs_parens(x, ctx)
+            if shared is not None:
+                text = shared.get(x)
+                if text is not None:
+                    emit(f"({text})" if parens else text)
+                    continue
+            if parens:
                 emit("(")
-                items.append(")")
-            stack.append(iter(items))
+            stack.append(iter(_items(x, subscripted, clash, leaf, monomial)))
+            opened.append((x, len(out), parens))
             break
         else:
             stack.pop()
+            entry = opened.pop()
+            if entry is None:
+                break
+            x, start, parens = entry
+            if record and x.head is ADD:
+                if found:  # clash was looked at
+                    record = False
+                else:
+                    text = "".join(out[start:])
+                    del out[start:]  # (one piece now: an enclosing sum joins fewer)
+                    emit(text)
+                    if len(text) > TEXT_MAX:
+                        record = False
+                    else:
+                        _remember_text(x, text)
+            if parens:
+                emit(")")
     return "".join(out)
+
+
+_subtree_texts = term_cache()
+REMEMBER_CHARS = 1_000_000  # what _subtree_texts holds at most
+TEXT_MAX = 20_000  # the longest text remembered
+_remembered_chars = 0
+
+
+def _remember_text(x: Term, text: str) -> None:
+    global _remembered_chars
+    if not _subtree_texts:
+        _remembered_chars = 0
+    _remembered_chars += len(text)
+    if _remembered_chars > REMEMBER_CHARS:
+        _subtree_texts.clear()
+        _remembered_chars = len(text)
+    _subtree_texts[x] = text
