@@ -133,7 +133,41 @@ def _replace_monomial(t: Term, old: Term, new: Term) -> Term:
         divided = canon.mul_seq([rebuilt] + [canon.power(b, canon.num(-e * k)) for b, e in target])
         return canon.mul(divided, canon.power(new, canon.num(k)))
 
+    if t.head is ADD and len(target) == 1:
+        r = _replace_power_in_sum(t, target[0], f)
+        if r is not None:
+            return r
     return _substitute(t, f, old.mask)
+
+
+def _replace_power_in_sum(t: Term, target: tuple, f) -> Term | None:
+    """The divisibility rule for ``k**n`` (k a name, n an integer >= 2) in a
+    sum of names and products of names (what EXPAND gives: ``CQ**2`` in
+    X(J,K)), read off the summands directly.  The result is the general
+    walk's, which would offer each summand to ``f`` and rebuild the sum from
+    the changed ones.  None when the sum is not of that shape."""
+    k, n = target
+    if type(n) is not int or n < 2 or k.head is not SYM:
+        return None  # (a bare k matches k**(1/2): that takes the walk)
+    bits = k.mask
+    changed: dict = {}
+    for x, _ in t.args[1]:
+        if x.mask & bits != bits:
+            continue
+        if x.head is MUL:
+            hit = False
+            for b, e in x.args[1]:
+                if b is k:
+                    hit = e >= n
+                elif b.head is not SYM and b.mask & bits == bits:
+                    return None  # k may be inside a function or a sum
+            if hit:
+                y = f(x, x)
+                if y is not None:
+                    changed[x] = y
+        elif x.head is not SYM:
+            return None
+    return rebuild_mapped(t, changed.get) if changed else t
 
 
 def _replace_sum(t: Term, old: Term, new: Term) -> Term:

@@ -23,6 +23,7 @@ random examples: both for longer bug hunts).
 
 from __future__ import annotations
 
+import importlib
 import math
 import os
 from fractions import Fraction
@@ -63,6 +64,8 @@ from formac.core.canon import add_seq, content, mul_seq
 from formac.core.graph import children, rebuild, rebuild_mapped
 from formac.core.term import sweep
 from formac.errors import FormacError
+
+replace_module = importlib.import_module("formac.ops.replace")
 
 # A longer bug hunt: ``FORMAC_PROPERTY_SCALE=20`` runs twenty times the examples,
 # ``FORMAC_PROPERTY_RANDOM=1`` draws them at random instead of from the fixed seed.
@@ -477,6 +480,22 @@ def test_replace_of_a_power_on_the_unit_circle(e, point, t, literal):
     if not literal:  # the divisibility rule leaves no A**n with n >= 2
         assert all(not (b is A and ex >= 2) for n in postorder(r) if n.head == "MUL"
                    for b, ex in n.args[1])
+
+
+@budget(80)
+@given(st.one_of(polys(), rationals(), trigs()), st.sampled_from([A, X1]), st.integers(2, 3),
+       st.one_of(polys(2), trigs(2)), st.booleans())
+def test_replace_of_a_power_in_an_expanded_sum_is_the_general_walks(e, k, n, new, raw):
+    # a sum of products of names is read off directly (_replace_power_in_sum):
+    # the result must be the very term the general walk gives
+    e = e if raw else expand(e)
+    fast = replace(e, k**n, new)
+    direct = replace_module._replace_power_in_sum
+    replace_module._replace_power_in_sum = lambda *a: None
+    try:
+        assert replace(e, k**n, new) is fast
+    finally:
+        replace_module._replace_power_in_sum = direct
 
 
 @budget(80)
