@@ -35,8 +35,9 @@ from __future__ import annotations
 import sys
 import weakref
 
-from formac.core.canon import num, sym
-from formac.core.term import NUM, SYM, Term, acyclic, promote_survivors
+from formac.core.canon import fn, num, sym
+from formac.core.functions import FUNCTIONS
+from formac.core.term import IMPL, NUM, SYM, Term, acyclic, promote_survivors
 from formac.errors import FormacError, FormacEvalError, UnknownFunctionError
 from formac.lang import ast
 from formac.lang.evaluate import OPERATION_TABLE, Resolver, run
@@ -182,6 +183,8 @@ class Interpreter(Resolver):
         self._subscripted: dict = {}  # (name, *subscript terms) -> its term (names that
         # are not functions: emptied when a function is declared or defined)
         self._implicit: dict = {}  # an implicit function's reference -> its term
+        self._fn_calls: dict = {}  # (function, *arguments) -> its term, for names,
+        # numbers and implicit functions as arguments (so it stays small)
         self._labels: dict[Term, str] = {}  # name -> its printed form
         self._pli = _PliResolver(self.pli)
 
@@ -305,6 +308,14 @@ class Interpreter(Resolver):
         if t is not None:
             return self.lookup(t)
         if self.is_callable(name):
+            if name in FUNCTIONS and name not in self.declared:  # what call() would do
+                key = (name, *args)
+                t = self._fn_calls.get(key)
+                if t is None:
+                    t = fn(name, *args)
+                    if all(a.head is SYM or a.head is IMPL or a.head is NUM for a in args):
+                        self._fn_calls[key] = t  # SIN(Q.(T)): the same every time
+                return t
             return self.call(name, args, pos)
         return self.lookup(self.subscripted_name(name, args))
 
