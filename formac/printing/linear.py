@@ -235,6 +235,8 @@ _name_monomials = term_cache()
 
 def linear(t: Term, subscripted=frozenset()) -> str:
     """The one-line form of ``t``."""
+    if t.head is SYM:  # (a name: a label, say)
+        return sym_text(t.args[0], t.args[1])
     found: list = []
 
     def clash() -> frozenset:  # names used with subscripts: looked for only if needed
