@@ -10,12 +10,14 @@ same X and Y following the same steps with SymPy's own ``diff``, ``expand``,
 with the script's printing (each E(J), X(J,K) and Y(J) written once with
 SymPy's ``str``, as the formac run's PRINT_OUT writes them).  Both results
 are checked against each other numerically at a random point before any
-number is reported.  Prints a table
+number is reported.  The ratios SymPy / formac are medians over rounds, each
+round timing formac (five fresh runs) just before SymPy, so that a change
+in the machine's load between the two does not skew them.  Prints a table
 and writes ``benchmarks/results/derive_rotor.json``.
 
 Usage::
 
-    python benchmarks/derive_rotor.py [--repeats 20] [--sympy-repeats 3] [--no-sympy]
+    python benchmarks/derive_rotor.py [--repeats 20] [--sympy-repeats 5] [--no-sympy]
 
 For reference: the paper's FORMAC run took 27 s on an Amdahl 470 in 196 KB.
 """
@@ -170,15 +172,28 @@ def sympy_derive(out=None):
     return x, y, names
 
 
-def time_sympy(repeats: int) -> dict | None:
+def _formac_fresh(src: str) -> float:
+    sweep()
+    gc.collect()
+    t0 = time.perf_counter()
+    formac_run(src)
+    return time.perf_counter() - t0
+
+
+def time_sympy(repeats: int, src: str, formac_per_round: int = 5) -> dict | None:
+    """SymPy's derivation, alone and with printing, in ``repeats`` rounds;
+    each round also times formac (the median of ``formac_per_round`` fresh
+    runs) just before, so that each round's ratios compare the two under the
+    same machine load; the ratios reported are the medians over rounds."""
     try:
         import sympy
         from sympy.core.cache import clear_cache
     except ImportError:
         return None
-    times, printing = [], []
+    times, printing, ratios, ratios_printing = [], [], [], []
     result = None
     for _ in range(repeats):
+        fm = statistics.median(_formac_fresh(src) for _ in range(formac_per_round))
         clear_cache()
         gc.collect()
         t0 = time.perf_counter()
@@ -189,8 +204,11 @@ def time_sympy(repeats: int) -> dict | None:
         t0 = time.perf_counter()
         sympy_derive(io.StringIO())
         printing.append(time.perf_counter() - t0)
+        ratios.append(times[-1] / fm)
+        ratios_printing.append(printing[-1] / fm)
     return {"median_s": statistics.median(times), "min_s": min(times), "repeats": repeats,
             "with_printing_median_s": statistics.median(printing),
+            "speedup_rounds": ratios, "speedup_with_printing_rounds": ratios_printing,
             "version": sympy.__version__, "result": result}
 
 
@@ -214,7 +232,8 @@ def check_agreement(formac_values: dict, sympy_result) -> float:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=20)
-    ap.add_argument("--sympy-repeats", type=int, default=3)
+    ap.add_argument("--sympy-repeats", type=int, default=5,
+                    help="rounds of SymPy (each with formac timed just before it)")
     ap.add_argument("--no-sympy", action="store_true")
     args = ap.parse_args(argv)
 
@@ -222,7 +241,7 @@ def main(argv=None) -> int:
     values = formac_run(src)
     assert len(values) == 49 + 7, sorted(values)
     fm = time_formac(src, args.repeats)
-    sy = None if args.no_sympy else time_sympy(args.sympy_repeats)
+    sy = None if args.no_sympy else time_sympy(args.sympy_repeats, src)
 
     report = {
         "benchmark": "parse + run appendix_a.formac (X(1,1)..X(7,7), Y(1)..Y(7))",
@@ -241,14 +260,19 @@ def main(argv=None) -> int:
         worst = check_agreement(values, sy.pop("result"))
         assert worst < 1e-9, f"formac and SymPy disagree (relative difference {worst:g})"
         sy["max_relative_difference"] = worst
-        sy["speedup_formac_vs_sympy"] = sy["median_s"] / fm["median_s"]
-        sy["speedup_formac_vs_sympy_with_printing"] = sy["with_printing_median_s"] / fm["median_s"]
+        sy["speedup_formac_vs_sympy"] = statistics.median(sy["speedup_rounds"])
+        sy["speedup_formac_vs_sympy_with_printing"] = statistics.median(
+            sy["speedup_with_printing_rounds"])
         report["sympy"] = sy
         rows += [(f"SymPy {sy['version']} derivation (median)", f"{sy['median_s'] * 1e3:9.1f} ms"),
-                 ("SymPy / formac", f"{sy['speedup_formac_vs_sympy']:9.1f} x"),
+                 ("SymPy / formac (median of rounds)", f"{sy['speedup_formac_vs_sympy']:9.1f} x"),
                  ("SymPy derivation + printing", f"{sy['with_printing_median_s'] * 1e3:9.1f} ms"),
-                 ("SymPy with printing / formac",
-                  f"{sy['speedup_formac_vs_sympy_with_printing']:9.1f} x")]
+                 ("SymPy with printing / formac (median of rounds)",
+                  f"{sy['speedup_formac_vs_sympy_with_printing']:9.1f} x"),
+                 ("  the rounds, alone", "  " + " ".join(
+                     f"{r:.1f}" for r in sy["speedup_rounds"])),
+                 ("  the rounds, with printing", "  " + " ".join(
+                     f"{r:.1f}" for r in sy["speedup_with_printing_rounds"]))]
     rows.append(("paper: FORMAC on Amdahl 470", "   27.0 s, 196 KB"))
     width = max(len(a) for a, _ in rows)
     print(f"{'what':<{width}}  value")
