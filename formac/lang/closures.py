@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from formac.core import canon
 from formac.core.canon import num, sym
+from formac.core.term import term_cache
 from formac.errors import FormacError
 
 __all__ = ["MAX_DEPTH", "compile_expr"]
@@ -52,8 +53,14 @@ def _const(t):
     return lambda res: t
 
 
+_atoms = term_cache()  # name -> its atom (a script names the same few names often;
+# emptied by every sweep, like the caches keyed by terms)
+
+
 def _name(name: str, pos: int):
-    t = sym(name)  # the atom, made once: the resolver says what it stands for
+    t = _atoms.get(name)  # the atom, made once: the resolver says what it stands for
+    if t is None:
+        t = _atoms[name] = sym(name)
 
     def f(res):
         try:
