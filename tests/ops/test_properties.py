@@ -488,12 +488,20 @@ def test_replace_of_a_power_on_the_unit_circle(e, point, t, literal):
 def test_replace_of_a_power_in_an_expanded_sum_is_the_general_walks(e, k, n, new, raw):
     # a sum of products of names is read off directly (_replace_power_in_sum):
     # the result must be the very term the general walk gives
+    # (a replacement holding k**n again may never settle: both must say so)
     e = e if raw else expand(e)
-    fast = replace(e, k**n, new)
+
+    def outcome():
+        try:
+            return replace(e, k**n, new)
+        except FormacError as err:
+            return type(err), str(err)
+
+    fast = outcome()
     direct = replace_module._replace_power_in_sum
     replace_module._replace_power_in_sum = lambda *a: None
     try:
-        assert replace(e, k**n, new) is fast
+        assert outcome() == fast
     finally:
         replace_module._replace_power_in_sum = direct
 
