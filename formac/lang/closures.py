@@ -64,7 +64,7 @@ def _name(name: str, pos: int):
 
     def f(res):
         try:
-            return res.lookup(t)
+            return res.values_of[t]  # (res.lookup(t), without a call when it is known)
         except FormacError as e:
             raise res.locate(e, pos) from None
 

@@ -8,6 +8,8 @@ F_FUNCTION procedures.
 
 from __future__ import annotations
 
+import weakref
+
 from formac.core import canon
 from formac.core.canon import impl, num, sym
 from formac.core.functions import FUNCTIONS
@@ -116,8 +118,22 @@ OPERATION_TABLE = {
 }
 
 
+class _LookedUp(dict):
+    """``values_of[name]`` of a resolver: ``lookup(name)``, asked every time
+    (a subclass that can keep the answers, like the interpreter, has its own
+    mapping).  Compiled expressions read names through it: a dict lookup
+    when the answer is kept, no method call."""
+
+    __slots__ = ("owner",)
+
+    def __missing__(self, name: Term) -> Term:
+        return self.owner().lookup(name)
+
+
 class Resolver:
     """Meaning of names for expressions with no bindings (``formac.parse``)."""
+
+    values_type = _LookedUp  # the mapping behind values_of (a subclass may keep answers)
 
     def __init__(self, src: str = "", source: str | None = None, subscripted=frozenset(),
                  rules: ChainRules | None = None) -> None:
@@ -125,6 +141,8 @@ class Resolver:
         self.source = source
         self.subscripted = set(subscripted)
         self.rules = rules
+        self.values_of = self.values_type()  # ``values_of[name]`` is ``lookup(name)``
+        self.values_of.owner = weakref.ref(self)
 
     # -- hooks for subclasses ------------------------------------------------------
     def lookup(self, name: Term) -> Term:

@@ -109,6 +109,21 @@ def _static_info(body) -> tuple[set, set, list]:
     return arrays, loops, procs
 
 
+class _Values(dict):
+    """What each name stands for, as :meth:`Interpreter.lookup` finds it: a
+    cache that the interpreter keeps in step with its bindings, frames and
+    SAVEs (each change there drops or sets the entries it affects).  A name
+    not in it is looked up the long way and then kept.  (It holds a weak
+    reference to its interpreter: the interpreter's state has no cycles.)"""
+
+    __slots__ = ("owner",)
+
+    def __missing__(self, name: Term) -> Term:
+        v = self.owner()._lookup(name)
+        self[name] = v
+        return v
+
+
 class Interpreter(Resolver):
     """A FORMAC session: run scripts (or REPL statements) against one state.
 
@@ -146,6 +161,8 @@ class Interpreter(Resolver):
     X2 = 3*A*B**2*C+3*A**2*B*C+A**3*C+B**3*C
     >>> it.close()
     """
+
+    values_type = _Values  # what names stand for, kept (see _Values)
 
     def __init__(self, *, printer: str = "2d", width: int = 72, out=None, trace: bool = False,
                  max_steps: int | None = None, echo: bool = False,
@@ -245,6 +262,11 @@ class Interpreter(Resolver):
 
     # -- name resolution (Resolver hooks) -----------------------------------------------
     def lookup(self, name: Term) -> Term:
+        return self.values_of[name]
+
+    def _lookup(self, name: Term) -> Term:
+        """What ``name`` stands for: a parameter of the current call, a bound
+        value, a SAVEd value read back, or the atom itself."""
         if self.frames:
             v = self.frames[-1].get(name)
             if v is not None:
@@ -257,7 +279,7 @@ class Interpreter(Resolver):
         return name
 
     def name_value(self, name: str) -> Term:
-        return self.lookup(self.name_term(name))
+        return self.values_of[self.name_term(name)]
 
     def string(self, text: str, pos: int) -> Term:
         if text not in self.pli:
@@ -306,7 +328,7 @@ class Interpreter(Resolver):
             return op(self, name, args)  # what call() would do, without its checks
         t = self._subscripted.get((name, *args))  # a subscripted name met before
         if t is not None:
-            return self.lookup(t)
+            return self.values_of[t]
         if self.is_callable(name):
             if name in FUNCTIONS and name not in self.declared:  # what call() would do
                 key = (name, *args)
@@ -317,7 +339,7 @@ class Interpreter(Resolver):
                         self._fn_calls[key] = t  # SIN(Q.(T)): the same every time
                 return t
             return self.call(name, args, pos)
-        return self.lookup(self.subscripted_name(name, args))
+        return self.values_of[self.subscripted_name(name, args)]
 
     def subscripted_name(self, name: str, args, array: bool = False) -> Term:
         """The term of ``name(args)`` for subscript values ``args`` (terms),
@@ -414,6 +436,7 @@ class Interpreter(Resolver):
         return text
 
     def bind(self, name: Term, value: Term) -> None:
+        self.values_of[name] = value
         if self.frames and name in self.frames[-1]:
             self.frames[-1][name] = value
             return
@@ -430,6 +453,7 @@ class Interpreter(Resolver):
         value = self.bindings.pop(name, None)
         if value is None:
             return  # nothing in core: an atom or already saved
+        self.values_of.pop(name, None)
         place = self.workfile.append(self._text_of(value) + "\n")
         self._forget_saved(name)
         self.saved[name] = place
@@ -465,6 +489,19 @@ class Interpreter(Resolver):
         self.saved.pop(name, None)
 
     # -- procedures -----------------------------------------------------------------
+    def _enter(self, frame: dict) -> None:
+        """Push a call's frame: its parameters now stand for the arguments,
+        and the caller's parameters for what they stand for outside."""
+        values = self.values_of
+        for name in (*(self.frames[-1] if self.frames else ()), *frame):
+            values.pop(name, None)
+        self.frames.append(frame)
+
+    def _leave(self) -> None:
+        values = self.values_of
+        for name in (*self.frames.pop(), *(self.frames[-1] if self.frames else ())):
+            values.pop(name, None)
+
     def _call(self, proc: tuple, args: list) -> Term:
         node, src, source = proc
         if len(args) != len(node.params):
@@ -473,7 +510,8 @@ class Interpreter(Resolver):
         if len(self.frames) >= MAX_CALL_DEPTH:
             raise FormacEvalError(f"F_PROCEDURE calls nested more than {MAX_CALL_DEPTH} deep")
         outer = (self.src, self.source)
-        self.frames.append({sym(p): a for p, a in zip(node.params, args, strict=True)})
+        frame = {sym(p): a for p, a in zip(node.params, args, strict=True)}
+        self._enter(frame)
         self.src, self.source = src, source
         try:
             self.exec_block(node.body)
@@ -482,7 +520,7 @@ class Interpreter(Resolver):
         except _Return as r:
             return r.value
         finally:
-            self.frames.pop()
+            self._leave()
             self.src, self.source = outer
 
     # -- statements -----------------------------------------------------------------
@@ -525,6 +563,7 @@ class Interpreter(Resolver):
                 self._last_text = None  # the printed-text memo must not keep a value alive
                 for t in st.targets:
                     name = self.target_sym(t)
+                    self.values_of[name] = name
                     if self.frames and name in self.frames[-1]:
                         self.frames[-1][name] = name
                         continue
