@@ -20,6 +20,7 @@ from formac.core import canon
 from formac.core.canon import num, sym
 from formac.core.term import term_cache
 from formac.errors import FormacError
+from formac.lang.names import CALLABLE_NAMES
 
 __all__ = ["MAX_DEPTH", "compile_expr"]
 
@@ -120,6 +121,8 @@ def _collect(seq, fs: list, pos: int):
 
 
 def _ref(name, sizes, literal, group_fs, impl_fs, pos: int):
+    if impl_fs is None and len(group_fs) == 1 and name not in CALLABLE_NAMES:
+        return _subscripted_ref(name, sizes, literal, group_fs[0], pos)
     if impl_fs is None and len(group_fs) == 1:
         (grp,) = group_fs
         if len(grp) == 1:  # NAME(a): the commonest reference, unrolled
@@ -167,6 +170,38 @@ def _ref(name, sizes, literal, group_fs, impl_fs, pos: int):
             raise res.locate(e, pos) from None
 
     return f
+
+
+def _subscripted_ref(name, sizes, literal, grp, pos: int):
+    """``NAME(a, ...)`` for a name that is no built-in function: most often a
+    subscripted name met before, found in the resolver's ``subscripted_terms``
+    by its subscripts (no call); otherwise the resolver's ``ref1`` decides."""
+    if len(grp) == 1:  # NAME(a): the commonest reference, unrolled
+        (h0,) = grp
+
+        def sub1(res):
+            a = h0(res)
+            try:
+                t = res.subscripted_terms.get((name, a))
+                if t is not None:
+                    return res.values_of[t]
+                return res.ref1(name, sizes, literal, [a], pos)
+            except FormacError as e:
+                raise res.locate(e, pos) from None
+
+        return sub1
+
+    def sub(res):
+        args = [h(res) for h in grp]
+        try:
+            t = res.subscripted_terms.get((name, *args))
+            if t is not None:
+                return res.values_of[t]
+            return res.ref1(name, sizes, literal, args, pos)
+        except FormacError as e:
+            raise res.locate(e, pos) from None
+
+    return sub
 
 
 def _value(entry, consumer_pos: int):

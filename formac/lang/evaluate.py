@@ -143,6 +143,10 @@ class Resolver:
         self.rules = rules
         self.values_of = self.values_type()  # ``values_of[name]`` is ``lookup(name)``
         self.values_of.owner = weakref.ref(self)
+        # (name, *subscript terms) -> the term of that subscripted name, for
+        # names known not to be functions (an interpreter fills it): compiled
+        # references look here first, then call ref1
+        self.subscripted_terms: dict = {}
 
     # -- hooks for subclasses ------------------------------------------------------
     def lookup(self, name: Term) -> Term:

@@ -197,7 +197,7 @@ class Interpreter(Resolver):
         self._nsaved = 0
         self._last_text: tuple | None = None
         self._names: dict = {}  # name or (name, idx) -> its term
-        self._subscripted: dict = {}  # (name, *subscript terms) -> its term (names that
+        self.subscripted_terms: dict = {}  # (name, *subscript terms) -> its term (names that
         # are not functions: emptied when a function is declared or defined)
         self._implicit: dict = {}  # an implicit function's reference -> its term
         self._fn_calls: dict = {}  # (function, *arguments) -> its term, for names,
@@ -239,7 +239,7 @@ class Interpreter(Resolver):
                 raise self._at(FormacEvalError(f"{p.name} is a built-in function and cannot be "
                                                "an F_PROCEDURE"), p.pos, *where)
             self.procs[p.name] = (p, *where)
-            self._subscripted.clear()
+            self.subscripted_terms.clear()
 
     def run(self, program: ast.Program) -> None:
         """Load and execute ``program``."""
@@ -326,7 +326,7 @@ class Interpreter(Resolver):
         op = OPERATION_TABLE.get(name)
         if op is not None and name not in self.declared:
             return op(self, name, args)  # what call() would do, without its checks
-        t = self._subscripted.get((name, *args))  # a subscripted name met before
+        t = self.subscripted_terms.get((name, *args))  # a subscripted name met before
         if t is not None:
             return self.values_of[t]
         if self.is_callable(name):
@@ -346,10 +346,10 @@ class Interpreter(Resolver):
         remembered by the subscript terms themselves (interned numbers), so a
         loop that names ``X(J,K)`` again and again checks each subscript once."""
         key = (name, *args)
-        t = self._subscripted.get(key)
+        t = self.subscripted_terms.get(key)
         if t is None:
             t = self.name_term(name, self._check_subscripts(name, args, array))
-            self._subscripted[key] = t
+            self.subscripted_terms[key] = t
         return t
 
     def name_term(self, name: str, idx: tuple = ()) -> Term:
@@ -593,7 +593,7 @@ class Interpreter(Resolver):
                 self.exec_block(st.body)
             case ast.FFunction():
                 self.declared.update(st.names)
-                self._subscripted.clear()  # a name declared now is a function from now on
+                self.subscripted_terms.clear()  # a name declared now is a function from now on
             case ast.ExprStmt():
                 self.print_value(None, run(st.expr, self))
             case ast.FProcedure() | ast.FormacOptions() | ast.Null():
