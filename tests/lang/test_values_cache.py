@@ -17,7 +17,6 @@ import formac
 from formac.errors import FormacError
 from formac.lang.interp import Interpreter
 from formac.lang.parser import parse_program
-
 from tests.conftest import paper_file
 
 SCRIPT = """
