@@ -204,6 +204,7 @@ def time_sympy(repeats: int, src: str, formac_per_round: int = 5) -> dict | None
         t0 = time.perf_counter()
         sympy_derive(io.StringIO())
         printing.append(time.perf_counter() - t0)
+        clear_cache()  # (SymPy's cache would otherwise stay in the heap formac runs in next)
         ratios.append(times[-1] / fm)
         ratios_printing.append(printing[-1] / fm)
     return {"median_s": statistics.median(times), "min_s": min(times), "repeats": repeats,
