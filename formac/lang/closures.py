@@ -151,11 +151,27 @@ def _ref(name, sizes, literal, group_fs, impl_fs, pos: int):
         (i0,) = impl_fs
         h0 = group_fs[0][0] if group_fs else None
 
+        if h0 is None:
+            def impl0(res):
+                arg = i0(res)
+                t = res.implicit_terms.get((name, sizes, literal, None, arg))  # (ref's key)
+                if t is not None:
+                    return t
+                try:
+                    return res.impl1(name, sizes, literal, [], arg, pos)
+                except FormacError as e:
+                    raise res.locate(e, pos) from None
+
+            return impl0
+
         def impl1(res):
-            args = [h0(res)] if h0 is not None else []
+            a = h0(res)
             arg = i0(res)
+            t = res.implicit_terms.get((name, sizes, literal, a, None, arg))  # (ref's key)
+            if t is not None:
+                return t
             try:
-                return res.impl1(name, sizes, literal, args, arg, pos)
+                return res.impl1(name, sizes, literal, [a], arg, pos)
             except FormacError as e:
                 raise res.locate(e, pos) from None
 

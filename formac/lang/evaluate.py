@@ -147,6 +147,9 @@ class Resolver:
         # names known not to be functions (an interpreter fills it): compiled
         # references look here first, then call ref1
         self.subscripted_terms: dict = {}
+        # an implicit function's reference (its key in Interpreter.ref) -> its
+        # term, likewise (compiled references to NAME.(a) look here first)
+        self.implicit_terms: dict = {}
 
     # -- hooks for subclasses ------------------------------------------------------
     def lookup(self, name: Term) -> Term:

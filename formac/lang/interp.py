@@ -199,7 +199,7 @@ class Interpreter(Resolver):
         self._names: dict = {}  # name or (name, idx) -> its term
         self.subscripted_terms: dict = {}  # (name, *subscript terms) -> its term (names that
         # are not functions: emptied when a function is declared or defined)
-        self._implicit: dict = {}  # an implicit function's reference -> its term
+        self.implicit_terms: dict = {}  # an implicit function's reference -> its term
         self._fn_calls: dict = {}  # (function, *arguments) -> its term, for names,
         # numbers and implicit functions as arguments (so it stays small)
         self._labels: dict[Term, str] = {}  # name -> its printed form
@@ -229,7 +229,7 @@ class Interpreter(Resolver):
         self.loop_vars |= loops
         if not program.subscripted <= self.subscripted:
             self.subscripted |= program.subscripted
-            self._implicit.clear()  # Q(1).(T) may now read as the function Q(1)
+            self.implicit_terms.clear()  # Q(1).(T) may now read as the function Q(1)
         for p in procs:
             where = (program.src, program.source)
             if p.name in self.procs and self.procs[p.name][0] is not p:
@@ -306,18 +306,18 @@ class Interpreter(Resolver):
                 return self.lookup(self.subscripted_name(name, groups[0]))
         else:  # an implicit function: remembered by its name, subscripts and arguments
             key = (name, sizes, literal, *[x for g in groups for x in g], None, *iargs)
-            t = self._implicit.get(key)
+            t = self.implicit_terms.get(key)
             if t is None:
                 if len(sizes) == 2 or (len(sizes) == 1 and not (
                         literal[0] and len(groups[0]) == len(iargs)
                         and name not in self.subscripted)):
                     self._check_subscripts(name, groups[0])
-                t = self._implicit[key] = super().ref(name, sizes, literal, groups, iargs, pos)
+                t = self.implicit_terms[key] = super().ref(name, sizes, literal, groups, iargs, pos)
             return t
         return super().ref(name, sizes, literal, groups, iargs, pos)
 
     def impl1(self, name, sizes, literal, args, arg, pos):
-        t = self._implicit.get((name, sizes, literal, *args, None, arg))  # (ref's key)
+        t = self.implicit_terms.get((name, sizes, literal, *args, None, arg))  # (ref's key)
         if t is None:
             t = self.ref(name, sizes, literal, [args] if sizes else [], [arg], pos)
         return t
