@@ -423,7 +423,11 @@ class Interpreter(Resolver):
             return self.name_term(t.name)
         if self.is_callable(t.name):
             raise self._at(FormacEvalError(f"{t.name} is a function, not a variable"), t.pos)
-        vals = [run(e, self) for e in t.subscripts]
+        # (a compiled subscript is called directly, as run() would)
+        vals = [run(e, self) if e.fn is None else e.fn(self) for e in t.subscripts]
+        name = self.subscripted_terms.get((t.name, *vals))  # (subscripted_name's, met before)
+        if name is not None:
+            return name
         try:
             return self.subscripted_name(t.name, vals, array=True)
         except FormacError as e:
