@@ -131,6 +131,9 @@ def _ref(name, sizes, literal, group_fs, impl_fs, pos: int):
             def one1(res):
                 args = [h0(res)]
                 try:
+                    op = res.operations.get(name)  # EXPAND(E): run directly
+                    if op is not None:
+                        return op(res, name, args)
                     return res.ref1(name, sizes, literal, args, pos)
                 except FormacError as e:
                     raise res.locate(e, pos) from None
@@ -139,6 +142,9 @@ def _ref(name, sizes, literal, group_fs, impl_fs, pos: int):
         def one(res):
             args = [h(res) for h in grp]
             try:
+                op = res.operations.get(name)  # REPLACE(E, A, B): run directly
+                if op is not None:
+                    return op(res, name, args)
                 return res.ref1(name, sizes, literal, args, pos)
             except FormacError as e:
                 raise res.locate(e, pos) from None

@@ -150,6 +150,9 @@ class Resolver:
         # an implicit function's reference (its key in Interpreter.ref) -> its
         # term, likewise (compiled references to NAME.(a) look here first)
         self.implicit_terms: dict = {}
+        # the built-in operations a compiled call may run directly (what call()
+        # would do); a resolver that forbids or redefines one leaves it out
+        self.operations: dict = OPERATION_TABLE
 
     # -- hooks for subclasses ------------------------------------------------------
     def lookup(self, name: Term) -> Term:

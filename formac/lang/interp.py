@@ -67,6 +67,7 @@ class _PliResolver(Resolver):
     def __init__(self, pli: dict[str, int]) -> None:
         super().__init__()
         self.pli = pli  # the interpreter's own dict (not the interpreter: no cycle)
+        self.operations = {}  # (no operation in a PL/I expression: ref says so)
 
     def lookup(self, name: Term) -> Term:
         text = name.args[0]
@@ -183,6 +184,7 @@ class Interpreter(Resolver):
         self.pli: dict[str, int] = {}
         self.procs: dict[str, tuple] = {}
         self.declared: set[str] = set()
+        self.operations = dict(OPERATION_TABLE)  # less those declared F_FUNCTIONs
         self.arrays: set[str] = set()
         self.loop_vars: set[str] = set()
         self.frames: list[dict[Term, Term]] = []
@@ -597,6 +599,8 @@ class Interpreter(Resolver):
                 self.exec_block(st.body)
             case ast.FFunction():
                 self.declared.update(st.names)
+                for n in st.names:
+                    self.operations.pop(n, None)
                 self.subscripted_terms.clear()  # a name declared now is a function from now on
             case ast.ExprStmt():
                 self.print_value(None, run(st.expr, self))
