@@ -229,6 +229,20 @@ def _replace_one(t: Term, old: Term, new: Term, literal: bool, max_count: int) -
     raise AssertionError(h)  # pragma: no cover
 
 
+def _absent(t: Term, old: Term, literal: bool) -> bool:
+    """Whether the Bloom masks prove that REPLACE of ``old`` has nothing to
+    do in ``t``, and no error to raise either (a number, or a product with a
+    numeric coefficient, is refused whatever ``t`` is)."""
+    if t.mask & old.mask == old.mask:
+        return False
+    h = old.head
+    if h is NUM:
+        return False
+    if h is MUL and not literal:
+        return old.args[0] == 1  # (what _replace_one asks of a product target)
+    return True
+
+
 def replace(t: Term, *pairs, literal: bool = False, max_count: int = MAX_COUNT) -> Term:
     """REPLACE(t, old1, new1, old2, new2, ...), applied one pair after another.
 
@@ -243,5 +257,7 @@ def replace(t: Term, *pairs, literal: bool = False, max_count: int = MAX_COUNT) 
     for k in range(0, len(pairs), 2):
         old = canon.as_term(pairs[k])
         new = canon.as_term(pairs[k + 1])
+        if _absent(t, old, literal):
+            continue
         t = _replace_one(t, old, new, literal, max_count)
     return t

@@ -1,0 +1,37 @@
+"""REPLACE's refusals and its shortcut for targets that cannot occur.
+
+``replace`` skips a pair when the Bloom masks prove its target is absent;
+these check that a refused target is still refused there, and that a
+skipped pair leaves the term as the full walk would (the term itself).
+"""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+
+from formac import parse, replace
+from formac.errors import FormacEvalError
+
+
+@pytest.mark.parametrize("target, message", [
+    ("3", "a number (3) cannot be a target"),
+    ("2*A", "the target 2*A has a numeric coefficient"),
+])
+@pytest.mark.parametrize("where", ["C+D", "A*B+2*A", "SIN(A)"])
+def test_a_refused_target_is_refused_whether_or_not_it_occurs(target, message, where):
+    with pytest.raises(FormacEvalError, match=re.escape(message)):
+        replace(parse(where), parse(target), parse("X"))
+
+
+@pytest.mark.parametrize("target", ["A", "SIN(A)", "Q.(T)", "A**2", "A*B", "A+B", "A**N"])
+@pytest.mark.parametrize("literal", [False, True])
+def test_an_absent_target_leaves_the_term_itself(target, literal):
+    t = parse("C*D+SIN(C)**2+Q.(S)")
+    assert replace(t, parse(target), parse("X"), literal=literal) is t
+
+
+def test_a_target_present_after_an_earlier_pair_is_still_replaced():
+    # the second pair's target appears only through the first replacement
+    assert replace(parse("C+D"), parse("C"), parse("A"), parse("A"), parse("X")) is parse("D+X")
