@@ -229,12 +229,10 @@ def _replace_one(t: Term, old: Term, new: Term, literal: bool, max_count: int) -
     raise AssertionError(h)  # pragma: no cover
 
 
-def _absent(t: Term, old: Term, literal: bool) -> bool:
-    """Whether the Bloom masks prove that REPLACE of ``old`` has nothing to
-    do in ``t``, and no error to raise either (a number, or a product with a
-    numeric coefficient, is refused whatever ``t`` is)."""
-    if t.mask & old.mask == old.mask:
-        return False
+def _nothing_to_refuse(old: Term, literal: bool) -> bool:
+    """Whether REPLACE accepts the target ``old`` (a number, or a product with
+    a numeric coefficient, is refused whatever the term is): then a term
+    that cannot hold ``old`` is left as it is without more ado."""
     h = old.head
     if h is NUM:
         return False
@@ -257,7 +255,7 @@ def replace(t: Term, *pairs, literal: bool = False, max_count: int = MAX_COUNT) 
     for k in range(0, len(pairs), 2):
         old = canon.as_term(pairs[k])
         new = canon.as_term(pairs[k + 1])
-        if _absent(t, old, literal):
-            continue
+        if t.mask & old.mask != old.mask and _nothing_to_refuse(old, literal):
+            continue  # the Bloom masks prove that the target is not in t
         t = _replace_one(t, old, new, literal, max_count)
     return t
