@@ -90,8 +90,23 @@ def parse_expr(ts: list, i: int, src: str, source: str | None = None,
     """Parse one expression starting at token ``i``; return the index after it.
     ``hot``: the expression will run many times (it is in a DO loop or a
     procedure), so it is compiled on its first run."""
+    tok = ts[i]
+    if tok.kind != "OP":  # a lone name, number or string: most expressions (J in X(J,K))
+        nxt = ts[i + 1]
+        if nxt.kind != "OP" or (nxt.text not in _BINARY and nxt.text != "(" and nxt.text != "."):
+            kind = tok.kind
+            if kind == "NAME":
+                ins = ("ref", tok.pos, tok.text, (), (), -1)
+            elif kind == "INT" or kind == "REAL":
+                ins = ("num", tok.pos, tok.value)
+            elif kind == "STR":
+                ins = ("str", tok.pos, tok.value)
+            else:
+                ins = None  # the end of the input: the walk below says what was expected
+            if ins is not None:
+                return i + 1, Expr((ins,), tok.pos, 1 if hot else 0)
     out: list = []
-    start_pos = ts[i].pos
+    start_pos = tok.pos
     frames = [_Frame("root", start_pos)]
     expect_operand = True
 

@@ -55,3 +55,30 @@ def test_round_trip_of_printed_forms():
                  "(2*A)**(1/2)", "(-2)**(1/3)", "U(3)(0).(T)*U(3)"]:
         e = parse(text)
         assert parse(str(e)) is e, text
+
+
+@pytest.mark.parametrize("token", ["J", "UD", "7", "2.5", "1D3", '"J"'])
+@pytest.mark.parametrize("after", ["", ";", ")", ",", " B", ".", "=", ":"])
+def test_a_lone_operand_parses_as_the_full_walk_does(token, after):
+    # parse_expr reads a lone name, number or string without its frames; the
+    # full walk reads the same operand in parentheses: the same code, and it
+    # stops at the same token
+    from formac.lang.expr import parse_expr
+    from formac.lang.lexer import tokenize
+
+    ts = tokenize(token + after)
+    i, e = parse_expr(ts, 0, token + after)
+    wrapped = "(" + token + ")" + after
+    wi, we = parse_expr(tokenize(wrapped), 0, wrapped)
+    assert i == 1 and wi == 3
+    assert e.code == tuple((ins[0], ins[1] - 1, *ins[2:]) for ins in we.code)
+    assert e.pos == 0
+
+
+@pytest.mark.parametrize("text", ["J+1", "J(1)", "J.(T)", "J**2", "7*A", "-J"])
+def test_an_operand_that_goes_on_takes_the_full_walk(text):
+    from formac.lang.expr import parse_expr
+    from formac.lang.lexer import tokenize
+
+    i, e = parse_expr(tokenize(text), 0, text)
+    assert len(e.code) > 1 and i == len(tokenize(text)) - 1  # (all but the END token)
