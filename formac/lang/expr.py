@@ -250,37 +250,41 @@ def subscripted_names(ts: list) -> set:
     and not a known function.  See the module docstring for why."""
     from formac.lang.names import CALLABLE_NAMES
 
-    # one pass: at each ')' the group it closes is known, and whether it held
-    # only integer literals and commas at its own depth
+    # one pass over the parentheses: at each ')' the group it closes is known;
+    # only a group followed by '.(' needs a look inside (Q(1).(T): derivative
+    # orders, U(J).(T): a subscript)
     found: set = set()
-    stack: list = []  # [index of '(', simple so far]
+    opened: list = []  # indices of the '(' still open
     n = len(ts)
     for j, tj in enumerate(ts):
-        kind = tj.kind
-        if kind == "OP":
-            text = tj.text
-            if text == "(":
-                stack.append([j, True])
-                continue
-            if text == ")":
-                if not stack:
-                    continue
-                k, simple = stack.pop()
-                if k == 0 or j + 1 >= n:
-                    continue
-                name = ts[k - 1]
-                if name.kind != "NAME" or name.text in CALLABLE_NAMES:
-                    continue
-                after = ts[j + 1]
-                if not simple or _is_op(after, "("):
-                    found.add(name.text)
-                elif not (_is_op(after, ".") and j + 2 < n and _is_op(ts[j + 2], "(")):
-                    found.add(name.text)
-                continue
-            if text == ",":
-                continue
-        elif kind == "INT":
+        if tj.kind != "OP":
             continue
-        if stack:
-            stack[-1][1] = False
+        text = tj.text
+        if text == "(":
+            opened.append(j)
+            continue
+        if text != ")" or not opened:
+            continue
+        k = opened.pop()
+        if k == 0 or j + 1 >= n:
+            continue
+        name = ts[k - 1]
+        if name.kind != "NAME" or name.text in found or name.text in CALLABLE_NAMES:
+            continue
+        if not (_is_op(ts[j + 1], ".") and j + 2 < n and _is_op(ts[j + 2], "(")):
+            found.add(name.text)  # NAME(..) or NAME(..)(..)
+        elif not _only_integers(ts, k, j):
+            found.add(name.text)  # NAME(J).(T): a subscript, not derivative orders
     return found
+
+
+def _only_integers(ts: list, k: int, j: int) -> bool:
+    """Whether the group ``ts[k] .. ts[j]`` (its parentheses) holds only integer
+    literals and commas at its own depth."""
+    depth = 0
+    for tok in ts[k + 1:j]:
+        if tok.kind == "OP" and (tok.text == "(" or tok.text == ")"):
+            depth += 1 if tok.text == "(" else -1
+        elif depth == 0 and tok.kind != "INT" and not _is_op(tok, ","):
+            return False
+    return True

@@ -1,6 +1,8 @@
 """formac.parse: the one-line form, and its errors with line and column."""
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from formac import FormacError, FormacSyntaxError, impl, parse, sym
 
@@ -82,3 +84,44 @@ def test_an_operand_that_goes_on_takes_the_full_walk(text):
 
     i, e = parse_expr(tokenize(text), 0, text)
     assert len(e.code) > 1 and i == len(tokenize(text)) - 1  # (all but the END token)
+
+
+def _subscripted_names_reference(ts):
+    """The plain definition: at each ')', the group it closes held only integer
+    literals and commas (nested groups aside), or not."""
+    from formac.lang.names import CALLABLE_NAMES
+
+    def op(t, text):
+        return t.kind == "OP" and t.text == text
+
+    found, stack = set(), []
+    for j, t in enumerate(ts):
+        if op(t, "("):
+            stack.append([j, True])
+        elif op(t, ")"):
+            if not stack:
+                continue
+            k, simple = stack.pop()
+            if k == 0 or j + 1 >= len(ts):
+                continue
+            name = ts[k - 1]
+            if name.kind != "NAME" or name.text in CALLABLE_NAMES:
+                continue
+            after = ts[j + 1]
+            orders = op(after, ".") and j + 2 < len(ts) and op(ts[j + 2], "(")
+            if not simple or op(after, "(") or not orders:
+                found.add(name.text)
+        elif stack and not (t.kind == "INT" or op(t, ",")):
+            stack[-1][1] = False
+    return found
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.sampled_from(["Q", "U", "X", "SIN", "1", "2", "J", "(", ")", ",", ".",
+                                 "+", "*", '"J"', "(1)", ".(T)"]), max_size=30))
+def test_subscripted_names_follows_its_definition(pieces):
+    from formac.lang.expr import subscripted_names
+    from formac.lang.lexer import tokenize
+
+    ts = tokenize(" ".join(pieces))
+    assert subscripted_names(ts) == _subscripted_names_reference(ts)
