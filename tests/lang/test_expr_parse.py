@@ -1,7 +1,7 @@
 """formac.parse: the one-line form, and its errors with line and column."""
 
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from formac import FormacError, FormacSyntaxError, impl, parse, sym
@@ -118,7 +118,11 @@ def _subscripted_names_reference(ts):
 
 @settings(max_examples=300, deadline=None)
 @given(st.lists(st.sampled_from(["Q", "U", "X", "SIN", "1", "2", "J", "(", ")", ",", ".",
-                                 "+", "*", '"J"', "(1)", ".(T)"]), max_size=30))
+                                 "+", "*", '"J"', "(1)", "(J)", "(1,2)", "((1))", ".(T)"]),
+                max_size=30))
+@example(["U", "(J)", ".(T)"])  # a subscript
+@example(["Q", "(1)", ".(T)", "+", "Q", "(1,2)", ".(T)"])  # derivative orders only
+@example(["Q", "((1))", ".(T)"])
 def test_subscripted_names_follows_its_definition(pieces):
     from formac.lang.expr import subscripted_names
     from formac.lang.lexer import tokenize
