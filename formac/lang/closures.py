@@ -95,6 +95,25 @@ def _binary(op, a, b, pos: int):
     return f
 
 
+def _gather(fs: list):
+    """``res -> [f(res) for f in fs]``, left to right; unrolled for up to four
+    operands (a list comprehension is a call of its own in Python 3.11)."""
+    n = len(fs)
+    if n == 1:
+        (f0,) = fs
+        return lambda res: [f0(res)]
+    if n == 2:
+        f0, f1 = fs
+        return lambda res: [f0(res), f1(res)]
+    if n == 3:
+        f0, f1, f2 = fs
+        return lambda res: [f0(res), f1(res), f2(res)]
+    if n == 4:
+        f0, f1, f2, f3 = fs
+        return lambda res: [f0(res), f1(res), f2(res), f3(res)]
+    return lambda res: [h(res) for h in fs]
+
+
 def _collect(seq, fs: list, pos: int):
     """``seq([f(res) for f in fs])``: add_seq or mul_seq over the operands."""
     if len(fs) == 2:
@@ -110,8 +129,10 @@ def _collect(seq, fs: list, pos: int):
 
         return f
 
+    gather = _gather(fs)
+
     def g(res):
-        xs = [h(res) for h in fs]
+        xs = gather(res)
         try:
             return seq(xs)
         except FormacError as e:
@@ -139,8 +160,10 @@ def _ref(name, sizes, literal, group_fs, impl_fs, pos: int):
                     raise res.locate(e, pos) from None
 
             return one1
+        gather = _gather(grp)
+
         def one(res):
-            args = [h(res) for h in grp]
+            args = gather(res)
             try:
                 op = res.operations.get(name)  # REPLACE(E, A, B): run directly
                 if op is not None:
@@ -213,8 +236,10 @@ def _subscripted_ref(name, sizes, literal, grp, pos: int):
 
         return sub1
 
+    gather = _gather(grp)
+
     def sub(res):
-        args = [h(res) for h in grp]
+        args = gather(res)
         try:
             t = res.subscripted_terms.get((name, *args))
             if t is not None:
