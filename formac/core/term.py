@@ -199,6 +199,11 @@ class Term(_Slots):
         return k
 
 
+# hash(-1) == hash(-2) in CPython (-1 is its error value): in a digest, the
+# number -1 stands in as this tuple, so that A-B and A-2*B differ
+_MINUS_ONE = (-1, -1)
+
+
 def _finite(v) -> bool:
     return type(v) is not float or math.isfinite(v)
 
@@ -241,10 +246,11 @@ def make(head: str, args: tuple) -> Term:
         mask = 0
         for x, c in pairs:
             ds.append(x.digest)
-            cs.append(c)
+            cs.append(c if c != -1 else _MINUS_ONE)
             mask |= x.mask
         rank = 5 if head is MUL else 6
-        d = hash((rank, tuple(ds), args[0], tuple(cs), floats))
+        c = args[0]
+        d = hash((rank, tuple(ds), c if c != -1 else _MINUS_ONE, tuple(cs), floats))
         fid = (rank, "", (), d)
     elif head is NUM:
         d = number_digest(args[0])

@@ -110,3 +110,22 @@ def test_a_product_with_a_factor_replaced_by_0_is_the_float_0_when_floats_join_i
     assert want is num(0.0)
     assert rebuild(parse("A*B"), [num(0), parse("1.5*A")]) is want
     assert rebuild(parse("A*B"), [num(0), sym("B")]) is num(0)
+
+
+@pytest.mark.parametrize("texts", [
+    ("-1+B", "-1+2*B"),  # constants -1 and -2
+    ("A-B", "A-2*B"),  # coefficients -1 and -2
+    ("1/A+B", "1/A**2+B"),  # exponents -1 and -2
+    ("-1.0+B", "-2.0+B"),  # float constants
+])
+def test_numbers_minus_one_and_minus_two_give_different_digests(texts):
+    # hash(-1) == hash(-2) in CPython: a digest taken straight from hash()
+    # made these sums tie in the order of a product's factors, and the product
+    # depended on the order it was built in (found by a random property run)
+    from formac.core.canon import mul_seq
+
+    a, b = (parse(t) for t in texts)
+    c = sym("C")
+    assert a.digest != b.digest
+    assert mul_seq([a, b]) is mul_seq([b, a])
+    assert mul_seq([a, b, c]) is mul_seq([c, b, a])
