@@ -208,13 +208,15 @@ def _replace_one(t: Term, old: Term, new: Term, literal: bool, max_count: int) -
     h = old.head
     if h is NUM:
         raise FormacEvalError(f"REPLACE: a number ({old}) cannot be a target")
+    if h is MUL and not literal and old.args[0] != 1:
+        raise FormacEvalError(
+            f"REPLACE: the target {old} has a numeric coefficient; "
+            "replace the product without it")
+    if t.mask & old.mask != old.mask:
+        return t  # the Bloom masks prove that the target is not in t
     if literal or h in (SYM, FN, IMPL, POW):
         return _replace_kernel(t, old, new)
     if h is MUL:
-        if old.args[0] != 1:
-            raise FormacEvalError(
-                f"REPLACE: the target {old} has a numeric coefficient; "
-                "replace the product without it")
         bases = [b for b, _ in old.args[1]]
         again = _contains_any(new, bases)
         for _ in range(max_count):
@@ -227,18 +229,6 @@ def _replace_one(t: Term, old: Term, new: Term, literal: bool, max_count: int) -
     if h is ADD:
         return _replace_sum(t, old, new)
     raise AssertionError(h)  # pragma: no cover
-
-
-def _nothing_to_refuse(old: Term, literal: bool) -> bool:
-    """Whether REPLACE accepts the target ``old`` (a number, or a product with
-    a numeric coefficient, is refused whatever the term is): then a term
-    that cannot hold ``old`` is left as it is without more ado."""
-    h = old.head
-    if h is NUM:
-        return False
-    if h is MUL and not literal:
-        return old.args[0] == 1  # (what _replace_one asks of a product target)
-    return True
 
 
 def replace(t: Term, *pairs, literal: bool = False, max_count: int = MAX_COUNT) -> Term:
@@ -255,7 +245,5 @@ def replace(t: Term, *pairs, literal: bool = False, max_count: int = MAX_COUNT) 
     for k in range(0, len(pairs), 2):
         old = canon.as_term(pairs[k])
         new = canon.as_term(pairs[k + 1])
-        if t.mask & old.mask != old.mask and _nothing_to_refuse(old, literal):
-            continue  # the Bloom masks prove that the target is not in t
         t = _replace_one(t, old, new, literal, max_count)
     return t
