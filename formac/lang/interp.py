@@ -318,19 +318,9 @@ class Interpreter(Resolver):
             return t
         return super().ref(name, sizes, literal, groups, iargs, pos)
 
-    def impl1(self, name, sizes, literal, args, arg, pos):
-        t = self.implicit_terms.get((name, sizes, literal, *args, None, arg))  # (ref's key)
-        if t is None:
-            t = self.ref(name, sizes, literal, [args] if sizes else [], [arg], pos)
-        return t
-
     def ref1(self, name, sizes, literal, args, pos):
-        op = OPERATION_TABLE.get(name)
-        if op is not None and name not in self.declared:
-            return op(self, name, args)  # what call() would do, without its checks
-        t = self.subscripted_terms.get((name, *args))  # a subscripted name met before
-        if t is not None:
-            return self.values_of[t]
+        # (a compiled reference has looked in subscripted_terms and operations
+        # already: what reaches here missed there)
         if self.is_callable(name):
             if name in FUNCTIONS and name not in self.declared:  # what call() would do
                 key = (name, *args)
