@@ -417,9 +417,6 @@ class Interpreter(Resolver):
             raise self._at(FormacEvalError(f"{t.name} is a function, not a variable"), t.pos)
         # (a compiled subscript is called directly, as run() would)
         vals = [run(e, self) if e.fn is None else e.fn(self) for e in t.subscripts]
-        name = self.subscripted_terms.get((t.name, *vals))  # (subscripted_name's, met before)
-        if name is not None:
-            return name
         try:
             return self.subscripted_name(t.name, vals, array=True)
         except FormacError as e:
