@@ -326,10 +326,36 @@ def promote_survivors() -> None:
 _caches: list[dict] = []
 
 
-def term_cache() -> dict:
+class SizedCache(dict):
+    """A :func:`term_cache` that holds at most ``limit`` units of what it
+    remembers (monomials, characters: the caller says what one entry
+    weighs); past that it empties itself and starts again."""
+
+    __slots__ = ("held", "limit")
+
+    def __init__(self, limit: int) -> None:
+        super().__init__()
+        self.limit = limit
+        self.held = 0
+
+    def clear(self) -> None:
+        super().clear()
+        self.held = 0
+
+    def put(self, key, value, size: int) -> None:
+        """``self[key] = value``, an entry that weighs ``size`` units."""
+        self.held += size
+        if self.held > self.limit:
+            self.clear()
+            self.held = size
+        self[key] = value
+
+
+def term_cache(limit: int | None = None) -> dict:
     """A new dict for memoising pure results keyed by terms, emptied by every
-    :func:`sweep` (a result found in it is always right: terms are immutable)."""
-    cache: dict = {}
+    :func:`sweep` (a result found in it is always right: terms are immutable).
+    With ``limit``, a :class:`SizedCache` of that bound (fill it with ``put``)."""
+    cache: dict = {} if limit is None else SizedCache(limit)
     _caches.append(cache)
     return cache
 

@@ -255,23 +255,9 @@ def _plain_args(t: Term) -> bool:
 # (by id), then (the ids it uses, their kernels) once asked for], for sums and
 # products of at least REMEMBER_MIN monomials; emptied by sweep(), and
 # whenever it would hold more than REMEMBER_MAX monomials.
-_expanded = term_cache()
 REMEMBER_MIN = 4
 REMEMBER_MAX = 50_000
-_remembered = 0
-
-
-def _remember(node: Term, entry: list, size: int) -> None:
-    """Remember ``entry`` = [polynomial, the kernels of its context, None]
-    (the polynomial has ``size`` monomials)."""
-    global _remembered
-    if not _expanded:  # (emptied by a sweep, or never filled)
-        _remembered = 0
-    _remembered += size
-    if _remembered > REMEMBER_MAX:  # a bound on what the cache holds
-        _expanded.clear()
-        _remembered = size
-    _expanded[node] = entry
+_expanded = term_cache(REMEMBER_MAX)
 
 
 def _used_kernels(entry: list) -> tuple:
@@ -362,7 +348,7 @@ class PolyContext:
                 continue
             p = memo[node] = self._node_poly(node, memo)
             if (node.head is ADD or node.head is MUL) and len(p) >= REMEMBER_MIN:
-                _remember(node, [p, self.kernels, None], len(p))
+                cache.put(node, [p, self.kernels, None], len(p))
         return memo[root]
 
     def _adopt(self, entry: list) -> dict:

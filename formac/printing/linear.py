@@ -340,24 +340,12 @@ def linear(t: Term, subscripted=frozenset()) -> str:
                     if len(text) > TEXT_MAX:
                         record = False
                     else:
-                        _remember_text(x, text)
+                        shared.put(x, text, len(text))
             if parens:
                 emit(")")
     return "".join(out)
 
 
-_subtree_texts = term_cache()
 REMEMBER_CHARS = 1_000_000  # what _subtree_texts holds at most
 TEXT_MAX = 20_000  # the longest text remembered
-_remembered_chars = 0
-
-
-def _remember_text(x: Term, text: str) -> None:
-    global _remembered_chars
-    if not _subtree_texts:
-        _remembered_chars = 0
-    _remembered_chars += len(text)
-    if _remembered_chars > REMEMBER_CHARS:
-        _subtree_texts.clear()
-        _remembered_chars = len(text)
-    _subtree_texts[x] = text
+_subtree_texts = term_cache(REMEMBER_CHARS)

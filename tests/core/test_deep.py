@@ -208,6 +208,20 @@ def test_a_sweep_empties_the_term_caches_so_what_they_held_is_freed():
     assert cache == {}
 
 
+def test_a_sized_term_cache_starts_again_past_its_limit_and_after_a_sweep():
+    a, b, c = sym("A_SIZED"), sym("B_SIZED"), sym("C_SIZED")
+    cache = term_module.term_cache(10)
+    cache.put(a, "a", 6)
+    cache.put(b, "b", 3)
+    assert cache == {a: "a", b: "b"} and cache.held == 9
+    cache.put(c, "c", 4)  # 13 units would be over 10: it starts again with c
+    assert cache == {c: "c"} and cache.held == 4
+    sweep()
+    assert cache == {} and cache.held == 0
+    cache.put(a, "a", 10)
+    assert cache == {a: "a"} and cache.held == 10
+
+
 # ---- kernel bug: quadratic time in the depth -----------------------------------------
 
 QUADRATIC_DEPTH = 10**4
