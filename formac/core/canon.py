@@ -142,8 +142,9 @@ def _build_add(const, d: dict) -> Term:
     pairs = []
     for t, c in d.items():
         if c != 0:
-            pairs.append((t, _norm(c)))
-    const = _norm(const)
+            pairs.append((t, c if type(c) is int else _norm(c)))  # (no call for an int)
+    if type(const) is not int:
+        const = _norm(const)
     if not pairs:
         return num(const)
     if len(pairs) == 1 and const == 0:
@@ -308,7 +309,8 @@ def _build_mul(coeff, d: dict) -> Term:
                 coeff = coeff * numbers.power(b.args[0], whole)
                 e = e - whole
         pairs.append((b, e))
-    coeff = _norm(coeff)
+    if type(coeff) is not int:
+        coeff = _norm(coeff)
     if not pairs:
         return num(coeff)
     if len(pairs) == 1 and pairs[0][1] == 1 and type(pairs[0][1]) is int:

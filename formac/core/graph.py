@@ -140,7 +140,15 @@ def rebuild_mapped(t: Term, get) -> Term:
     # one that meets an equal key meets the same term: two children became one
     key = canon._fid if h is MUL else canon._okey
     for q in fresh:
-        j = bisect_left(kept, key(q), key=key)
+        if h is MUL and len(kept) < 8:  # a few factors: compared in place, no key calls
+            f = q[0].fid
+            j = 0
+            for p in kept:
+                if p[0].fid >= f:
+                    break
+                j += 1
+        else:
+            j = bisect_left(kept, key(q), key=key)
         if j < len(kept) and kept[j][0] is q[0]:
             return _recollected(t, [get(c, c) for c, _ in pairs])
         kept.insert(j, q)

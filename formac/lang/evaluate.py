@@ -66,23 +66,27 @@ def _eval_call(args):
 # The FORMAC operations as functions: one entry per name, each checks its
 # own arguments.
 def _op_expand(res, name, args):
-    _nargs(name, args, 1)
+    if len(args) != 1:  # (the check without a call, on the hot path)
+        _nargs(name, args, 1)
     return expand(args[0])
 
 
 def _op_coeff(res, name, args):
-    _nargs(name, args, 2, 3)
+    if len(args) != 2:
+        _nargs(name, args, 2, 3)
     n = _as_int(args[2], "the power in COEFF") if len(args) == 3 else None
     return coeff(args[0], args[1], n)
 
 
 def _op_deriv(res, name, args):
-    _nargs(name, args, 2, 99)
+    if len(args) != 2:
+        _nargs(name, args, 2, 99)
     return deriv(args[0], *args[1:], rules=res.rules)
 
 
 def _op_replace(res, name, args):
-    _nargs(name, args, 1, 999)
+    if len(args) > 999 or not args:
+        _nargs(name, args, 1, 999)
     return replace(args[0], *args[1:])
 
 

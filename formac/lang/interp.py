@@ -413,10 +413,19 @@ class Interpreter(Resolver):
         """The (subscripted) name a target denotes; its subscripts are evaluated."""
         if not t.subscripts:
             return self.name_term(t.name)
-        if self.is_callable(t.name):
-            raise self._at(FormacEvalError(f"{t.name} is a function, not a variable"), t.pos)
-        # (a compiled subscript is called directly, as run() would)
-        vals = [run(e, self) if e.fn is None else e.fn(self) for e in t.subscripts]
+        name = t.name
+        if name in CALLABLE_NAMES or name in self.procs or name in self.declared:
+            raise self._at(FormacEvalError(f"{name} is a function, not a variable"), t.pos)
+        # (a compiled subscript is called directly, as run() would; one or two
+        # subscripts without a list comprehension, a call of its own in 3.11)
+        subs = t.subscripts
+        e = subs[0]
+        vals = [run(e, self) if e.fn is None else e.fn(self)]
+        if len(subs) > 1:
+            e = subs[1]
+            vals.append(run(e, self) if e.fn is None else e.fn(self))
+            if len(subs) > 2:
+                vals += [run(e, self) if e.fn is None else e.fn(self) for e in subs[2:]]
         try:
             return self.subscripted_name(t.name, vals, array=True)
         except FormacError as e:

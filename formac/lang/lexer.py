@@ -36,8 +36,8 @@ def syntax_error(src: str, pos: int, msg: str, source: str | None = None) -> For
     return FormacSyntaxError(msg, source=source, line=line, column=col)
 
 
-# Names come first (the commonest token); tokenize() knows the groups NAME, OP
-# and comment by their numbers 1, 2 and 3.  An operator "/" or "." must not
+# Names come first (the commonest token); tokenize() knows the groups NAME, OP,
+# comment and INT by their numbers 1, 2, 3 and 6.  An operator "/" or "." must not
 # take the start of a comment "/*" or of a real ".5"; a comment is matched
 # without a lazy quantifier (the unrolled C-comment pattern).
 _TOKEN = re.compile(
@@ -54,6 +54,8 @@ _TOKEN = re.compile(
     """,
     re.VERBOSE | re.DOTALL,
 )
+# (tokenize() relies on these numbers)
+assert [_TOKEN.groupindex[k] for k in ("NAME", "OP", "comment", "INT")] == [1, 2, 3, 6]
 
 
 def tokenize(src: str, source: str | None = None) -> list[Token]:
@@ -71,6 +73,10 @@ def tokenize(src: str, source: str | None = None) -> list[Token]:
             append(new(Token, ("OP", m[g], m.start(g), None)))
             continue
         if g == 3:  # a comment
+            continue
+        if g == 6:
+            text = m[g]
+            append(new(Token, ("INT", text, m.start(g), int(text))))
             continue
         kind = m.lastgroup
         i = m.start(g)

@@ -409,7 +409,7 @@ class PolyContext:
                     if v == 0:
                         del mono[k]
                     else:
-                        mono[k] = _norm(v)
+                        mono[k] = v if type(v) is int else _norm(v)
             elif not pb:
                 return {}
             elif type(e) is int and e >= 0:
@@ -420,7 +420,7 @@ class PolyContext:
                 mono[k] = _norm(mono.get(k, 0) + e)
         if not mono and coeff == 1 and type(coeff) is int and len(sums) == 1:
             return sums[0]  # a power of a sum alone (fresh: nobody else holds it)
-        acc: dict = {tuple(sorted(mono.items())): _norm(coeff)}
+        acc: dict = {tuple(sorted(mono.items())): coeff if type(coeff) is int else _norm(coeff)}
         for factor in sums:
             acc = poly_mul(acc, factor)
             if not acc:
@@ -475,8 +475,9 @@ class PolyContext:
                 t = make(MUL, (1, tuple([(ranked[r], e) for r, e in m])))
             if t.head is ADD:  # ((A+B)**(1/2))**2: let the canonicaliser decide
                 return self._to_term_slow(p)
-            pairs.append((t, _norm(c)))
-        const = _norm(const)
+            pairs.append((t, c if type(c) is int else _norm(c)))
+        if type(const) is not int:
+            const = _norm(const)
         if not pairs:
             return canon.num(const)
         if len(pairs) == 1 and const == 0:

@@ -243,7 +243,11 @@ def replace(t: Term, *pairs, literal: bool = False, max_count: int = MAX_COUNT) 
             f"REPLACE needs pairs of (old, new) after the expression; got {len(pairs)} "
             "argument(s) there, an odd number")
     for k in range(0, len(pairs), 2):
-        old = canon.as_term(pairs[k])
-        new = canon.as_term(pairs[k + 1])
+        old = pairs[k]
+        new = pairs[k + 1]
+        if type(old) is not Term:
+            old = canon.as_term(old)
+        if type(new) is not Term:
+            new = canon.as_term(new)
         t = _replace_one(t, old, new, literal, max_count)
     return t
