@@ -260,6 +260,19 @@ def _value(entry, consumer_pos: int):
     return entry
 
 
+def _operands(st: list, n: int, pos: int, depth: int) -> tuple[list, int]:
+    """Take the top ``n`` entries off the stack: their closures, and the
+    greatest of ``depth`` and their depths."""
+    fs = []
+    for x in st[len(st) - n:]:
+        f, d = _value(x, pos)
+        fs.append(f)
+        if d > depth:
+            depth = d
+    del st[len(st) - n:]
+    return fs, depth
+
+
 def compile_expr(expr):
     """The closure that evaluates ``expr`` (``f(resolver) -> Term``), or None
     when the expression is deeper than :data:`MAX_DEPTH`."""
@@ -275,16 +288,11 @@ def compile_expr(expr):
             depth = 0
             impl_fs = None
             if nimpl >= 0:
-                ops = [_value(x, pos) for x in st[len(st) - nimpl:]]
-                del st[len(st) - nimpl:]
-                impl_fs = [f for f, _ in ops]
-                depth = max([d for _, d in ops], default=0)
+                impl_fs, depth = _operands(st, nimpl, pos, depth)
             group_fs: list = []
             for size in reversed(sizes):
-                ops = [_value(x, pos) for x in st[len(st) - size:]]
-                del st[len(st) - size:]
-                group_fs.append([f for f, _ in ops])
-                depth = max([depth, *(d for _, d in ops)])
+                fs, depth = _operands(st, size, pos, depth)
+                group_fs.append(fs)
             group_fs.reverse()
             st.append((_ref(name, sizes, literal, group_fs, impl_fs, pos), depth + 1))
         elif op == "num":

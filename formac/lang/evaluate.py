@@ -28,8 +28,8 @@ from formac.ops import (
     highpow,
     lowpow,
     numerator,
-    replace,
 )
+from formac.ops.replace import replace_args
 
 __all__ = ["OPERATION_TABLE", "Resolver", "run"]
 
@@ -87,7 +87,7 @@ def _op_deriv(res, name, args):
 def _op_replace(res, name, args):
     if len(args) > 999 or not args:
         _nargs(name, args, 1, 999)
-    return replace(args[0], *args[1:])
+    return replace_args(args)
 
 
 def _op_highpow(res, name, args):

@@ -437,17 +437,6 @@ class Interpreter(Resolver):
             text = self._labels[name] = linear(name)
         return text
 
-    def bind(self, name: Term, value: Term) -> None:
-        self.values_of[name] = value
-        if self.frames and name in self.frames[-1]:
-            self.frames[-1][name] = value
-            return
-        self.bindings[name] = value
-        if self.atomized:
-            self.atomized.discard(name)
-        if name in self.saved:  # (_saved_refs holds only saved names)
-            self._forget_saved(name)
-
     # -- SAVE -------------------------------------------------------------------------
     def _save(self, name: Term) -> None:
         if self.frames and name in self.frames[-1]:
@@ -622,7 +611,17 @@ class Interpreter(Resolver):
             name = self.target_sym(target)
         f = item.expr.fn  # compiled (what run() would call): the hottest path of a script
         value = f(self) if f is not None else run(item.expr, self)
-        self.bind(name, value)
+        # bind the name (here, not in a method of its own: every LET comes here)
+        self.values_of[name] = value
+        frames = self.frames
+        if frames and name in frames[-1]:
+            frames[-1][name] = value
+        else:
+            self.bindings[name] = value
+            if self.atomized:
+                self.atomized.discard(name)
+            if name in self.saved:  # (_saved_refs holds only saved names)
+                self._forget_saved(name)
         if self.echo:
             self.show(self.label(name), value)
         if self.trace:

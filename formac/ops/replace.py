@@ -36,7 +36,7 @@ from formac.core.graph import children, postorder, rebuild_mapped
 from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, term_cache
 from formac.errors import FormacEvalError, ReplaceLimitError
 
-__all__ = ["replace"]
+__all__ = ["replace", "replace_args"]
 
 MAX_COUNT = 100
 
@@ -238,13 +238,24 @@ def replace(t: Term, *pairs, literal: bool = False, max_count: int = MAX_COUNT) 
     >>> str(replace(parse("CQ**3"), parse("CQ**2"), parse("1-SQ**2")))
     'CQ*(1-SQ**2)'
     """
-    if len(pairs) % 2:
+    return _replace_pairs(t, pairs, 0, literal, max_count)
+
+
+def replace_args(args, literal: bool = False, max_count: int = MAX_COUNT) -> Term:
+    """REPLACE with its arguments in one sequence, as a script gives them:
+    ``[E, old1, new1, ...]`` (no copy of the pairs is made)."""
+    return _replace_pairs(args[0], args, 1, literal, max_count)
+
+
+def _replace_pairs(t: Term, seq, first: int, literal: bool, max_count: int) -> Term:
+    """``t`` with the pairs ``seq[first], seq[first + 1], ...`` applied in turn."""
+    if (len(seq) - first) % 2:
         raise FormacEvalError(
-            f"REPLACE needs pairs of (old, new) after the expression; got {len(pairs)} "
+            f"REPLACE needs pairs of (old, new) after the expression; got {len(seq) - first} "
             "argument(s) there, an odd number")
-    for k in range(0, len(pairs), 2):
-        old = pairs[k]
-        new = pairs[k + 1]
+    for k in range(first, len(seq), 2):
+        old = seq[k]
+        new = seq[k + 1]
         if type(old) is not Term:
             old = canon.as_term(old)
         if type(new) is not Term:

@@ -42,7 +42,9 @@ def number_text(v) -> str:
 def sym_text(name: str, idx: tuple) -> str:
     if not idx:
         return name
-    return f"{name}({','.join(str(i) for i in idx)})"
+    if len(idx) == 1:  # (the commonest: no generator to join)
+        return f"{name}({idx[0]})"
+    return f"{name}({','.join(map(str, idx))})"
 
 
 def _needs_parens(t: Term, ctx: int) -> bool:
