@@ -35,3 +35,16 @@ def test_an_absent_target_leaves_the_term_itself(target, literal):
 def test_a_target_present_after_an_earlier_pair_is_still_replaced():
     # the second pair's target appears only through the first replacement
     assert replace(parse("C+D"), parse("C"), parse("A"), parse("A"), parse("X")) is parse("D+X")
+
+
+def test_replace_args_takes_the_expression_and_pairs_in_one_list():
+    # REPLACE(A*B+C, A, C, C, 2) by hand: A -> C gives C*B+C, then C -> 2 gives 2*B+2
+    from formac.ops.replace import replace_args
+
+    e, a, c, two = parse("A*B+C"), parse("A"), parse("C"), parse("2")
+    args = [e, a, c, c, two]
+    assert replace_args(args) is parse("2*B+2")
+    assert replace_args(args) is replace(e, a, c, c, two)
+    assert args == [e, a, c, c, two]  # the caller's list is left as it was
+    with pytest.raises(FormacEvalError, match="got 3 argument"):
+        replace_args([e, a, c, c])
