@@ -18,8 +18,8 @@ import weakref
 __all__ = ["WorkFile"]
 
 
-def _remove(f, path: str) -> None:
-    f.close()
+def _remove(fd: int, path: str) -> None:
+    os.close(fd)
     try:
         os.remove(path)
     except OSError:  # pragma: no cover - already gone
@@ -27,47 +27,51 @@ def _remove(f, path: str) -> None:
 
 
 class WorkFile:
-    """The work file of one run (see the module docstring)."""
+    """The work file of one run (see the module docstring).  It is written and
+    read through its descriptor, without a buffer: each SAVE is one write to
+    the operating system, and each read one ``pread`` at its place."""
 
     def __init__(self) -> None:
         self.path: str | None = None  # None until the first append
-        self._f = None
+        self._fd: int | None = None
         self._finalizer = None
         self._size = 0  # bytes written so far
-        self._at_end = True  # the file's position is its end (no read since the last append)
 
     def append(self, text: str) -> tuple[int, int]:
         """Write ``text`` at the end of the file; return its place."""
-        if self._f is None:
-            fd, self.path = tempfile.mkstemp(prefix="formac-save-", suffix=".txt")
-            self._f = os.fdopen(fd, "w+b")
-            self._finalizer = weakref.finalize(self, _remove, self._f, self.path)
+        if self._fd is None:
+            # (writes go to the end: reads use pread, which leaves the position alone)
+            self._fd, self.path = tempfile.mkstemp(prefix="formac-save-", suffix=".txt")
+            self._finalizer = weakref.finalize(self, _remove, self._fd, self.path)
             self._size = 0
-            self._at_end = True
         data = text.encode("utf-8")
-        if not self._at_end:  # (a seek would also flush what is buffered: only after a read)
-            self._f.seek(0, os.SEEK_END)
-            self._at_end = True
         offset = self._size
-        self._f.write(data)
+        view = memoryview(data)
+        while view:  # (a regular file takes it all at once, but write() may say less)
+            view = view[os.write(self._fd, view):]
         self._size += len(data)
         return offset, len(data)
 
     def read(self, place: tuple[int, int]) -> str:
         """The text at ``place`` (as :meth:`append` returned it)."""
         offset, size = place
-        self._at_end = False
-        self._f.seek(offset)
-        return self._f.read(size).decode("utf-8")
+        return _pread(self._fd, size, offset).decode("utf-8")
 
     def flush(self) -> None:
-        if self._f is not None:
-            self._f.flush()
+        """Nothing to do: nothing is buffered (kept so callers need not know)."""
 
     def close(self) -> None:
         """Remove the file (a closed WorkFile can be appended to again)."""
         if self._finalizer is not None:
             self._finalizer()
         self.path = None
-        self._f = None
+        self._fd = None
         self._finalizer = None
+
+
+def _pread(fd: int, size: int, offset: int) -> bytes:
+    """``size`` bytes of the file at ``offset`` (the position is not used)."""
+    if hasattr(os, "pread"):
+        return os.pread(fd, size, offset)
+    os.lseek(fd, offset, os.SEEK_SET)  # pragma: no cover - Windows has no pread
+    return os.read(fd, size)
