@@ -516,23 +516,23 @@ class Interpreter(Resolver):
 
     # -- statements -----------------------------------------------------------------
     def exec_block(self, body) -> None:
-        for st in body:
-            self.exec(st)
-
-    def exec(self, st: ast.Statement) -> None:
-        """Execute one statement; errors are located at it if not already."""
+        """Execute statements in order; an error is located at the statement
+        (and the LET item) where it happened, if not already.  (One loop for
+        the block, not a call per statement: a DO loop runs its body here.)"""
+        st = None
         try:
-            self.steps += 1  # (what _step does, without a call: most statements are cheap)
-            if self.max_steps is not None and self.steps > self.max_steps:
-                raise self._too_many_steps()
-            if type(st) is ast.Let:  # most statements: no dispatch
-                for item in st.items:
-                    try:
-                        self.exec_let_item(item)
-                    except FormacError as e:
-                        raise self._at(e, item.pos) from None
-            else:
-                self._exec(st)
+            for st in body:
+                self.steps += 1  # (what _step does, without a call)
+                if self.max_steps is not None and self.steps > self.max_steps:
+                    raise self._too_many_steps()
+                if type(st) is ast.Let:  # most statements: no dispatch
+                    for item in st.items:
+                        try:
+                            self.exec_let_item(item)
+                        except FormacError as e:
+                            raise self._at(e, item.pos) from None
+                else:
+                    self._exec(st)
         except FormacError as e:
             raise self._at(e, st.pos) from None
         except (_Return, KeyboardInterrupt):
@@ -543,6 +543,10 @@ class Interpreter(Resolver):
 
                 e.formac_where = (self.source, *line_col(self.src, st.pos))
             raise
+
+    def exec(self, st: ast.Statement) -> None:
+        """Execute one statement; errors are located at it if not already."""
+        self.exec_block((st,))
 
     def _exec(self, st: ast.Statement) -> None:
         match st:  # (a LET is run by exec itself; the commonest first)
@@ -640,13 +644,12 @@ class Interpreter(Resolver):
         step = 1 if st.step is None else self.pli_int(st.step, f"the step (BY) of DO {st.var}")
         if step == 0:
             raise self._at(FormacEvalError(f"DO {st.var}: BY 0 would loop forever"), st.step.pos)
-        pli, var, body, run_statement = self.pli, st.var, st.body, self.exec
+        pli, var, body, run_block = self.pli, st.var, st.body, self.exec_block
         v = start
         while (v <= stop) if step > 0 else (v >= stop):
             pli[var] = v
             self._step()
-            for s in body:
-                run_statement(s)
+            run_block(body)
             v = pli[var] + step
         pli[var] = v
 

@@ -54,20 +54,29 @@ EXPECTED = {"A": "6", "B": "Z", "C": "4*Z", "D": "1+S", "E": "Z", "F": "2*Z", "G
 
 
 class CheckedInterpreter(Interpreter):
-    """Checks after every statement that each kept entry of ``values_of`` is
-    what ``_lookup`` finds (a SAVEd name must have no entry: reading it
-    back is the long way's job)."""
+    """Checks after every LET item and every other statement that each kept
+    entry of ``values_of`` is what ``_lookup`` finds (a SAVEd name must have
+    no entry: reading it back is the long way's job)."""
 
     checks = 0
 
-    def exec(self, st):
+    def exec_let_item(self, item):
         try:
-            super().exec(st)
+            super().exec_let_item(item)
         finally:
-            for name, value in list(self.values_of.items()):
-                assert name not in self.saved, name
-                assert self._lookup(name) is value, (name, value)
-                CheckedInterpreter.checks += 1
+            self.check()
+
+    def _exec(self, st):
+        try:
+            super()._exec(st)
+        finally:
+            self.check()
+
+    def check(self):
+        for name, value in list(self.values_of.items()):
+            assert name not in self.saved, name
+            assert self._lookup(name) is value, (name, value)
+            CheckedInterpreter.checks += 1
 
 
 def run_checked(src: str, it: Interpreter | None = None) -> Interpreter:
