@@ -32,6 +32,7 @@ appear at the top level or directly inside the main procedure.
 
 from __future__ import annotations
 
+from formac.core.term import acyclic
 from formac.errors import FormacSyntaxError
 from formac.lang import ast
 from formac.lang.expr import Expr, parse_expr, subscripted_names
@@ -443,6 +444,11 @@ def parse_program(src: str, source: str | None = None, *,
     >>> [type(s).__name__ for s in p.body]
     ['Let', 'PrintOut']
     """
+    return _parse_program(src, source, allow_expr)
+
+
+@acyclic  # a parse makes thousands of objects that form no cycles: no collection
+def _parse_program(src: str, source: str | None, allow_expr: bool) -> ast.Program:
     ts = tokenize(src, source)
     ctx = _Ctx(ts, src, source, allow_expr)
     _, body, _ = parse_block(ctx, 0, _Block("top", None, 0, 0, False))
