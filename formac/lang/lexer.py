@@ -8,18 +8,39 @@ positions are reported the same way everywhere.
 from __future__ import annotations
 
 import re
-from typing import NamedTuple
 
 from formac.errors import FormacSyntaxError
 
 __all__ = ["Token", "line_col", "syntax_error", "tokenize"]
 
 
-class Token(NamedTuple):
-    kind: str  # NAME, INT, REAL, STR, OP, END
-    text: str
-    pos: int
-    value: object = None
+class Token:
+    """One token: ``kind`` (NAME, INT, REAL, STR, OP, END), its ``text``, the
+    offset ``pos`` where it starts, and the ``value`` of a number or string.
+    (A slots class: the parser reads these fields thousands of times, and a
+    slot is quicker to read than a named tuple's field.)"""
+
+    __slots__ = ("kind", "pos", "text", "value")
+
+    def __init__(self, kind: str, text: str, pos: int, value: object = None) -> None:
+        self.kind = kind
+        self.text = text
+        self.pos = pos
+        self.value = value
+
+    def __repr__(self) -> str:
+        return f"Token({self.kind!r}, {self.text!r}, {self.pos!r}, {self.value!r})"
+
+    def _fields(self) -> tuple:
+        return (self.kind, self.text, self.pos, self.value)
+
+    def __eq__(self, other) -> bool:
+        if type(other) is not Token:
+            return NotImplemented
+        return self._fields() == other._fields()
+
+    def __hash__(self) -> int:
+        return hash(self._fields())
 
 
 def line_col(src: str, pos: int) -> tuple[int, int]:
@@ -62,27 +83,35 @@ def tokenize(src: str, source: str | None = None) -> list[Token]:
     """Split ``src`` into tokens; comments ``/* ... */`` and blanks are dropped."""
     out: list[Token] = []
     append = out.append
-    new = tuple.__new__  # Token(...) without the NamedTuple constructor's extra call
+    new = object.__new__  # a Token made without a call of __init__ (the commonest ones)
     # (trailing blanks are left out: a match there would fail once per blank)
     for m in _TOKEN.finditer(src, 0, len(src.rstrip())):
         g = m.lastindex  # (a number is quicker to get than the group's name)
         if g == 1:
-            append(new(Token, ("NAME", m[g], m.start(g), None)))
+            t = new(Token)
+            t.kind = "NAME"
+            t.text = m[g]
+            t.pos = m.start(g)
+            t.value = None
+            append(t)
             continue
         if g == 2:
-            append(new(Token, ("OP", m[g], m.start(g), None)))
+            t = new(Token)
+            t.kind = "OP"
+            t.text = m[g]
+            t.pos = m.start(g)
+            t.value = None
+            append(t)
             continue
         if g == 3:  # a comment
             continue
         if g == 6:
             text = m[g]
-            append(new(Token, ("INT", text, m.start(g), int(text))))
+            append(Token("INT", text, m.start(g), int(text)))
             continue
         kind = m.lastgroup
         i = m.start(g)
-        if kind == "INT":
-            append(Token("INT", m[g], i, int(m[g])))
-        elif kind == "REAL":
+        if kind == "REAL":
             text = m[g]
             append(Token("REAL", text, i, float(text.replace("D", "E").replace("d", "e"))))
         elif kind == "STR":

@@ -108,3 +108,14 @@ def test_blanks_before_tokens_and_at_the_end():
     toks = tokenize("  A \n\t B" + " \n" * 100_000)
     assert [(t.kind, t.text, t.pos) for t in toks] == [
         ("NAME", "A", 2), ("NAME", "B", 7), ("END", "", 200_008)]
+
+
+def test_tokens_compare_and_hash_by_their_fields():
+    from formac.lang.lexer import Token
+
+    a, b = tokenize("X1 = 2;")[:2]
+    assert (a.kind, a.text, a.pos, a.value) == ("NAME", "X1", 0, None)
+    assert a == Token("NAME", "X1", 0) and hash(a) == hash(Token("NAME", "X1", 0))
+    assert a != Token("NAME", "X1", 1) and a != b and a != ("NAME", "X1", 0, None)
+    assert tokenize("X1 = 2;")[2] == Token("INT", "2", 5, 2)
+    assert repr(a) == "Token('NAME', 'X1', 0, None)"
