@@ -42,8 +42,10 @@ def number_text(v) -> str:
 def sym_text(name: str, idx: tuple) -> str:
     if not idx:
         return name
-    if len(idx) == 1:  # (the commonest: no generator to join)
+    if len(idx) == 1:  # (the commonest ones without a join)
         return f"{name}({idx[0]})"
+    if len(idx) == 2:
+        return f"{name}({idx[0]},{idx[1]})"
     return f"{name}({','.join(map(str, idx))})"
 
 
