@@ -210,11 +210,12 @@ def parse_expr(ts: list, i: int, src: str, source: str | None = None,
                 continue
             f.groups.append((f.items, f.literal))
             nxt = ts[i]
-            if f.kind == "group" and _is_op(nxt, "("):
+            nt = nxt.text if nxt.kind == "OP" else None  # (the operator after ')', if any)
+            if f.kind == "group" and nt == "(":
                 open_frame("group2", f.pos, f.name, f.groups)
                 i += 1
                 expect_operand = True
-            elif f.kind != "impl" and _is_op(nxt, ".") and _is_op(ts[i + 1], "("):
+            elif f.kind != "impl" and nt == "." and _is_op(ts[i + 1], "("):
                 open_frame("impl", f.pos, f.name, f.groups)
                 i += 2
                 expect_operand = True

@@ -98,7 +98,7 @@ def is_word(tok: Token, text: str) -> bool:
 def expect(ctx: _Ctx, i: int, text: str, after: str) -> int:
     """Skip the operator ``text`` at token ``i`` or fail saying what it follows."""
     tok = ctx.ts[i]
-    if not is_op(tok, text):
+    if tok.kind != "OP" or tok.text != text:  # (is_op without a call: the commonest check)
         if is_op(tok, ")"):
             raise ctx.error(tok.pos, f"unbalanced ')': expected '{text}' {after}")
         raise ctx.error(tok.pos, f"expected '{text}' {after}, found {found(tok)}")
