@@ -549,7 +549,7 @@ class Interpreter(Resolver):
         self.exec_block((st,))
 
     def _exec(self, st: ast.Statement) -> None:
-        match st:  # (a LET is run by exec itself; the commonest first)
+        match st:  # (a LET is run by exec_block itself; the commonest first)
             case ast.PutSkip():
                 n = 1 if st.count is None else self.pli_int(st.count, "the count of PUT SKIP")
                 if self.printer == "2d" and n > 1:

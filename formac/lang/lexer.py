@@ -87,17 +87,9 @@ def tokenize(src: str, source: str | None = None) -> list[Token]:
     # (trailing blanks are left out: a match there would fail once per blank)
     for m in _TOKEN.finditer(src, 0, len(src.rstrip())):
         g = m.lastindex  # (a number is quicker to get than the group's name)
-        if g == 1:
+        if g <= 2:  # a name or an operator
             t = new(Token)
-            t.kind = "NAME"
-            t.text = m[g]
-            t.pos = m.start(g)
-            t.value = None
-            append(t)
-            continue
-        if g == 2:
-            t = new(Token)
-            t.kind = "OP"
+            t.kind = "NAME" if g == 1 else "OP"
             t.text = m[g]
             t.pos = m.start(g)
             t.value = None
