@@ -48,3 +48,18 @@ def test_replace_args_takes_the_expression_and_pairs_in_one_list():
     assert args == [e, a, c, c, two]  # the caller's list is left as it was
     with pytest.raises(FormacEvalError, match="got 3 argument"):
         replace_args([e, a, c, c])
+
+
+@pytest.mark.parametrize("e, old, new, want", [
+    # two factors become one: their exponents add (worked by hand)
+    ("A*B", "A", "B", "B**2"),
+    ("A*B*C", "A", "B", "B**2*C"),
+    ("A*B**2*C", "C", "B", "A*B**3"),
+    ("A*B*C*D*E*F*G*H*K*L", "A", "L", "B*C*D*E*F*G*H*K*L**2"),  # (more than 8 factors)
+    # two summands become one: their coefficients add
+    ("A+B", "A", "B", "2*B"),
+    ("A*C+2*B*C+D", "A", "2*B", "4*B*C+D"),
+    ("A+B+C+D+E+F+G+H+K+L", "A", "L", "B+C+D+E+F+G+H+K+2*L"),
+])
+def test_children_that_become_equal_are_collected(e, old, new, want):
+    assert replace(parse(e), parse(old), parse(new)) is parse(want)
