@@ -700,7 +700,8 @@ def test_rebuilding_with_new_children_is_canonical(e, data):
     # the new children, by the fast paths of REPLACE and by the generic one,
     # is the term the constructors build from scratch
     nodes = postorder(e)
-    pool = [ZERO, A, B * C, A + B, 2 * A - 2 * B, num(3), fn("SIN", A), 3 * A * B,
+    # (the atoms themselves too: a child that becomes its sibling must merge with it)
+    pool = [ZERO, A, B, C, B * C, A + B, 2 * A - 2 * B, num(3), fn("SIN", A), 3 * A * B,
             num(Fraction(-2, 3)), Fraction(1, 2) * C, num(2.5), num(0.0), 1.5 * A]
     chosen = data.draw(st.lists(st.sampled_from(nodes), max_size=3, unique=True))
     memo = {n: data.draw(st.sampled_from(pool)) for n in chosen}
