@@ -11,6 +11,7 @@ until then: a run's file grows by what it SAVEs.
 
 from __future__ import annotations
 
+import errno
 import os
 import tempfile
 import weakref
@@ -48,7 +49,10 @@ class WorkFile:
         offset = self._size
         view = memoryview(data)
         while view:  # (a regular file takes it all at once, but write() may say less)
-            view = view[os.write(self._fd, view):]
+            n = os.write(self._fd, view)
+            if n == 0:  # pragma: no cover - a full disk raises ENOSPC instead
+                raise OSError(errno.ENOSPC, "SAVE's work file takes no more data", self.path)
+            view = view[n:]
         self._size += len(data)
         return offset, len(data)
 
