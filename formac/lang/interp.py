@@ -413,9 +413,8 @@ class Interpreter(Resolver):
         """The (subscripted) name a target denotes; its subscripts are evaluated."""
         if not t.subscripts:
             return self.name_term(t.name)
-        name = t.name
-        if name in CALLABLE_NAMES or name in self.procs or name in self.declared:
-            raise self._at(FormacEvalError(f"{name} is a function, not a variable"), t.pos)
+        if self.is_callable(t.name):
+            raise self._at(FormacEvalError(f"{t.name} is a function, not a variable"), t.pos)
         # (a compiled subscript is called directly, as run() would; one or two
         # subscripts without a list comprehension, a call of its own in 3.11)
         subs = t.subscripts
