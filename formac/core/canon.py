@@ -31,6 +31,7 @@ from math import gcd
 
 from formac.core import numbers
 from formac.core.functions import spec
+from formac.core.numbers import normalize as _norm
 from formac.core.term import (
     ADD,
     FN,
@@ -105,10 +106,6 @@ def as_term(x) -> Term:
     if isinstance(x, int | float | Fraction):
         return num(x)
     raise TypeError(f"cannot use {x!r} as a term")
-
-
-def _norm(c):
-    return c.numerator if type(c) is Fraction and c.denominator == 1 else c
 
 
 def coeff_rest(t: Term) -> tuple:

@@ -12,18 +12,14 @@ back into a canonical :class:`~formac.core.term.Term`, once, at the end.
 from __future__ import annotations
 
 from bisect import bisect_left
-from fractions import Fraction
 from itertools import pairwise
 
 from formac.core import canon
 from formac.core.graph import postorder
+from formac.core.numbers import normalize as _norm
 from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, make, term_cache
 
 __all__ = ["PolyContext", "poly_add_into", "poly_mul", "poly_pow"]
-
-
-def _norm(c):
-    return c.numerator if type(c) is Fraction and c.denominator == 1 else c
 
 
 def mono_mul(a: tuple, b: tuple) -> tuple:
