@@ -73,9 +73,10 @@ class WorkFile:
         self._finalizer = None
 
 
-def _pread(fd: int, size: int, offset: int) -> bytes:
-    """``size`` bytes of the file at ``offset`` (the position is not used)."""
-    if hasattr(os, "pread"):
-        return os.pread(fd, size, offset)
-    os.lseek(fd, offset, os.SEEK_SET)  # pragma: no cover - Windows has no pread
+def _seek_read(fd: int, size: int, offset: int) -> bytes:  # pragma: no cover - Windows
+    os.lseek(fd, offset, os.SEEK_SET)
     return os.read(fd, size)
+
+
+# ``size`` bytes of the file at ``offset``: os.pread where there is one (POSIX)
+_pread = getattr(os, "pread", _seek_read)
