@@ -75,7 +75,9 @@ class WorkFile:
 
 def _seek_read(fd: int, size: int, offset: int) -> bytes:  # pragma: no cover - Windows
     os.lseek(fd, offset, os.SEEK_SET)
-    return os.read(fd, size)
+    data = os.read(fd, size)
+    os.lseek(fd, 0, os.SEEK_END)  # back to the end, where the next append writes
+    return data
 
 
 # ``size`` bytes of the file at ``offset``: os.pread where there is one (POSIX)
