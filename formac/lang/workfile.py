@@ -73,7 +73,7 @@ class WorkFile:
         self._finalizer = None
 
 
-def _seek_read(fd: int, size: int, offset: int) -> bytes:  # pragma: no cover - Windows
+def _seek_read(fd: int, size: int, offset: int) -> bytes:  # (Windows has no os.pread)
     os.lseek(fd, offset, os.SEEK_SET)
     data = os.read(fd, size)
     os.lseek(fd, 0, os.SEEK_END)  # back to the end, where the next append writes

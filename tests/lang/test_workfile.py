@@ -54,3 +54,21 @@ def test_a_dropped_work_file_removes_itself():
     path = w.path
     del w
     assert not os.path.exists(path)
+
+
+def test_without_pread_appends_after_reads_still_go_to_the_end(monkeypatch):
+    # the fallback for systems without os.pread (Windows) moves the position to
+    # read; the places below are counted by hand, as in the test above
+    import formac.lang.workfile as workfile
+
+    monkeypatch.setattr(workfile, "_pread", workfile._seek_read)
+    w = WorkFile()
+    a = w.append("ONE\n")
+    assert w.read(a) == "ONE\n"
+    b = w.append("TWO\n")
+    assert w.read(a) == "ONE\n"
+    c = w.append("THREE\n")
+    assert (a, b, c) == ((0, 4), (4, 4), (8, 6))
+    with open(w.path, encoding="utf-8") as f:
+        assert f.read() == "ONE\nTWO\nTHREE\n"
+    w.close()
