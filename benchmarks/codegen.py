@@ -28,7 +28,6 @@ from __future__ import annotations
 import argparse
 import io
 import json
-import os
 import platform
 import re
 import sys
@@ -52,11 +51,8 @@ BATCH = 10_000
 
 
 def paper_file(name: str) -> Path:
-    for d in (os.environ.get("FORMAC_PAPER_DIR"), REPO.parent / "shared" / "paper",
-              "/work/shared/paper"):
-        if d and (Path(d) / name).is_file():
-            return Path(d) / name
-    raise SystemExit(f"{name} not found (set FORMAC_PAPER_DIR)")
+    """A file of the repository's ``examples/paper`` (Appendix A and B)."""
+    return REPO / "examples" / "paper" / name
 
 
 def appendix_b() -> list[tuple[str, str]]:

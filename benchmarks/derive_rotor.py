@@ -29,7 +29,6 @@ import gc
 import io
 import json
 import math
-import os
 import platform
 import random
 import statistics
@@ -49,11 +48,8 @@ from formac.lang.parser import parse_program  # noqa: E402
 
 
 def appendix_a_path() -> Path:
-    for d in (os.environ.get("FORMAC_PAPER_DIR"), REPO.parent / "shared" / "paper",
-              "/work/shared/paper"):
-        if d and (Path(d) / "appendix_a.formac").is_file():
-            return Path(d) / "appendix_a.formac"
-    raise SystemExit("appendix_a.formac not found (set FORMAC_PAPER_DIR)")
+    """The repository's transcription of the paper's Appendix A program."""
+    return REPO / "examples" / "paper" / "appendix_a.formac"
 
 
 # -- formac ---------------------------------------------------------------------------

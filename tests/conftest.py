@@ -1,4 +1,4 @@
-"""Shared test helpers: where the paper's files are."""
+"""Shared test helpers: the paper's files, and the rule for a missing tool."""
 
 from __future__ import annotations
 
@@ -8,25 +8,24 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parent.parent
+PAPER = REPO / "examples" / "paper"
 
 
 def paper_file(name: str) -> Path:
-    """A file of ``shared/paper`` (Appendix A/B transcriptions).
+    """A file of ``examples/paper`` (the transcriptions of the paper's Appendix
+    A program and Appendix B deck).  They are part of the repository, so a
+    missing one fails the test, in CI and everywhere else."""
+    path = PAPER / name
+    if not path.is_file():
+        pytest.fail(f"{path} is missing (the paper's files are part of the repository)")
+    return path
 
-    Looked for in ``$FORMAC_PAPER_DIR``, then ``<repo>/../shared/paper`` (where
-    CI puts it) and ``/work/shared/paper``.  Missing: the test fails in CI
-    (``CI=true``) and is skipped, with the reason, on a developer's machine.
-    """
-    candidates = []
-    if os.environ.get("FORMAC_PAPER_DIR"):
-        candidates.append(Path(os.environ["FORMAC_PAPER_DIR"]))
-    candidates += [REPO.parent / "shared" / "paper", Path("/work/shared/paper")]
-    for d in candidates:
-        if (d / name).is_file():
-            return d / name
-    msg = f"{name} not found in {', '.join(map(str, candidates))}"
+
+def unavailable(msg: str):
+    """A tool the test needs is missing: fail in CI (``CI=true``, where
+    ``.ci/run`` installs it), skip with the reason elsewhere."""
     if os.environ.get("CI") == "true":
-        pytest.fail(msg)
+        pytest.fail(f"CI=true but {msg}")
     pytest.skip(msg)
 
 

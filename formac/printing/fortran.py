@@ -1,6 +1,6 @@
 """PUNCH_F: FORTRAN statements on fixed-form cards, and whole subroutines.
 
-Card rules (``/work/shared/notes/formac.md`` section 2.6):
+Card rules (fixed-form FORTRAN, as on the paper's Appendix B deck):
 
 * columns 1-5 hold a statement label (never used here), column 1 ``C`` marks
   a comment;

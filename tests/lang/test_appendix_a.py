@@ -46,14 +46,7 @@ def values(session):
     return session[0].values()
 
 
-def _statements():
-    try:
-        return appendix_b_statements()
-    except BaseException:  # skipped (file missing): collect nothing, the fixture skips
-        return []
-
-
-STATEMENTS = _statements()
+STATEMENTS = appendix_b_statements()  # (a missing file fails the collection)
 
 
 def test_appendix_b_has_the_49_x_and_y2():

@@ -8,13 +8,12 @@ that ``F = T = 0`` implies (which exercise all seven rows of ``Y``, whereas the
 paper only prints ``Y(2)``).
 """
 
-import os
 import re
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from tests.conftest import paper_file
 from tests.rotor_example.newton_euler import (
     central_angular_momentum,
     kinetic_energy,
@@ -35,30 +34,13 @@ PAPER_PARAMS = {
 PAPER_U0 = np.array([0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0])
 
 
-def _appendix_b_path():
-    """Locate ``appendix_b.f``: $FORMAC_APPENDIX_B, ../shared beside the repo, /work/shared."""
-    repo = Path(__file__).resolve().parents[2]
-    candidates = [
-        os.environ.get("FORMAC_APPENDIX_B"),
-        repo.parent / "shared" / "paper" / "appendix_b.f",
-        "/work/shared/paper/appendix_b.f",
-    ]
-    for candidate in candidates:
-        if candidate and Path(candidate).is_file():
-            return Path(candidate)
-    return None
-
-
-APPENDIX_B = _appendix_b_path()
-needs_appendix = pytest.mark.skipif(APPENDIX_B is None, reason="appendix_b.f not found")
-
 _STATEMENT = re.compile(r"^\s+([XY])\((\d)(?:,(\d))?\)\s*=\s*(.+)$")
 
 
 def _read_appendix_b():
     """Return ``{('X', i, j) or ('Y', i, None): expression}`` from appendix_b.f."""
     statements = {}
-    for line in APPENDIX_B.read_text().splitlines():
+    for line in paper_file("appendix_b.f").read_text().splitlines():
         if not line.strip() or line[0] in "Cc*":
             continue
         match = _STATEMENT.match(line)
@@ -116,14 +98,12 @@ def _rel_err(a, b):
     return np.max(np.abs(np.asarray(a) - np.asarray(b))) / np.max(np.abs(b))
 
 
-@needs_appendix
 def test_appendix_b_has_all_statements():
     statements = _read_appendix_b()
     assert len(statements) == 50
     assert ("Y", 2, None) in statements
 
 
-@needs_appendix
 @pytest.mark.parametrize("seed", range(20))
 def test_x_matches_appendix_b(seed):
     rng = np.random.default_rng(seed)
@@ -135,7 +115,6 @@ def test_x_matches_appendix_b(seed):
     assert _rel_err(x_ne, x_paper) < 1e-12
 
 
-@needs_appendix
 @pytest.mark.parametrize("loads", [False, True])
 @pytest.mark.parametrize("seed", range(20))
 def test_y2_matches_appendix_b(seed, loads):
@@ -148,7 +127,6 @@ def test_y2_matches_appendix_b(seed, loads):
     assert abs(y_ne[1] - y2_paper) <= 1e-12 * max(1.0, abs(y2_paper))
 
 
-@needs_appendix
 def test_y2_load_term_is_minus_t2():
     rng = np.random.default_rng(7)
     params = _random_params(rng)
