@@ -1,8 +1,12 @@
-"""Shared test helpers: the paper's files, and the rule for a missing tool."""
+"""Shared test helpers: the paper's files, the rule for a missing tool, and
+runs in fresh processes with different hash seeds."""
 
 from __future__ import annotations
 
 import os
+import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -29,6 +33,15 @@ def unavailable(msg: str):
     pytest.skip(msg)
 
 
+def installed(program: str, without: str) -> str:
+    """The path of ``program`` on PATH, or :func:`unavailable` saying what is
+    not tested ``without`` it."""
+    path = shutil.which(program)
+    if path is None:
+        unavailable(f"{program} is not installed: {without}")
+    return path
+
+
 def appendix_b_statements() -> list[tuple[str, str]]:
     """``(lhs, rhs)`` text of every statement of appendix_b.f."""
     out = []
@@ -38,3 +51,32 @@ def appendix_b_statements() -> list[tuple[str, str]]:
         lhs, rhs = line.split("=", 1)
         out.append((lhs.strip(), rhs.strip()))
     return out
+
+
+def outputs_for_hash_seeds(code: str, seeds=range(4)) -> dict[int, bytes]:
+    """The standard output of ``python -c code`` run in a fresh process (in the
+    repository's folder, so it imports this checkout) for each
+    ``PYTHONHASHSEED`` of ``seeds``, side by side.  A run that fails, or prints
+    nothing, fails the test."""
+    procs = {}
+    for seed in seeds:
+        env = {**os.environ, "PYTHONHASHSEED": str(seed)}
+        procs[seed] = subprocess.Popen([sys.executable, "-c", code], env=env, cwd=REPO,
+                                       stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    outputs = {}
+    for seed, p in procs.items():
+        out, err = p.communicate(timeout=300)
+        assert p.returncode == 0, f"PYTHONHASHSEED={seed}: {err.decode()}"
+        assert out, f"PYTHONHASHSEED={seed} printed nothing"
+        outputs[seed] = out
+    return outputs
+
+
+def assert_same_for_every_hash_seed(code: str, seeds=range(4)) -> bytes:
+    """Run ``code`` as :func:`outputs_for_hash_seeds` does and check that every
+    process printed the same bytes; return them."""
+    outputs = outputs_for_hash_seeds(code, seeds)
+    first_seed, first = next(iter(outputs.items()))
+    for seed, out in outputs.items():
+        assert out == first, f"PYTHONHASHSEED={seed} printed differently from {first_seed}"
+    return first

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import shutil
 import stat
 import subprocess
 import sys
@@ -14,7 +13,7 @@ import pytest
 
 import formac
 from formac.cli import main
-from tests.conftest import appendix_b_statements, paper_file
+from tests.conftest import appendix_b_statements, installed, paper_file
 
 REPO = Path(__file__).resolve().parents[1]
 INVALID = REPO / "tests" / "data" / "scripts" / "invalid"
@@ -221,9 +220,9 @@ def test_repl_subprocess():
     assert proc.stderr == "<repl>:3:10: division by zero\n"
 
 
-@pytest.mark.skipif(shutil.which("formac") is None, reason="console script not installed")
-def test_console_script(capfd):
-    proc = subprocess.run(["formac", "run", str(VALID / "paper_examples.formac"), "--print",
+def test_console_script():
+    formac_script = installed("formac", "pip install -e . puts the console script on PATH")
+    proc = subprocess.run([formac_script, "run", str(VALID / "paper_examples.formac"), "--print",
                            "linear"], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0
     assert proc.stdout == (VALID / "paper_examples.linear").read_text()

@@ -13,14 +13,11 @@ and subscripted names.
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
 import textwrap
-from pathlib import Path
+
+from tests.conftest import assert_same_for_every_hash_seed
 
 SEEDS = range(6)
-REPO = Path(__file__).resolve().parent.parent
 
 WORKLOAD = textwrap.dedent("""
     import random
@@ -79,20 +76,6 @@ WORKLOAD = textwrap.dedent("""
 """)
 
 
-def _run(seed: int) -> subprocess.Popen:
-    env = {**os.environ, "PYTHONHASHSEED": str(seed)}
-    return subprocess.Popen([sys.executable, "-c", WORKLOAD], env=env, cwd=REPO,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-
-
 def test_output_is_the_same_for_every_hash_seed():
-    procs = {seed: _run(seed) for seed in SEEDS}
-    outputs = {}
-    for seed, p in procs.items():
-        out, err = p.communicate(timeout=120)
-        assert p.returncode == 0, err.decode()
-        outputs[seed] = out
-    first = outputs[SEEDS[0]]
+    first = assert_same_for_every_hash_seed(WORKLOAD, SEEDS)
     assert len(first.splitlines()) > 20
-    for seed in SEEDS:
-        assert outputs[seed] == first, f"PYTHONHASHSEED={seed} printed differently from 0"

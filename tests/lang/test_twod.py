@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 import formac
 from formac.lang.interp import run_script
 from formac.printing.twod import render
-from tests.conftest import paper_file
+from tests.conftest import assert_same_for_every_hash_seed, paper_file
 
 GOLDEN = Path(__file__).resolve().parents[1] / "data" / "scripts" / "golden"
 
@@ -182,9 +182,27 @@ def test_deep_terms_render_without_recursion():
     assert formac.parse(text) is nested
 
 
+_APPENDIX_2D = """
+import io
+from formac.lang.interp import run_script
+from formac.printing.twod import render
+from tests.conftest import paper_file
+it = run_script(paper_file("appendix_a.formac").read_text(), "appendix_a.formac",
+                printer="linear", out=io.StringIO())
+for width in (72, 40):
+    for k, v in it.values().items():
+        print("\\n".join(render(k, v, width=width)))
+"""
+
+
 def test_output_is_the_same_every_time(appendix_values):
-    first = [render(k, v) for k, v in appendix_values.items()]
-    assert first == [render(k, v) for k, v in appendix_values.items()]
+    # the layout of every Appendix A value at two widths, the same bytes in fresh
+    # processes whatever PYTHONHASHSEED, and the same as in this one
+    out = assert_same_for_every_hash_seed(_APPENDIX_2D).decode()
+    here = "".join("\n".join(render(k, v, width=width)) + "\n"
+                   for width in (72, 40) for k, v in appendix_values.items())
+    assert out == here
+    assert len(appendix_values) == 63
 
 
 _ATOMS = ["A", "B", "CQ", "X(1)", "R(2)", "SIN(A)", "COS(Q.(T))", "Q.(T)", "Q(1).(T)",

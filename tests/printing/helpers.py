@@ -4,15 +4,11 @@ the rounding-error scale used to compare floating-point results."""
 from __future__ import annotations
 
 import math
-import os
-import shutil
 from functools import lru_cache
-
-import pytest
 
 import formac
 from formac.core.graph import postorder
-from tests.conftest import appendix_b_statements
+from tests.conftest import appendix_b_statements, installed
 
 
 @lru_cache(maxsize=1)
@@ -31,13 +27,7 @@ def long_sum():
 def compiler(name: str) -> str:
     """Path of ``name`` (gfortran, gcc); fails in CI (``CI=true``), where .ci/run
     installs it, and skips with the reason elsewhere."""
-    path = shutil.which(name)
-    if path:
-        return path
-    msg = f"{name} is not installed (apt-get install {name}); the generated code is not compiled"
-    if os.environ.get("CI") == "true":
-        pytest.fail(f"CI=true but {msg}")
-    pytest.skip(msg)
+    return installed(name, f"apt-get install {name}; the generated code is not compiled")
 
 
 def magnitude(t, values) -> float:

@@ -1,7 +1,9 @@
 """The generated code really compiles and computes what the numpy code does.
 
 The deck is Appendix B (49 X(J,K) and Y(2)) plus two statements long enough to
-be split (W, a 330-term sum; V = MR*W).  gfortran compiles it as a SUBROUTINE
+be split (W, a 330-term sum; V = MR*W) and one with rational coefficients (P,
+which is also checked against the formula computed here by hand, so ``1/3``
+written as an integer division, 0, would fail).  gfortran compiles it as a SUBROUTINE
 with a generated driver program, single precision with ``-std=legacy`` and
 double with ``-std=f2008``; gcc compiles the C function, called through
 ctypes.  Both are run at random states and compared with the numpy printer's
@@ -34,8 +36,26 @@ from tests.printing.helpers import (
 STATES = 3
 
 
+RATIONAL = "MR/3+2*B(1)**2/7-B(2)*R(3)/(3*MR)+(B(3)+R(1))**2/5"
+
+
 def deck():
-    return [*rotor_assignments(), ("W", long_sum()), ("V", parse("MR") * long_sum())]
+    return [*rotor_assignments(), ("W", long_sum()), ("V", parse("MR") * long_sum()),
+            ("P", parse(RATIONAL))]
+
+
+def rational_by_hand(vals) -> float:
+    """P of the deck, computed in Python floats from its formula (not by formac)."""
+    def v(text):
+        return vals[parse(text)]
+
+    mr, b1, b2, b3, r1, r3 = (v(x) for x in ("MR", "B(1)", "B(2)", "B(3)", "R(1)", "R(3)"))
+    return mr / 3 + 2 * b1**2 / 7 - b2 * r3 / (3 * mr) + (b3 + r1) ** 2 / 5
+
+
+def check_rational(got: float, vals, rtol: float) -> None:
+    want = rational_by_hand(vals)
+    assert abs(got - want) <= rtol * max(1.0, abs(want)), f"P = {got}, by hand {want}"
 
 
 def states(variables):
@@ -129,6 +149,7 @@ def test_gfortran_compiles_and_agrees(tmp_path, double, cse):
             t = order[k * per_state + i]
             value, scale = want[t]
             assert_close(float(out[k * per_state + i]), value, scale, rtol, f"state {k}: {t}")
+        check_rational(float(out[k * per_state + order.index(parse("P"))]), vals, 10 * rtol)
 
 
 @pytest.mark.parametrize("cse", [False, True], ids=["plain", "cse"])
@@ -142,6 +163,7 @@ def test_c_compiles_and_agrees(tmp_path, cse):
     lib = ctypes.CDLL(str(tmp_path / "librotor.so"))
     variables = cse_mod.plan(deck(), Namer("c")).variables
     for vals in states(variables):
+        checked = False
         args, outs = [], []
         for v in variables:
             if v.dims:
@@ -167,3 +189,7 @@ def test_c_compiles_and_agrees(tmp_path, cse):
                 got = a[tuple(i - 1 for i in idx)] if idx else a[0]
                 value, scale = want[t]
                 assert_close(float(got), value, scale, 1e-12, f"C {t}")
+                if t is parse("P"):
+                    check_rational(float(got), vals, 1e-12)
+                    checked = True
+        assert checked

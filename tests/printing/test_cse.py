@@ -12,6 +12,7 @@ from formac.printing import cse, fortran, numpy_code, pli
 from formac.printing.fortran import dialect
 from formac.printing.infix import Renderer
 from formac.printing.names import Namer
+from tests.conftest import assert_same_for_every_hash_seed
 from tests.printing.helpers import rotor_assignments
 
 
@@ -89,11 +90,25 @@ def test_counts_agree_across_languages():
                 assert w in flat
 
 
+_ROTOR_ROUTINES = """
+from formac.printing import fortran, numpy_code
+from tests.conftest import assert_same_for_every_hash_seed
+from tests.printing.helpers import rotor_assignments
+deck = list(rotor_assignments())
+print(fortran.subroutine(deck, double=True, cse=True))
+print(numpy_code.function_source(deck, cse=True))
+"""
+
+
 def test_deterministic():
+    # the temporaries of the Appendix B deck, named and ordered the same in fresh
+    # processes whatever PYTHONHASHSEED, and the same as in this one
+    out = assert_same_for_every_hash_seed(_ROTOR_ROUTINES).decode()
     deck = list(rotor_assignments())
-    assert _rotor_fortran(True) == _rotor_fortran(True)
-    assert numpy_code.function_source(deck, cse=True) == numpy_code.function_source(deck,
-                                                                                     cse=True)
+    here = (fortran.subroutine(deck, double=True, cse=True) + "\n"
+            + numpy_code.function_source(deck, cse=True) + "\n")
+    assert out == here
+    assert "      T1 = " in out and out.count(" = ") > 100
 
 
 def test_derivative_kernels_stay_atomic():

@@ -189,17 +189,16 @@ def test_load_scene_finds_shipped_scenes_by_name():
 
 
 def test_the_deck_of_every_effect_compiles(tmp_path):
-    import shutil
-
-    if shutil.which("gfortran") is None:
-        pytest.skip("gfortran is not installed")
     from rotor_example.model import load_model
+    from tests.conftest import installed
+
+    gfortran = installed("gfortran", "the generated decks are not compiled")
 
     every = ("external_force", "external_torque", "hinge_motor", "hinge_friction",
              "hinge_spring", "gravity_gradient")
     for effects in (every, ("rotor_locked", "gravity_gradient")):
         m = load_model(effects, scene=True)
         out = tmp_path / f"{len(effects)}.o"
-        proc = subprocess.run(["gfortran", "-c", "-std=legacy", str(m.folder / "rotor.f"), "-o",
+        proc = subprocess.run([gfortran, "-c", "-std=legacy", str(m.folder / "rotor.f"), "-o",
                                str(out)], capture_output=True, text=True, timeout=120)
         assert proc.returncode == 0, proc.stderr
