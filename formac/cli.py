@@ -2,18 +2,23 @@
 
 ::
 
-    formac run FILE.formac [--print 2d|linear] [--width N] [--punch DECK]
-                           [--output FILE] [--trace] [--max-steps N] [--debug]
+    formac run FILE.formac [--print 2d|linear|latex] [--width N] [--trace]
+                           [--punch DECK] [--output FILE] [--max-steps N]
     formac check FILE.formac          parse only
-    formac emit FILE.formac --lang f77|f77d|pli|plid|c|numpy [--cse] [-o OUT]
-                                      the PUNCH_F'd values as one routine
-    formac repl [--print 2d|linear] [--width N] [--trace] [--debug]
+    formac emit FILE.formac --lang f77|f77d|pli|plid|c|numpy|latex [--cse]
+                [--name NAME] [-o OUT]  the PUNCH_F'd values as one routine
+    formac repl [--print 2d|linear|latex] [--width N] [--trace]
+    formac --version
 
-Every error is one line ``FILE:LINE:COLUMN: message`` on stderr and exit
-status 2; a Python traceback is shown only with ``--debug``.  Files named by
-``--punch`` and ``--output`` are written only when the whole script has run,
-through a temporary file and a rename, so a script that fails midway never
-replaces an earlier good file.
+``--debug`` (before or after the command) shows Python tracebacks.  Every
+error is ``FILE:LINE:COLUMN: message`` on stderr, then the source line with a
+caret under the column (and, for an error inside an F_PROCEDURE, each call
+that led there), with exit status 2; a Python traceback is shown only with
+``--debug``.  Ctrl-C stops with status 130, without a traceback.  The deck of
+``--punch`` is written only when the whole script has run; the file of
+``--output`` gets what was printed, also when a later statement fails (the
+message says where the script stopped).  Both are written through a temporary
+file and a rename, so a half-written file never replaces an earlier one.
 """
 
 from __future__ import annotations
@@ -26,7 +31,7 @@ import traceback
 
 from formac.errors import FormacError
 
-__all__ = ["main", "write_atomically"]
+__all__ = ["main", "routine_name", "write_atomically"]
 
 EXIT_OK = 0
 EXIT_ERROR = 2
@@ -77,44 +82,87 @@ def _positive(text: str) -> int:
     return n
 
 
+def _lang_help() -> str:
+    from formac.printing.emit import LANGUAGES
+
+    return "; ".join(f"{key}: {lang.description}" for key, lang in LANGUAGES.items())
+
+
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="formac", description="Run FORMAC (PL/I-FORMAC subset) "
-                                "scripts: the symbolic derivation of Levinson (1977).")
+    from formac import __version__
+    from formac.lang.interp import PRINTERS
+
+    debug = argparse.ArgumentParser(add_help=False)
+    debug.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                       help="show Python tracebacks (before or after the command)")
+    p = argparse.ArgumentParser(prog="formac", parents=[debug],
+                                description="Run FORMAC (PL/I-FORMAC subset) scripts: the "
+                                "symbolic derivation of Levinson (1977).")
+    p.add_argument("--version", action="version", version=f"formac {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
 
     def printing(q):
-        q.add_argument("--print", dest="printer", choices=("2d", "linear"), default="2d",
-                       help="PRINT_OUT style: the paper's 2-D layout (default) or one "
-                            "re-readable line per value")
-        q.add_argument("--width", type=_width, default=72, help="2-D line width (default 72)")
-        q.add_argument("--trace", action="store_true", help="print every LET as it runs")
-        q.add_argument("--debug", action="store_true", help="show Python tracebacks")
+        q.add_argument("--print", dest="printer", choices=PRINTERS, default="2d",
+                       help="how PRINT_OUT shows values: 2d, the paper's layout with raised "
+                            "exponents (default); linear, one line per value that formac "
+                            "reads back; latex, one align* display per value")
+        q.add_argument("--width", type=_width, default=72,
+                       help="line width in characters of the 2d layout, of LaTeX displays "
+                            "and of --trace (default 72)")
+        q.add_argument("--trace", action="store_true",
+                       help="step by step: before each value a statement assigns, print "
+                            "FILE:LINE and the statement's text, then the value in the "
+                            "--print style; also DO passes, DIFF rules, SAVE and ATOMIZE")
 
-    r = sub.add_parser("run", help="run a script")
+    r = sub.add_parser("run", parents=[debug], help="run a script")
     r.add_argument("file")
     printing(r)
     r.add_argument("--punch", metavar="DECK", help="write the PUNCH_F cards to DECK")
     r.add_argument("--output", "-o", metavar="FILE",
-                   help="write the printed output to FILE instead of stdout")
+                   help="write the printed output to FILE instead of stdout (what was "
+                        "printed before an error too)")
     r.add_argument("--max-steps", type=_positive, metavar="N",
                    help="stop after N statements and loop iterations")
 
-    c = sub.add_parser("check", help="parse a script without running it")
+    c = sub.add_parser("check", parents=[debug], help="parse a script without running it")
     c.add_argument("file")
-    c.add_argument("--debug", action="store_true", help="show Python tracebacks")
 
-    q = sub.add_parser("repl", help="type statements one at a time")
+    q = sub.add_parser("repl", parents=[debug], help="type statements one at a time "
+                                                     "(help inside lists what it does)")
     printing(q)
 
-    e = sub.add_parser("emit", help="run a script and write its PUNCH_F'd values as one "
-                                    "routine in another language")
+    e = sub.add_parser("emit", parents=[debug],
+                       help="run a script and write its PUNCH_F'd values as one routine in "
+                            "another language")
     e.add_argument("file")
-    e.add_argument("--lang", required=True, choices=("f77", "f77d", "pli", "plid", "c", "numpy"))
+    e.add_argument("--lang", required=True, choices=_languages(), help=_lang_help())
     e.add_argument("--cse", action="store_true", help="shared subexpressions as temporaries")
-    e.add_argument("--name", help="the routine's name (default ROTOR / rotor)")
+    e.add_argument("--name", help="the routine's name (default: the script's file name, "
+                                  "rotor for rotor.formac)")
     e.add_argument("-o", "--output", metavar="OUT", help="write to OUT instead of stdout")
-    e.add_argument("--debug", action="store_true", help="show Python tracebacks")
     return p
+
+
+def _languages() -> tuple:
+    from formac.printing.emit import LANGUAGES
+
+    return tuple(LANGUAGES)
+
+
+def routine_name(path: str) -> str:
+    """The default routine name for the script ``path``: its file name without
+    the extension, with every character that is not a letter, digit or ``_``
+    made ``_`` (``R`` in front if it does not start with a letter), at most 31
+    characters.
+
+    >>> routine_name("rotor_example/rotor.formac"), routine_name("2-body.formac")
+    ('rotor', 'R2_body')
+    """
+    stem = os.path.splitext(os.path.basename(path))[0]
+    name = "".join(ch if ch.isascii() and (ch.isalnum() or ch == "_") else "_" for ch in stem)
+    if not name[:1].isalpha():
+        name = "R" + name
+    return name[:31]
 
 
 def _read_script(path: str) -> str:
@@ -146,7 +194,7 @@ def _report(err: BaseException, path: str, debug: bool) -> int:
     if debug:
         traceback.print_exception(err)
     if isinstance(err, FormacError):
-        text = str(err) if err.line is not None else f"{path}:1:1: {err.msg}"
+        text = err.report() if err.line is not None else f"{path}:1:1: {err.msg}"
     else:
         src, line, col = getattr(err, "formac_where", (path, 1, 1))
         text = f"{src or path}:{line}:{col}: internal error: {type(err).__name__}: {err}"
@@ -175,30 +223,55 @@ def _cmd_run(args) -> int:
     interp = Interpreter(printer=args.printer, width=args.width, out=out, trace=args.trace,
                          max_steps=args.max_steps, make_cards=bool(args.punch),
                          keep_outputs=False)
+    status = EXIT_OK
+    started = False  # the script parsed and started: --output gets what it printed
+    stopped = None  # where it stopped early, if it did
     try:
         program = parse_program(_read_script(args.file), args.file)
-        interp.run(program)
+        started = True
+        try:
+            interp.run(program)
+        except KeyboardInterrupt:
+            stopped = "was interrupted"
+            raise
+        except Exception as e:
+            stopped = _stop_place(e, args.file)
+            raise
         if args.punch:
             if interp.punched and _statement_cards() is None:
                 raise FormacError("--punch: the FORTRAN printer (formac.printing.fortran) is "
                                   "not available", source=args.file, line=1, column=1)
             _write(args.punch, "".join(card + "\n" for card in interp.cards), args.file)
-        if args.output:
-            _write(args.output, out.getvalue(), args.file)
     except KeyboardInterrupt:
         print(f"{args.file}: interrupted", file=sys.stderr)
-        return 130
+        status = 130
     except BrokenPipeError:  # the reader (| head) went away: stop quietly
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 1
     except Exception as e:
-        return _report(e, args.file, args.debug)
+        status = _report(e, args.file, args.debug)
     finally:
         interp.close()
         if not args.output:
             sys.stdout.flush()
-    return EXIT_OK
+    if args.output and started:
+        try:
+            _write(args.output, out.getvalue(), args.file)
+        except FormacError as e:
+            return _report(e, args.file, args.debug)
+        if stopped is not None:
+            print(f"{args.output}: the output printed before the script {stopped}",
+                  file=sys.stderr)
+    return status
+
+
+def _stop_place(err: BaseException, path: str) -> str:
+    """Where a failed run stopped: ``stopped at FILE:LINE:COLUMN``."""
+    if isinstance(err, FormacError) and err.line is not None:
+        return f"stopped at {err.source or path}:{err.line}:{err.column}"
+    src, line, col = getattr(err, "formac_where", (path, 1, 1))
+    return f"stopped at {src or path}:{line}:{col}"
 
 
 def _cmd_emit(args) -> int:
@@ -215,7 +288,8 @@ def _cmd_emit(args) -> int:
         if not interp.punched:
             raise FormacError("the script punches nothing (no PUNCH_F): nothing to emit",
                               source=args.file, line=1, column=1)
-        text = emit(args.lang, interp.punched, cse=args.cse, name=args.name)
+        text = emit(args.lang, interp.punched, cse=args.cse,
+                    name=args.name or routine_name(args.file))
         if args.output:
             _write(args.output, text, args.file)
         else:
@@ -232,17 +306,22 @@ def _cmd_repl(args) -> int:
     from formac.lang.repl import repl
 
     interp = Interpreter(printer=args.printer, width=args.width, out=sys.stdout,
-                         trace=args.trace, echo=True)
+                         trace=args.trace, echo=True, show_cards=True)
     return repl(interp, debug=args.debug)
 
 
 def main(argv=None) -> int:
     """Entry point of the ``formac`` command; returns the exit status."""
-    args = _parser().parse_args(argv)
-    if args.command == "run":
-        return _cmd_run(args)
-    if args.command == "check":
-        return _cmd_check(args)
-    if args.command == "emit":
-        return _cmd_emit(args)
-    return _cmd_repl(args)
+    try:
+        args = _parser().parse_args(argv)
+        args.debug = getattr(args, "debug", False)
+        if args.command == "run":
+            return _cmd_run(args)
+        if args.command == "check":
+            return _cmd_check(args)
+        if args.command == "emit":
+            return _cmd_emit(args)
+        return _cmd_repl(args)
+    except KeyboardInterrupt:
+        print("formac: interrupted", file=sys.stderr)
+        return 130

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import stat
 import subprocess
 import sys
@@ -80,19 +81,34 @@ def test_check_parses_only(appendix_a, capsys):
     assert main(["check", str(INVALID / "division_by_zero.formac")]) == 0
 
 
+def expected_report(path: Path) -> str:
+    """What the command line prints for the invalid script ``path``: each
+    ``FILE:LINE:COLUMN: ...`` line of its ``.err`` file (positions counted by
+    hand), each followed by that line of the script and a caret under the
+    column, built here from the script itself."""
+    script = path.read_text().split("\n")
+    out = []
+    for entry in path.with_suffix(".err").read_text().splitlines():
+        line, column = (int(x) for x in re.match(r"[^:]+:(\d+):(\d+): ", entry).groups())
+        text = script[line - 1]
+        assert "\t" not in text
+        out += [entry, "    " + text, "    " + " " * (column - 1) + "^"]
+    return "\n".join(out) + "\n"
+
+
 @pytest.mark.parametrize("path", sorted(INVALID.glob("*.formac")), ids=lambda p: p.stem)
-def test_every_invalid_script_gives_one_line_and_status_2(path, capsys, monkeypatch):
+def test_every_invalid_script_gives_its_located_message_and_status_2(path, capsys, monkeypatch):
     monkeypatch.chdir(INVALID)
     assert main(["run", path.name]) == 2
     err = capsys.readouterr().err
-    assert err == path.with_suffix(".err").read_text()
+    assert err == expected_report(path)
     assert "Traceback" not in err
 
 
 def test_syntax_errors_through_check(capsys, monkeypatch):
     monkeypatch.chdir(INVALID)
     assert main(["check", "do_without_end.formac"]) == 2
-    assert capsys.readouterr().err == (INVALID / "do_without_end.err").read_text()
+    assert capsys.readouterr().err == expected_report(INVALID / "do_without_end.formac")
 
 
 def test_file_not_found(capsys, tmp_path):
@@ -103,14 +119,17 @@ def test_file_not_found(capsys, tmp_path):
 
 
 def test_subprocess_error_has_no_traceback_unless_debug():
-    proc = _python("run", str(INVALID / "division_by_zero.formac"))
+    path = INVALID / "division_by_zero.formac"
+    proc = _python("run", str(path))
     assert proc.returncode == 2
-    assert proc.stderr.strip().endswith("division_by_zero.formac:2:10: division by zero")
-    assert len(proc.stderr.splitlines()) == 1
-    proc = _python("run", str(INVALID / "division_by_zero.formac"), "--debug")
-    assert proc.returncode == 2
-    assert "Traceback" in proc.stderr
-    assert proc.stderr.splitlines()[-1].endswith("division_by_zero.formac:2:10: division by zero")
+    assert proc.stderr.splitlines()[0] == f"{path}:2:10: division by zero"
+    assert len(proc.stderr.splitlines()) == 3  # the message, the line, the caret
+    for debug_first in (False, True):  # --debug before or after the command
+        args = ["--debug", "run", str(path)] if debug_first else ["run", str(path), "--debug"]
+        proc = _python(*args)
+        assert proc.returncode == 2
+        assert "Traceback" in proc.stderr
+        assert proc.stderr.splitlines()[-3] == f"{path}:2:10: division by zero"
 
 
 def test_internal_error_is_one_located_line(tmp_path, capsys, monkeypatch):
@@ -145,7 +164,8 @@ def _leftovers(folder: Path) -> list:
     return [p.name for p in folder.iterdir() if p.name.startswith(".formac-")]
 
 
-def test_failed_run_keeps_the_earlier_deck_and_output(tmp_path, monkeypatch, capsys):
+def test_failed_run_keeps_the_earlier_deck_and_writes_what_was_printed(tmp_path, monkeypatch,
+                                                                       capsys):
     _fake_fortran(monkeypatch)
     deck, out = tmp_path / "deck.f", tmp_path / "out.txt"
     deck.write_text("GOOD DECK\n")
@@ -153,10 +173,20 @@ def test_failed_run_keeps_the_earlier_deck_and_output(tmp_path, monkeypatch, cap
     script = tmp_path / "bad.formac"
     script.write_text("LET(X(1,1) = A); PUNCH_F(X(1,1)); PRINT_OUT(X(1,1));\nLET(B = 1/0);\n")
     assert main(["run", str(script), "--punch", str(deck), "--output", str(out)]) == 2
-    assert capsys.readouterr().err == f"{script}:2:10: division by zero\n"
-    assert deck.read_text() == "GOOD DECK\n"
-    assert out.read_text() == "GOOD OUTPUT\n"
+    assert capsys.readouterr().err == (
+        f"{script}:2:10: division by zero\n"
+        "    LET(B = 1/0);\n"
+        "             ^\n"
+        f"{out}: the output printed before the script stopped at {script}:2:10\n")
+    assert deck.read_text() == "GOOD DECK\n"  # a deck is written only by a whole run
+    assert out.read_text() == "X(1,1) = A\n"  # what was printed before the error
     assert _leftovers(tmp_path) == []
+    # a script that does not parse runs nothing and writes nothing
+    out.write_text("GOOD OUTPUT\n")
+    script.write_text("PRINT_OUT(A);\nLET(B = );\n")
+    assert main(["run", str(script), "-o", str(out)]) == 2
+    assert capsys.readouterr().err.startswith(f"{script}:2:9: expected an expression")
+    assert out.read_text() == "GOOD OUTPUT\n"
     script.write_text("LET(X(1,1) = A); PUNCH_F(X(1,1)); PRINT_OUT(X(1,1));\n")
     assert main(["run", str(script), "--punch", str(deck), "-o", str(out), "--print",
                  "linear"]) == 0
@@ -200,11 +230,42 @@ def test_bad_width_is_a_usage_error(capsys):
 
 
 def test_trace(appendix_a, capsys):
-    assert main(["run", appendix_a, "--trace", "--print", "linear"]) == 0
+    assert main(["run", appendix_a, "--trace", "--print", "linear", "--width", "100"]) == 0
     out = capsys.readouterr().out
-    assert f"{appendix_a}:23: P1(1) = 2\n" in out
-    assert f"{appendix_a}:30: DIFF(U(4)) = CHAIN(UD(4))\n" in out
-    assert f"{appendix_a}:36: OB(2) = U(2).(T)\n" in out
+    # each LET item's text (line 23 of the script), then its value
+    assert out.startswith("appendix_a.formac:23: P1(1)=2\nP1(1) = 2\n"
+                          "appendix_a.formac:23: P1(2)=3\nP1(2) = 3\n")
+    # DO passes (the import LET(J="J") adds nothing to them) and DIFF rules
+    assert ("appendix_a.formac:29: DO J = 4\n"
+            "appendix_a.formac:30: DIFF(U(4)) = CHAIN(UD(4))\n"
+            "appendix_a.formac:29: DO J = 5\n") in out
+    # a statement over two lines, its blanks squeezed, then the value of each pass
+    assert ("appendix_a.formac:40: DO J = 2\n"
+            "appendix_a.formac:41: ALR(J)=DERIV(OR(J),T)+OB(P1(J))*OR(P2(J)) "
+            "-OB(P2(J))*OR(P1(J))\n"
+            "ALR(2) = UD(2)-U(1)(0).(T)*U(3)(0).(T)+U(3)(0).(T)*(U(1)(0).(T)+U(4)(0).(T))\n"
+            ) in out
+    assert "appendix_a.formac:100: ATOMIZE ALR(1)\n" in out
+    assert "appendix_a.formac:116: SAVE E(1)\n" in out
+    # X(1,1) is assigned three times (lines 125-127), printed, then punched (which
+    # the trace shows): the last value assigned is the one printed and punched,
+    # and the one on Appendix B's deck
+    values = [line for line in out.splitlines() if line.startswith("X(1,1) = ")]
+    assert len(values) == 5 and values[2] == values[3] == values[4]
+    assert "appendix_a.formac:129: PUNCH_F X(J,K)\n" + values[4] + "\n" in out
+    assert formac.parse(values[4].split(" = ")[1]) is formac.parse(
+        dict(appendix_b_statements())["X(1,1)"])
+
+
+def test_trace_in_2d_keeps_to_the_width(appendix_a, capsys):
+    assert main(["run", appendix_a, "--trace", "--width", "40"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert max(len(line) for line in lines) <= 40
+    at = lines.index("appendix_a.formac:41: ALR(J)=")  # the text, wrapped after operators
+    assert lines[at:at + 4] == ["appendix_a.formac:41: ALR(J)=",
+                                "    DERIV(OR(J),T)+OB(P1(J))*OR(P2(J)) -",
+                                "    OB(P2(J))*OR(P1(J))",
+                                "ALR(1) = UD(1) + UD(4)"]
 
 
 def test_max_steps(appendix_a, capsys):
@@ -215,9 +276,12 @@ def test_max_steps(appendix_a, capsys):
 def test_repl_subprocess():
     proc = _python("repl", "--print", "linear",
                    input_text="LET(A = (X+1)**2);\nEXPAND(A);\nLET(B = 1/0);\nquit\n")
-    assert proc.returncode == 0
+    assert proc.returncode == 2  # piped input with an error
     assert proc.stdout == "A = (1+X)**2\n1+2*X+X**2\n"
-    assert proc.stderr == "<repl>:3:10: division by zero\n"
+    assert proc.stderr == "<repl>:3:10: division by zero\n    LET(B = 1/0);\n             ^\n"
+    proc = _python("repl", input_text="LET(A = 1);\nPUNCH_F(A);\n")
+    assert proc.returncode == 0
+    assert proc.stdout == "A = 1\n      A = 1\n"  # the PUNCH_F card is shown
 
 
 def test_console_script():
@@ -240,8 +304,8 @@ def test_emit_writes_a_routine_for_the_punched_values(tmp_path):
     assert r.returncode == 0, r.stderr
     ns: dict = {}
     exec(out.read_text(), ns)
-    # (2+3)**2 * 7 = 175
-    assert ns["rotor"](2.0, 3.0, 7.0) == (175.0,)
+    # (2+3)**2 * 7 = 175, by the routine named after the script
+    assert ns["s"](2.0, 3.0, 7.0) == (175.0,)
     r = sp.run([_sys.executable, "-m", "formac", "emit", str(script), "--lang", "cobol"],
                capture_output=True, text=True)
     assert r.returncode == 2

@@ -5,7 +5,8 @@ import importlib
 
 import pytest
 
-MODULES = ["formac", "formac.ops.expand", "formac.ops.replace", "formac.printing.emit"]
+MODULES = ["formac", "formac.ops.expand", "formac.ops.replace", "formac.printing.emit",
+           "formac.printing.latex", "formac.errors", "formac.cli"]
 
 
 @pytest.mark.parametrize("name", MODULES)

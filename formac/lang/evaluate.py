@@ -17,7 +17,7 @@ from formac.core.term import NUM, SYM, Term
 from formac.errors import FormacError, FormacEvalError
 from formac.lang.closures import compile_expr
 from formac.lang.expr import Expr
-from formac.lang.lexer import line_col
+from formac.lang.lexer import line_at, line_col
 from formac.ops import (
     ChainRules,
     coeff,
@@ -227,7 +227,7 @@ class Resolver:
         if err.line is not None:
             return err
         line, col = line_col(self.src, pos)
-        return err.located(self.source, line, col)
+        return err.located(self.source, line, col, line_at(self.src, pos))
 
 
 class _Chain(list):

@@ -22,9 +22,17 @@ It owns a session's state:
   them; ``punched`` holds the PUNCH_F ones and ``cards`` their FORTRAN cards.
 
 Output: PRINT_OUT writes ``NAME = value`` (the value alone for an
-expression; ``NAME =`` for an ATOMIZEd name, the paper's "null string").
+expression; ``NAME =`` for an ATOMIZEd name, the paper's "null string"), in
+the 2-D layout, on one line, or as a LaTeX ``align*`` display.
 ``PUT SKIP(n)`` leaves ``n - 1`` blank lines in the 2-D style and nothing in
-the linear one, which stays one line per value.
+the linear and LaTeX ones.
+
+Trace (``trace=True``, ``formac run --trace``): before each value a statement
+assigns, a line ``FILE:LINE: text`` gives the statement's text (blanks and
+line breaks squeezed to one blank, cut to the width), then the value is shown
+as PRINT_OUT would show it; DO passes (``DO J = 2``), DIFF rules, SAVE,
+ATOMIZE and PUNCH_F are traced too.  With the LaTeX printer the text lines are
+LaTeX comments (``% ...``), so the output still compiles.
 
 Errors are :class:`~formac.errors.FormacError` located at the expression or
 statement that caused them (``FILE:LINE:COLUMN: message``).
@@ -32,6 +40,9 @@ statement that caused them (``FILE:LINE:COLUMN: message``).
 
 from __future__ import annotations
 
+import bisect
+import difflib
+import os
 import sys
 import weakref
 
@@ -47,8 +58,9 @@ from formac.lang.workfile import WorkFile
 from formac.ops.deriv import ChainRules
 from formac.printing.linear import linear
 
-__all__ = ["MAX_CALL_DEPTH", "MAX_SUBSCRIPT", "Interpreter", "run_script"]
+__all__ = ["MAX_CALL_DEPTH", "MAX_SUBSCRIPT", "PRINTERS", "Interpreter", "run_script"]
 
+PRINTERS = ("2d", "linear", "latex")  # the PRINT_OUT styles
 MAX_SUBSCRIPT = 32767  # PL/I FIXED BINARY(15): the largest subscript
 MAX_CALL_DEPTH = 20  # F_PROCEDURE calls nested deeper than this are an error
 
@@ -130,21 +142,26 @@ class Interpreter(Resolver):
 
     Parameters
     ----------
-    printer : {"2d", "linear"}
-        How PRINT_OUT shows values: the paper's 2-D style or one re-readable
-        line per value.
+    printer : {"2d", "linear", "latex"}
+        How PRINT_OUT shows values: the paper's 2-D style, one re-readable
+        line per value, or a LaTeX display per value.
     width : int
-        Line width of the 2-D printer.
+        Line width of the 2-D and LaTeX printers, and of the trace.
     out : file-like, optional
         Where PRINT_OUT, PUT SKIP and --trace write (default ``sys.stdout``).
     trace : bool
-        Print every LET item as it is executed, with its result.
+        Show each statement's text and the values it assigns, step by step
+        (see the module docstring).
     max_steps : int, optional
         Stop with an error after this many statements and loop iterations
         (a guard for generated or fuzzed scripts); unlimited by default.
     echo : bool
-        Show the value of every LET item as it is assigned (the REPL does);
-        echoed values are not recorded in ``outputs``.
+        Show the value of every LET item as it is assigned (the REPL does),
+        except the import of a loop variable (``LET(J="J")``) and the LETs
+        inside an F_PROCEDURE; echoed values are not recorded in ``outputs``.
+    show_cards : bool
+        Write the FORTRAN cards of each PUNCH_F to ``out`` as it runs (the
+        REPL does, having no deck file).
     make_cards : bool
         Kept for compatibility: the FORTRAN cards of the PUNCH_F statements
         (``cards``) are made when first asked for, from the ``punched`` pairs.
@@ -167,16 +184,18 @@ class Interpreter(Resolver):
 
     def __init__(self, *, printer: str = "2d", width: int = 72, out=None, trace: bool = False,
                  max_steps: int | None = None, echo: bool = False,
-                 make_cards: bool = True, keep_outputs: bool = True) -> None:
+                 make_cards: bool = True, keep_outputs: bool = True,
+                 show_cards: bool = False) -> None:
         super().__init__("", None, set(), ChainRules())
-        if printer not in ("2d", "linear"):
-            raise ValueError(f"`printer` must be '2d' or 'linear', not {printer!r}")
+        if printer not in PRINTERS:
+            raise ValueError(f"`printer` must be one of {', '.join(PRINTERS)}, not {printer!r}")
         self.printer = printer
         self.width = width
         self.out = out
         self.trace = trace
         self.max_steps = max_steps
         self.echo = echo
+        self.show_cards = show_cards
         self.make_cards = make_cards
         self.keep_outputs = keep_outputs
         self.steps = 0
@@ -205,6 +224,9 @@ class Interpreter(Resolver):
         self._fn_calls: dict = {}  # (function, *arguments) -> its term, for names,
         # numbers and implicit functions as arguments (so it stays small)
         self._labels: dict[Term, str] = {}  # name -> its printed form
+        self._labelled: dict[str, Term] = {}  # printed form -> its name
+        self._texts: dict = {}  # (script text, offset) -> a statement's text, for the trace
+        self._tokens: tuple = (None, [], [])  # (script text, its tokens, their offsets)
         self._pli = _PliResolver(self.pli)
 
     # -- the session ----------------------------------------------------------------
@@ -298,7 +320,7 @@ class Interpreter(Resolver):
             if name in self.declared:
                 raise FormacEvalError(f"F_FUNCTION({name}) has no F_PROCEDURE {name}")
             return None
-        return self._call(proc, args)
+        return self._call(proc, args, pos)
 
     def ref(self, name, sizes, literal, groups, iargs, pos):
         if iargs is None:  # the common cases first, as the base class would do them
@@ -368,14 +390,23 @@ class Interpreter(Resolver):
             loop_var = x.head is SYM and not x.args[1] and x.args[0] in self.loop_vars
             if not (array or name in self.arrays or loop_var):
                 raise UnknownFunctionError(
-                    f"unknown function {name} (if {name} is a subscripted name, its subscript "
-                    f"must be an integer, got {x})")
+                    f"unknown function {name}{self._did_you_mean(name)} (if {name} is a "
+                    f"subscripted name, its subscript must be an integer, got {x})")
             hint = ""
             if loop_var:
                 hint = (f' (a loop variable must be imported first: '
                         f'LET({x.args[0]}="{x.args[0]}"))')
             raise FormacEvalError(f"a subscript of {name} must be an integer, got {x}{hint}")
         return tuple(idx)
+
+    def _did_you_mean(self, name: str) -> str:
+        """``"; did you mean SIN?"`` for a name close to a function this session
+        knows (built-in or F_PROCEDURE), or nothing."""
+        known = sorted(CALLABLE_NAMES | set(self.procs) | self.declared)
+        if name.upper() in known:
+            return f"; did you mean {name.upper()}? (function names are upper case)"
+        close = difflib.get_close_matches(name.upper(), known, n=1, cutoff=0.6)
+        return f"; did you mean {close[0]}?" if close else ""
 
     # -- helpers --------------------------------------------------------------------
     def _at(self, err: FormacError, pos: int, src: str | None = None,
@@ -384,10 +415,10 @@ class Interpreter(Resolver):
             return err
         if src is None:
             return self.locate(err, pos)
-        from formac.lang.lexer import line_col
+        from formac.lang.lexer import line_at, line_col
 
         line, col = line_col(src, pos)
-        return err.located(source, line, col)
+        return err.located(source, line, col, line_at(src, pos))
 
     def _step(self) -> None:
         """Count a step (a statement, or a DO pass); past ``max_steps``, stop."""
@@ -434,6 +465,7 @@ class Interpreter(Resolver):
         text = self._labels.get(name)
         if text is None:
             text = self._labels[name] = linear(name)
+            self._labelled[text] = name
         return text
 
     # -- SAVE -------------------------------------------------------------------------
@@ -492,7 +524,9 @@ class Interpreter(Resolver):
         for name in (*self.frames.pop(), *(self.frames[-1] if self.frames else ())):
             values.pop(name, None)
 
-    def _call(self, proc: tuple, args: list) -> Term:
+    def _call(self, proc: tuple, args: list, pos: int) -> Term:
+        """Run the F_PROCEDURE ``proc`` on ``args``, called at offset ``pos`` of
+        the caller's text; an error inside it also names this call."""
         node, src, source = proc
         if len(args) != len(node.params):
             raise FormacEvalError(f"{node.name} takes {len(node.params)} argument(s), "
@@ -509,6 +543,13 @@ class Interpreter(Resolver):
                            node.end_pos)
         except _Return as r:
             return r.value
+        except FormacError as e:
+            if e.line is not None:  # located in the body: say where it was called from
+                from formac.lang.lexer import line_at, line_col
+
+                line, col = line_col(outer[0], pos)
+                e.calls.append((outer[1], line, col, line_at(outer[0], pos), node.name))
+            raise
         finally:
             self._leave()
             self.src, self.source = outer
@@ -557,6 +598,8 @@ class Interpreter(Resolver):
                 self._last_text = None  # the printed-text memo must not keep a value alive
                 for t in st.targets:
                     name = self.target_sym(t)
+                    if self.trace:
+                        self._trace_line(t.pos, f"ATOMIZE {self.label(name)}")
                     self.values_of[name] = name
                     if self.frames and name in self.frames[-1]:
                         self.frames[-1][name] = name
@@ -577,12 +620,17 @@ class Interpreter(Resolver):
                         raise self._at(FormacEvalError("PUNCH_F needs a variable name, such as "
                                                        "PUNCH_F(X(1,1)), not an expression"),
                                        item.pos)
+                    if self.trace:
+                        self._trace_value(item.pos, label, value, "PUNCH_F ")
                     self.punch(label, value)
             case ast.FReturn():
                 raise _Return(run(st.expr, self))
             case ast.Save():
                 for t in st.targets:
-                    self._save(self.target_sym(t))
+                    name = self.target_sym(t)
+                    if self.trace:
+                        self._trace_line(t.pos, f"SAVE {self.label(name)}")
+                    self._save(name)
             case ast.MainProcedure():
                 self.exec_block(st.body)
             case ast.FFunction():
@@ -605,8 +653,8 @@ class Interpreter(Resolver):
             self.rules.declare(name, value, variable)
             if self.trace:
                 v = "" if variable is None else f",{linear(variable)}"
-                self.write(f"{self._where(item.pos)}: DIFF({linear(name)}{v}) = "
-                           f"CHAIN({linear(value, self.subscripted)})\n")
+                self._trace_line(item.pos, f"DIFF({linear(name)}{v}) = "
+                                           f"CHAIN({linear(value, self.subscripted)})")
             return
         target = item.target
         name = None if target.subscripts else self._names.get(target.name)  # (name_term's)
@@ -625,17 +673,59 @@ class Interpreter(Resolver):
                 self.atomized.discard(name)
             if name in self.saved:  # (_saved_refs holds only saved names)
                 self._forget_saved(name)
-        if self.echo:
-            self.show(self.label(name), value)
-        if self.trace:
-            self.write(f"{self._where(item.pos)}: {linear(name)} = "
-                       f"{linear(value, self.subscripted)}\n")
+        if (self.trace or self.echo) and not _imports_a_loop_variable(item):
+            # (a loop variable's import shows nothing new: the DO pass is traced)
+            if self.trace:
+                self._trace_value(item.pos, self.label(name), value)
+            elif not frames:
+                self.show(self.label(name), value)
 
-    def _where(self, pos: int) -> str:
+    # -- the trace ----------------------------------------------------------------
+    def _trace_line(self, pos: int, text: str) -> None:
+        """A trace line, ``FILE:LINE: text``, wrapped to the width after an
+        operator or a blank (LaTeX comments with the LaTeX printer)."""
         from formac.lang.lexer import line_col
 
+        mark = "% " if self.printer == "latex" else ""
         line, _ = line_col(self.src, pos)
-        return f"{self.source or '<input>'}:{line}"
+        where = f"{os.path.basename(self.source or '<input>')}:{line}"  # (short: for reading)
+        lines = _wrap(f"{where}: {text}", self.width - len(mark))
+        self.write("".join(f"{mark}{line}\n" for line in lines))
+
+    def _trace_value(self, pos: int, label: str, value: Term, word: str = "") -> None:
+        """The statement at ``pos`` (after ``word``), then ``label = value`` as
+        PRINT_OUT shows it."""
+        self._trace_line(pos, word + self._statement_text(pos))
+        self.show(label, value)
+
+    def _statement_text(self, pos: int) -> str:
+        """The text of the statement (or LET item) that starts at offset
+        ``pos``: its tokens up to the ``;`` or the unmatched ``)`` that ends it,
+        one blank where the script has blanks, line breaks or comments."""
+        key = (self.src, pos)
+        text = self._texts.get(key)
+        if text is not None:
+            return text
+        if self._tokens[0] is not self.src:
+            from formac.lang.lexer import tokenize
+
+            ts = tokenize(self.src)
+            self._tokens = (self.src, ts, [tok.pos for tok in ts])
+        _, ts, starts = self._tokens
+        pieces: list[str] = []
+        depth = 0
+        end = None
+        for tok in ts[bisect.bisect_left(starts, pos):]:
+            if tok.kind == "END" or (tok.kind == "OP" and (
+                    (tok.text == ";" and depth == 0) or (tok.text == ")" and depth == 0))):
+                break
+            if tok.kind == "OP":
+                depth += (tok.text == "(") - (tok.text == ")")
+            raw = f'"{tok.text}"' if tok.kind == "STR" else tok.text
+            pieces.append(" " + raw if end is not None and tok.pos > end else raw)
+            end = tok.pos + len(raw)
+        text = self._texts[key] = "".join(pieces)
+        return text
 
     def exec_do(self, st: ast.Do) -> None:
         start = self.pli_int(st.start, f"the start of DO {st.var}")
@@ -648,6 +738,8 @@ class Interpreter(Resolver):
         while (v <= stop) if step > 0 else (v >= stop):
             pli[var] = v
             self._step()
+            if self.trace:
+                self._trace_line(st.pos, f"DO {var} = {v}")
             run_block(body)
             v = pli[var] + step
         pli[var] = v
@@ -678,6 +770,12 @@ class Interpreter(Resolver):
                 self._last_text = (value, text)
                 self.write(text + "\n" if label is None else f"{label} = {text}\n")
             return
+        if self.printer == "latex":
+            from formac.printing.latex import block
+
+            name = None if label is None else self._labelled[label]
+            self.write(block(name, None if null else value, width=self.width))
+            return
         from formac.printing.twod import render
 
         lines = render(label, None if null else value, width=self.width,
@@ -689,6 +787,10 @@ class Interpreter(Resolver):
             self.outputs.append((label, value))
         self.punched.append((label, value))
         self._cards = None
+        if self.show_cards:
+            make_cards = _statement_cards()
+            if make_cards is not None:
+                self.write("".join(card + "\n" for card in make_cards(label, value)))
 
     @property
     def cards(self) -> list[str]:
@@ -698,6 +800,26 @@ class Interpreter(Resolver):
             self._cards = [] if make_cards is None else [
                 card for label, value in self.punched for card in make_cards(label, value)]
         return self._cards
+
+
+def _wrap(text: str, width: int, indent: str = "    ") -> list[str]:
+    """``text`` in lines of at most ``width`` characters, the later ones
+    indented, each broken after a blank, an operator or a comma (anywhere,
+    if a piece has none)."""
+    lines = []
+    while len(text) > width:
+        cut = max((k + 1 for k in range(width // 2, width) if text[k] in " +-*/=,;"),
+                  default=width)
+        lines.append(text[:cut].rstrip())
+        text = indent + text[cut:].lstrip()
+    lines.append(text)
+    return lines
+
+
+def _imports_a_loop_variable(item: ast.Assign) -> bool:
+    """True for ``LET(J="J")``: the item's value is a string, a PL/I variable."""
+    code = item.expr.code
+    return len(code) == 1 and code[0][0] == "str"
 
 
 def _statement_cards():

@@ -11,7 +11,7 @@ import re
 
 from formac.errors import FormacSyntaxError
 
-__all__ = ["Token", "line_col", "syntax_error", "tokenize"]
+__all__ = ["Token", "line_at", "line_col", "syntax_error", "tokenize"]
 
 
 class Token:
@@ -51,10 +51,18 @@ def line_col(src: str, pos: int) -> tuple[int, int]:
     return line, col
 
 
+def line_at(src: str, pos: int) -> str:
+    """The line of ``src`` that holds offset ``pos`` (without its newline)."""
+    pos = max(0, min(pos, len(src)))
+    start = src.rfind("\n", 0, pos) + 1
+    end = src.find("\n", pos)
+    return src[start:] if end < 0 else src[start:end]
+
+
 def syntax_error(src: str, pos: int, msg: str, source: str | None = None) -> FormacSyntaxError:
     """The project's syntax error, pointing at ``pos`` of ``src``."""
     line, col = line_col(src, pos)
-    return FormacSyntaxError(msg, source=source, line=line, column=col)
+    return FormacSyntaxError(msg, source=source, line=line, column=col, text=line_at(src, pos))
 
 
 # Names come first (the commonest token); tokenize() knows the groups NAME, OP,

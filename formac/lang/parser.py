@@ -32,6 +32,8 @@ appear at the top level or directly inside the main procedure.
 
 from __future__ import annotations
 
+import difflib
+
 from formac.core.term import acyclic
 from formac.errors import FormacSyntaxError
 from formac.lang import ast
@@ -356,7 +358,14 @@ def parse_statement(ctx: _Ctx, i: int, blk: _Block) -> tuple[int, ast.Statement]
         return i, ast.ExprStmt(e, tok.pos)
     if tok.kind == "END":
         raise ctx.error(tok.pos, "expected a statement, found the end of the input")
-    raise ctx.error(tok.pos, f"expected a statement (LET, DO, PRINT_OUT, ...), found {found(tok)}")
+    hint = ""
+    if tok.kind == "NAME":
+        close = difflib.get_close_matches(tok.text.upper(), STATEMENT_KEYWORDS, n=1, cutoff=0.7)
+        if close:
+            hint = f"; did you mean {close[0]}?" + (
+                " (keywords are upper case)" if close[0] == tok.text.upper() else "")
+    raise ctx.error(tok.pos, f"expected a statement (LET, DO, PRINT_OUT, ...), found "
+                             f"{found(tok)}{hint}")
 
 
 def _unclosed(ctx: _Ctx, blk: _Block) -> FormacSyntaxError:
@@ -382,14 +391,23 @@ def parse_end(ctx: _Ctx, i: int, blk: _Block) -> int:
         inside = f"DO {blk.name}" if blk.kind == "do" else f"PROCEDURE {blk.name}"
         raise ctx.error(tok.pos, f"F_END inside {inside} (F_END closes an F_PROCEDURE)")
     i += 1
-    if ts[i].kind == "NAME":
+    last = tok
+    if ts[i].kind == "NAME" and (is_op(ts[i + 1], ";") or (
+            ts[i].text == blk.name and blk.kind != "do")):  # END NAME;
         name = ts[i].text
         if name != blk.name or blk.kind == "do":
             if blk.kind == "do":
                 raise _unclosed(ctx, blk)
             raise ctx.error(ts[i].pos, f"{closer} {name} does not match {blk.name}")
+        last = ts[i]
         i += 1
-    return expect(ctx, i, ";", f"after {closer}")
+    if not is_op(ts[i], ";"):
+        # the ';' that ends the END is missing: say so where it belongs, right
+        # after the END (not at the DO, nor at the statement that follows)
+        what = closer if last is tok else f"{closer} {last.text}"
+        raise ctx.error(last.pos + len(last.text), f"expected ';' after {what}, found "
+                                                   f"{found(ts[i])}")
+    return i + 1
 
 
 def parse_block(ctx: _Ctx, i: int, blk: _Block) -> tuple[int, tuple, int]:

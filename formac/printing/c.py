@@ -143,7 +143,7 @@ def function(assignments, name: str = "rotor", cse: bool = False, overrides=None
     d = dialect(namer, scalar_outputs)
     body, ops = _body(pl.chosen, d, namer, scalar_outputs)
     _, other_ops = _body(pl.other, d, namer, scalar_outputs)
-    fname = namer.check(name, "the function name")
+    fname = namer.routine(name, "the function name", pl.chosen.temp_names)
     params = []
     for v in pl.variables:
         dims = "".join(f"[{n}]" for n in v.dims)

@@ -7,19 +7,41 @@ void f(double A, double B, double *Z)
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 from formac.errors import NoRuleError
-from formac.printing import c, fortran, numpy_code, pli
+from formac.printing import c, fortran, latex, numpy_code, pli
 
-__all__ = ["LANGUAGES", "emit"]
+__all__ = ["LANGUAGES", "Language", "emit"]
 
-#: language key -> (generator, default routine name, keyword arguments)
+
+class Language(NamedTuple):
+    """An output language: the generator (called with the assignments and
+    ``name``, ``cse``, ``overrides`` and ``options``), the routine's default
+    name, fixed keyword arguments, and a one-line description."""
+
+    generator: object
+    default_name: str
+    options: dict
+    description: str
+
+
+#: language key -> its :class:`Language`
 LANGUAGES = {
-    "f77": (fortran.subroutine, "ROTOR", {"double": False}),
-    "f77d": (fortran.subroutine, "ROTOR", {"double": True}),
-    "pli": (pli.procedure, "ROTOR", {"double": False}),
-    "plid": (pli.procedure, "ROTOR", {"double": True}),
-    "c": (c.function, "rotor", {}),
-    "numpy": (numpy_code.function_source, "rotor", {}),
+    "f77": Language(fortran.subroutine, "ROTOR", {"double": False},
+                    "FORTRAN SUBROUTINE on fixed-form cards, REAL (single precision), as the "
+                    "paper's PUNCH_F deck"),
+    "f77d": Language(fortran.subroutine, "ROTOR", {"double": True},
+                     "the same in DOUBLE PRECISION (constants 1.D0, DSIN, ...)"),
+    "pli": Language(pli.procedure, "ROTOR", {"double": False},
+                    "PL/I PROCEDURE, FLOAT DECIMAL(6) (single precision)"),
+    "plid": Language(pli.procedure, "ROTOR", {"double": True},
+                     "the same in FLOAT DECIMAL(16) (double precision)"),
+    "c": Language(c.function, "rotor", {}, "a C99 function of doubles (outputs by pointer)"),
+    "numpy": Language(numpy_code.function_source, "rotor", {},
+                      "a Python function on numpy arrays (batches of states at once)"),
+    "latex": Language(latex.document, "rotor", {},
+                      "a LaTeX document (article, amsmath) with each value as a display"),
 }
 
 
@@ -31,7 +53,7 @@ def emit(lang: str, assignments, cse: bool = False, name: str | None = None,
     ----------
     lang : str
         A key of :data:`LANGUAGES`: ``f77`` (FORTRAN, single precision),
-        ``f77d`` (double), ``pli``, ``plid``, ``c``, ``numpy``.
+        ``f77d`` (double), ``pli``, ``plid``, ``c``, ``numpy``, ``latex``.
     assignments : iterable of (lhs, Term)
         ``lhs`` a formac name such as ``"X(1,1)"``, or its Term.
     cse : bool
@@ -42,7 +64,7 @@ def emit(lang: str, assignments, cse: bool = False, name: str | None = None,
         Leaf -> target name (:mod:`formac.printing.names`).
     """
     try:
-        gen, default, kw = LANGUAGES[lang]
+        gen, default, kw, _ = LANGUAGES[lang]
     except KeyError:
         raise NoRuleError(f"no code generator for {lang!r} (known: "
                           f"{', '.join(LANGUAGES)})") from None

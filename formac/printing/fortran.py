@@ -399,7 +399,7 @@ def subroutine(assignments, name: str = "ROTOR", double: bool = False, cse: bool
     body, ops = _body(pl.chosen, d, namer, mark)
     _, other_ops = _body(pl.other, d, namer, mark)
     type_name = "DOUBLE PRECISION" if double else "REAL"
-    sub = namer.check(name, "the subroutine name")
+    sub = namer.routine(name, "the subroutine name", pl.chosen.temp_names)
     header = [f"SUBROUTINE {sub}("]
     for i, v in enumerate(pl.variables):
         header += ([","] if i else []) + [v.ident]

@@ -205,6 +205,15 @@ class Namer:
             )
         return ident
 
+    def routine(self, ident: str, what: str, temps=()) -> str:
+        """:meth:`check` of the routine's own name, which must not also name
+        one of its variables or temporaries (``SUBROUTINE X(A,X)`` is illegal)."""
+        ident = self.check(ident, what)
+        if ident in self.idents() or ident in temps:
+            raise NoRuleError(f"{ident!r} ({what}) is also the name of one of its variables; "
+                              "give the routine another name")
+        return ident
+
     def idents(self) -> set[str]:
         """Every identifier handed out so far."""
         return {ident for ident, _ in self._owner}

@@ -157,7 +157,7 @@ def _generate(assignments, name, cse, overrides):
     d = dialect(namer)
     body, ops = _body(pl.chosen, d, namer)
     _, other_ops = _body(pl.other, d, namer)
-    fname = namer.check(name, "the function name")
+    fname = namer.routine(name, "the function name", pl.chosen.temp_names)
     inputs = [v for v in pl.variables if not v.output]
     outputs = [v for v in pl.variables if v.output]
     defined = [fname, *pl.chosen.temp_names]

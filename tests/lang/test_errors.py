@@ -19,11 +19,12 @@ from formac.lang.parser import parse_program
 DATA = Path(__file__).resolve().parents[1] / "data" / "scripts" / "invalid"
 CASES = sorted(DATA.glob("*.formac"))
 
-# the error kinds the language issue names; each must have a script
+# the error kinds the language must report; each must have a script
 REQUIRED = {
     "unknown_function", "unbalanced_open", "unbalanced_close", "subscript_not_integer",
     "subscript_out_of_range", "do_without_end", "freturn_outside", "division_by_zero",
-    "replace_odd", "coeff_non_kernel",
+    "replace_odd", "coeff_non_kernel", "unknown_function_suggestion", "end_without_semicolon",
+    "error_in_procedure", "error_in_nested_procedure", "keyword_lower_case",
 }
 
 
@@ -43,11 +44,18 @@ def test_every_required_error_kind_has_a_script():
 @pytest.mark.parametrize("path", CASES, ids=[p.stem for p in CASES])
 def test_error_message_and_position(path):
     err = _run(path)
-    assert str(err) == path.with_suffix(".err").read_text().rstrip("\n")
+    first, *calls = path.with_suffix(".err").read_text().splitlines()
+    assert str(err) == first
     lines = path.read_text().split("\n")
     assert err.source == path.name
     assert 1 <= err.line <= len(lines)
     assert 1 <= err.column <= len(lines[err.line - 1]) + 1
+    assert err.text == lines[err.line - 1]
+    # the calls the error happened in, innermost first, each with its line
+    assert [f"{s}:{line}:{col}: in the call of {name}"
+            for s, line, col, _, name in err.calls] == calls
+    for _, line, _, text, _ in err.calls:
+        assert text == lines[line - 1]
 
 
 def test_syntax_errors_are_found_without_running():

@@ -188,7 +188,20 @@ def test_save_then_rebind_forgets_the_file():
 
 def test_trace_shows_each_let_with_line():
     out = _run_text('LET(A = 2;\n    B = A*X);\nDO J=1 TO 2; LET(J="J"); END;', trace=True)
-    assert out == "s:1: A = 2\ns:2: B = 2*X\ns:3: J = 1\ns:3: J = 2\n"
+    assert out == "s:1: A = 2\nA = 2\ns:2: B = A*X\nB = 2*X\ns:3: DO J = 1\ns:3: DO J = 2\n"
+
+
+def test_trace_shows_other_statements_and_keeps_the_printer():
+    src = ("LET(X(1) = (A+B)**2; DIFF(Q) = CHAIN(QD));\nSAVE(X(1));\nATOMIZE(X(1));\n"
+           "PUNCH_F(X(1));\n")
+    out = _run_text(src, trace=True)
+    assert out == ("s:1: X(1) = (A+B)**2\nX(1) = (A+B)**2\ns:1: DIFF(Q) = CHAIN(QD)\n"
+                   "s:2: SAVE X(1)\ns:3: ATOMIZE X(1)\ns:4: PUNCH_F X(1)\nX(1) =\n")
+    out = _run_text('LET(E = (A+B)**2);', trace=True, printer="2d")
+    assert out == "s:1: E = (A+B)**2\n           2\nE = (A + B)\n"
+    out = _run_text('LET(E = (A+B)**2);', trace=True, printer="latex")
+    assert out == ("% s:1: E = (A+B)**2\n"
+                   "\\begin{align*}\nE &= \\left(A + B\\right)^{2}\n\\end{align*}\n")
 
 
 def test_punch_collects_pairs():

@@ -1,4 +1,4 @@
-"""Fixtures of the numerics hard cases (issue 6): one derived rotor model per session."""
+"""Fixtures of the numerics hard cases: one derived rotor model per session."""
 
 from __future__ import annotations
 

@@ -19,7 +19,7 @@ Then cond(X) is about 5e5 (smallest eigenvalue of -X ~ RHO1, largest ~ MB);
 a rotor of 1e-12 kg m^2, say, would give 1e11 and lose five more digits in
 every solve.  The effective moments differ from BETA by 3e-6, which moves
 the half period by only 4e-6 relative (the sensitivity is ~ w1^2 / w2^2), so
-the issue's bar against BETA alone (1e-4) holds with room to spare, and the
+the required bar against BETA alone (1e-4) holds with room to spare, and the
 exact rigid-body reduction is checked to 1e-8.
 """
 
@@ -84,7 +84,7 @@ def test_flip_half_period_matches_the_elliptic_integral(flip_run):
     assert w2.max() > 14.9 and w2.min() < -14.9  # it does flip
     spacing = np.diff(_crossings(run.t, w2))
     assert spacing.size >= 3
-    # the issue's bar, against BETA alone
+    # the required bar (1e-4), against BETA alone
     assert np.abs(spacing / half - 1).max() <= 1e-4
     # the exact reduction: a rigid body with BETA + (0, RHO2, RHO3)
     exact = elliptic_half_period((BETA[0], BETA[1] + RHO[1], BETA[2] + RHO[2]), W0)
