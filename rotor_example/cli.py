@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from formac import __version__
 from rotor_example.integrate import METHODS
 
 __all__ = ["main"]
@@ -372,6 +373,7 @@ def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="python -m rotor_example",
                                  description="The rotor spacecraft of Levinson (1977).")
     ap.add_argument("--debug", action="store_true", help="show tracebacks")
+    ap.add_argument("--version", action="version", version=f"rotor_example {__version__}")
     sub = ap.add_subparsers(dest="command", required=True)
     d = sub.add_parser("derive", help="derive X, Y, K, H and write the deck and numpy code")
     d.add_argument("-o", "--output", default="rotor_out", help="folder (default rotor_out)")

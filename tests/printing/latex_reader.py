@@ -137,7 +137,9 @@ class _Reader:
 
     def fraction(self) -> list[Term]:
         self.take("\\frac")
-        if self.peek(1) in ("\\mathrm{d}", "\\partial"):
+        leibniz = self.peek(1) == "\\mathrm{d}" or (
+            self.peek(1) == "\\partial" and self.peek(4) != "(")  # not \partial^{(1,0)} F(..)
+        if leibniz:
             return [self.derivative()]
         top = self.fraction_part()
         bottom = self.fraction_part()
