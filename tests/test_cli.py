@@ -338,3 +338,139 @@ def test_write_atomically_text_bytes_permissions_and_failure(tmp_path, monkeypat
         write_atomically(path, "new text\n")
     assert path.read_bytes() == b"\x89PNG\r\n"  # the old file, whole
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out.txt"]  # no temporary left
+
+
+def test_version(capsys):
+    for args in (["--version"],):
+        with pytest.raises(SystemExit) as info:
+            main(args)
+        assert info.value.code == 0
+        assert capsys.readouterr().out == f"formac {formac.__version__}\n"
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    proc = subprocess.run([sys.executable, "-m", "rotor_example", "--version"], cwd=REPO,
+                          env=env, capture_output=True, text=True, timeout=120)
+    assert (proc.returncode, proc.stdout) == (0, f"rotor_example {formac.__version__}\n")
+
+
+def test_emit_help_describes_every_language(capsys):
+    from formac.printing.emit import LANGUAGES
+
+    with pytest.raises(SystemExit):
+        main(["emit", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    for key, lang in LANGUAGES.items():
+        assert f"{key}: {' '.join(lang.description.split())}" in text
+    assert "single precision" in text and "DOUBLE PRECISION" in text
+
+
+def test_emit_names_the_routine_after_the_script(tmp_path, capsys):
+    script = tmp_path / "two-body.formac"
+    script.write_text("LET(Z = A*B); PUNCH_F(Z);")
+    assert main(["emit", str(script), "--lang", "f77"]) == 0
+    assert "      SUBROUTINE TWO_BODY(A,B,Z)\n" in capsys.readouterr().out
+    assert main(["emit", str(script), "--lang", "c", "--name", "f"]) == 0
+    assert "void f(double A, double B, double *Z)" in capsys.readouterr().out
+    # a routine named like one of its variables is refused, with the way out
+    clash = tmp_path / "z.formac"
+    clash.write_text("LET(Z = A*B); PUNCH_F(Z);")
+    assert main(["emit", str(clash), "--lang", "f77"]) == 2
+    assert "'Z' (the subroutine name) is also the name of one of its variables" in \
+        capsys.readouterr().err
+    assert main(["emit", str(clash), "--lang", "f77", "--name", "ZZ"]) == 0
+
+
+def test_emit_latex_is_a_document_of_the_punched_values(tmp_path, capsys):
+    from tests.printing.latex_reader import read_blocks
+    from tests.printing.test_latex import check_structure
+
+    script = tmp_path / "demo_1.formac"
+    script.write_text("LET(X(1,2) = (A+B)**2/3; Y = Q(1).(T)*SIN(Q.(T)));\n"
+                      "PUNCH_F(X(1,2)); PUNCH_F(Y);\n")
+    assert main(["emit", str(script), "--lang", "latex"]) == 0
+    text = capsys.readouterr().out
+    check_structure(text)
+    assert "\\section*{demo\\_1}" in text
+    assert read_blocks(text) == [(formac.parse("X(1,2)"), formac.parse("(A+B)**2/3")),
+                                 (formac.parse("Y"), formac.parse("Q(1).(T)*SIN(Q.(T))"))]
+
+
+def test_run_print_latex(tmp_path, capsys):
+    from tests.printing.latex_reader import read_blocks
+
+    script = tmp_path / "s.formac"
+    script.write_text("LET(E = EXPAND((A+B)**6)); PRINT_OUT(E); PUT SKIP(3); ATOMIZE(E);\n"
+                      "PRINT_OUT(E);\n")
+    assert main(["run", str(script), "--print", "latex", "--width", "30"]) == 0
+    out = capsys.readouterr().out
+    assert read_blocks(out) == [(formac.parse("E"), formac.expand(formac.parse("(A+B)**6"))),
+                                (formac.parse("E"), None)]
+    assert out.count("\\\\\n") >= 1  # broken to the width
+
+
+def _cpu_seconds(pid: int) -> float:
+    """User time used so far by the process ``pid`` (Linux's /proc)."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return int(fields[11]) / os.sysconf("SC_CLK_TCK")
+
+
+def _interrupted(args, input_text=None, first_line=True):
+    """Run ``formac ARGS`` in a process, wait until it is running the script
+    (its first line of output, or else 1.5 s of CPU time: far more than
+    starting takes), send it Ctrl-C (SIGINT); return its exit status, stdout
+    and stderr."""
+    import signal
+    import time
+
+    env = dict(os.environ, PYTHONPATH=str(REPO), PYTHONUNBUFFERED="1")
+    proc = subprocess.Popen([sys.executable, "-m", "formac", *args], cwd=REPO, env=env,
+                            stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        if input_text is not None:
+            proc.stdin.write(input_text)
+            proc.stdin.flush()
+        first = ""
+        if first_line:
+            first = proc.stdout.readline()
+        else:
+            deadline = time.monotonic() + 120
+            while _cpu_seconds(proc.pid) < 1.5:
+                assert time.monotonic() < deadline and proc.poll() is None
+                time.sleep(0.05)
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    return proc.returncode, first + out, err
+
+
+LONG_LOOP = 'DO J = 1 TO 100000000; LET(J="J"); LET(A = J*X); END;'
+
+
+def test_ctrl_c_stops_a_run_without_a_traceback(tmp_path):
+    script = tmp_path / "long.formac"
+    script.write_text("LET(B = 1); PRINT_OUT(B);\n" + LONG_LOOP + "\n")
+    out = tmp_path / "out.txt"
+    status, stdout, stderr = _interrupted(["run", str(script), "--print", "linear"])
+    assert status == 130
+    assert stdout == "B = 1\n"
+    assert stderr == f"{script}: interrupted\n"
+    # with -o, the file gets what was printed, and the message says so
+    script.write_text(f"LET(B = 1); PRINT_OUT(B);\nLET(M = 1); PUNCH_F(M);\n{LONG_LOOP}\n")
+    deck = tmp_path / "deck.f"
+    status, _, stderr = _interrupted(["run", str(script), "--print", "linear", "-o", str(out),
+                                      "--punch", str(deck)], first_line=False)
+    assert status == 130 and "Traceback" not in stderr
+    assert stderr == (f"{script}: interrupted\n"
+                      f"{out}: the output printed before the script was interrupted\n")
+    assert out.read_text() == "B = 1\n"
+    assert not deck.exists()  # the deck is written only by a whole run
+
+
+def test_ctrl_c_in_the_repl_without_a_traceback():
+    status, stdout, stderr = _interrupted(["repl"], "LET(B = 1);\n" + LONG_LOOP + "\n")
+    assert status == 130  # piped input: Ctrl-C ends the session
+    assert stdout == "B = 1\n"
+    assert "Traceback" not in stderr and "interrupted" in stderr
