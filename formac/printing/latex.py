@@ -60,21 +60,16 @@ GREEK = {name.upper(): "\\" + name for name in (
     "lambda", "mu", "nu", "xi", "pi", "rho", "sigma", "tau", "upsilon", "phi", "chi", "psi",
     "omega")}
 
+#: functions written as an operator name: formac name -> LaTeX command
+_OPERATOR_NAMES = {"SIN": "sin", "COS": "cos", "TAN": "tan", "EXP": "exp", "LOG": "ln",
+                   "ATAN": "arctan", "ASIN": "arcsin", "ACOS": "arccos", "SINH": "sinh",
+                   "COSH": "cosh", "TANH": "tanh"}
+
 #: formac function -> (text before the argument, text after it, may take ``^{n}``
-#: after its name: ``\sin^{2}``)
+#: after its name: ``\sin^{2}``); one entry per function
 FUNCTIONS = {
-    "SIN": ("\\sin\\left(", "\\right)", True),
-    "COS": ("\\cos\\left(", "\\right)", True),
-    "TAN": ("\\tan\\left(", "\\right)", True),
-    "EXP": ("\\exp\\left(", "\\right)", True),
-    "LOG": ("\\ln\\left(", "\\right)", True),
+    **{name: (f"\\{tex}\\left(", "\\right)", True) for name, tex in _OPERATOR_NAMES.items()},
     "SQRT": ("\\sqrt{", "}", False),
-    "ATAN": ("\\arctan\\left(", "\\right)", True),
-    "ASIN": ("\\arcsin\\left(", "\\right)", True),
-    "ACOS": ("\\arccos\\left(", "\\right)", True),
-    "SINH": ("\\sinh\\left(", "\\right)", True),
-    "COSH": ("\\cosh\\left(", "\\right)", True),
-    "TANH": ("\\tanh\\left(", "\\right)", True),
     "ABS": ("\\left|", "\\right|", False),
 }
 
@@ -103,10 +98,6 @@ class _Text:
 
 def _cat(*parts: _Text) -> _Text:
     return _Text("".join(p.text for p in parts), sum(p.width for p in parts))
-
-
-def _lit(text: str, width: float = 0.0) -> _Text:
-    return _Text(text, width)
 
 
 def name_text(name: str) -> str:
@@ -149,6 +140,12 @@ def _magnitude(v) -> _Text:
     return _float(v)
 
 
+def _number(v) -> _Text:
+    """A number with its sign."""
+    text = _magnitude(abs(v))
+    return _cat(_Text("-", 1), text) if v < 0 else text
+
+
 def _exponent(e) -> _Text:
     """The text of a numeric exponent (``2``, ``1/2``, ``-3/2``, ``0.5``)."""
     if type(e) is Fraction:
@@ -157,7 +154,7 @@ def _exponent(e) -> _Text:
     if type(e) is int:
         return _Text(str(e), len(str(e)))
     t = _float(abs(e))
-    return _cat(_lit("-", 1), t) if e < 0 else t
+    return _cat(_Text("-", 1), t) if e < 0 else t
 
 
 def _sup(base: _Text, exp: _Text) -> _Text:
@@ -202,9 +199,7 @@ class _Renderer:
         h = t.head
         a = t.args
         if h is NUM:
-            v = a[0]
-            text = _magnitude(abs(v))
-            return [_cat(_lit("-", 1), text) if v < 0 else text]
+            return [_number(a[0])]
         if h is SYM:
             return [self._sym(t)]
         if h is FN:
@@ -217,7 +212,7 @@ class _Renderer:
         args = self.rewrite.get(t, a)
         if h is MUL:
             negative, items = self._product(args[0], args[1], depth, breakable)
-            return [_lit("-", 1), *items] if negative else items
+            return [_Text("-", 1), *items] if negative else items
         return self._sum(args, depth, breakable)
 
     def _sym(self, t: Term) -> _Text:
@@ -230,7 +225,7 @@ class _Renderer:
         const, terms = args
         items: list = []
         if const != 0:
-            items += self.pieces_of_number(const)
+            items.append(_number(const))
         for x, c in terms:
             if x.head is MUL and x not in self.atomic:
                 pairs = self.rewrite.get(x, x.args)[1]
@@ -239,16 +234,11 @@ class _Renderer:
             negative, sub = self._product(c, pairs, depth + 1, breakable)
             if items:
                 op = "-" if negative else "+"
-                items.append(_Break(op) if breakable else _lit(f" {op} ", 2))
+                items.append(_Break(op) if breakable else _Text(f" {op} ", 2))
             elif negative:
-                items.append(_lit("-", 1))
+                items.append(_Text("-", 1))
             items += sub
         return items
-
-    @staticmethod
-    def pieces_of_number(v) -> list:
-        text = _magnitude(abs(v))
-        return [_cat(_lit("-", 1), text) if v < 0 else text]
 
     def _product(self, coeff, pairs, depth: int, breakable: bool) -> tuple[bool, list]:
         """(negative, pieces) of ``coeff * prod(b**e)`` printed as a magnitude."""
@@ -288,7 +278,7 @@ class _Renderer:
         if e == 1 and type(e) is int:
             if h is ADD:
                 inner = self.pieces(b, depth + 1, breakable)
-                return [_lit("(", 1), *inner, _lit(")", 1)]
+                return [_Text("(", 1), *inner, _Text(")", 1)]
             if h is NUM and (b.args[0] < 0 or type(b.args[0]) is not int):
                 return [_paren(self.tex(b, depth + 1))]
             return self.pieces(b, depth + 1, False)
@@ -361,7 +351,7 @@ def _factors(groups: list) -> list:
     for g in groups:
         if out:
             first = g[0].text if g and type(g[0]) is _Text else ""
-            out.append(_lit("\\cdot ", 1) if first[:1].isdigit() else _lit("\\,", 0.3))
+            out.append(_Text("\\cdot ", 1) if first[:1].isdigit() else _Text("\\,", 0.3))
         out += g
     return out
 

@@ -85,16 +85,19 @@ def test_nest_is_as_deep_as_built(nest):
     assert node_count(nest) == 2 * DEPTH + 1
 
 
+@pytest.mark.slow
 def test_nest_prints(nest):
     assert str(nest) == "A+SIN(" * DEPTH + "A" + ")" * DEPTH
 
 
+@pytest.mark.slow
 def test_nest_evaluates_and_differentiates(nest):
     v, d = nest_values(0.5, DEPTH)
     assert math.isclose(evaluate(nest, {A: 0.5}), v, rel_tol=1e-9)
     assert math.isclose(evaluate(deriv(nest, A), {A: 0.5}), d, rel_tol=1e-9)
 
 
+@pytest.mark.slow
 def test_nest_expands_to_itself(nest):
     # was quadratic in the depth (~35 s at 10**4) until 7627446
     assert expand(nest) is nest
@@ -102,6 +105,7 @@ def test_nest_expands_to_itself(nest):
 
 # ---- the chain 1+A*(1+A*(...)), 10**4 deep -------------------------------------------
 
+@pytest.mark.slow
 def test_chain_prints_and_reads_back():
     x = build_chain(SMALL_DEPTH)
     text = str(x)
@@ -111,6 +115,7 @@ def test_chain_prints_and_reads_back():
     assert parse(str(e)) is e
 
 
+@pytest.mark.slow
 def test_chain_evaluates_and_differentiates_exactly():
     x = build_chain(SMALL_DEPTH)
     d = deriv(x, A)
@@ -147,6 +152,7 @@ def test_shared_subterms_are_visited_once():
 
 # ---- memory --------------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_a_dropped_deep_term_is_freed_by_one_collection():
     b = sym("B")  # not shared with the module's fixtures
     gc.collect()

@@ -75,6 +75,7 @@ def expressions(draw, depth=0):
     return f"{f}({a},{b})"
 
 
+@pytest.mark.slow
 @settings(max_examples=400, deadline=None)
 @given(expressions())
 def test_closures_and_the_stack_machine_agree(text):

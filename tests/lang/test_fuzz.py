@@ -16,6 +16,7 @@ from __future__ import annotations
 import io
 import os
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -55,6 +56,7 @@ def check(src: str, run: bool) -> None:
         assert 1 <= e.column <= len(lines[e.line - 1]) + 1, e
 
 
+@pytest.mark.slow
 @FUZZ
 @given(st.lists(st.sampled_from(TOKENS), max_size=40), st.lists(st.sampled_from(" \n"),
                                                                   min_size=40, max_size=40))
@@ -91,6 +93,7 @@ _EDITS = st.lists(st.tuples(st.sampled_from(["delete", "duplicate", "swap"]),
                             st.integers(0, 10**6)), min_size=1, max_size=4)
 
 
+@pytest.mark.slow
 @FUZZ
 @given(_EDITS)
 def test_mutated_appendix_a(edits):
@@ -100,6 +103,7 @@ def test_mutated_appendix_a(edits):
     check(mutate(_appendix(), edits), run=run)
 
 
+@pytest.mark.slow
 @settings(max_examples=60, deadline=None)
 @given(st.integers(0, 10**6), st.sampled_from(["delete", "duplicate", "swap"]))
 def test_single_edits_near_the_statements_are_run(where, kind):

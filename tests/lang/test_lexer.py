@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import re
 
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -40,6 +41,7 @@ def reference(text: str):
     return out
 
 
+@pytest.mark.slow
 @settings(max_examples=3000, deadline=None)
 @given(st.text(alphabet="AB1.2E+-*/()\"' ,;=:\n#$@_xD", max_size=30))
 def test_tokens_agree_with_the_reference(text):
@@ -92,6 +94,7 @@ def reference_subscripted_names(ts) -> set:
     return found
 
 
+@pytest.mark.slow
 @settings(max_examples=3000, deadline=None)
 @given(st.lists(st.sampled_from(["U", "SIN", "X", "(", ")", ",", "1", "J", ".", "*", "+",
                                  "T", "EXPAND", "2"]), max_size=16))

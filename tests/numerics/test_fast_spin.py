@@ -24,6 +24,8 @@ from rotor_example import numerics
 from rotor_example.integrate import NON_FINITE, integrate
 from rotor_example.params import PAPER_PARAMS
 
+pytestmark = pytest.mark.slow  # seconds per test: left out of the fast selection
+
 PARAMS = dict(PAPER_PARAMS, RHO=(50.0, 30.0, 30.0), R=(-0.1, 0.0, 0.0))
 U0 = (0.0, 60.0, 80.0, 1000.0, 0.0, 0.0, 0.0)
 T_END = 10.0

@@ -16,6 +16,8 @@ import pytest
 from rotor_example import kinematics, numerics
 from rotor_example.params import PAPER_PARAMS
 
+pytestmark = pytest.mark.slow  # seconds per test: left out of the fast selection
+
 T_END = 1e4
 T_EVAL = np.linspace(0.0, T_END, 2001)
 

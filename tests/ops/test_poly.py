@@ -49,6 +49,7 @@ monomials = st.lists(st.tuples(st.integers(0, 4), st.integers(-2, 3).filter(bool
 polys = st.dictionaries(monomials, coefficients, max_size=4)
 
 
+@pytest.mark.slow
 @settings(max_examples=300, deadline=None)
 @given(st.lists(coefficients, min_size=2, max_size=5), st.integers(0, 7))
 def test_power_of_distinct_kernels_is_the_repeated_product_in_sorted_order(cs, n):
@@ -60,18 +61,21 @@ def test_power_of_distinct_kernels_is_the_repeated_product_in_sorted_order(cs, n
         assert list(got) == sorted(got)
 
 
+@pytest.mark.slow
 @settings(max_examples=300, deadline=None)
 @given(polys, st.integers(0, 4))
 def test_power_of_any_polynomial(p, n):
     assert poly_pow(p, n) == ref_pow(p, n)
 
 
+@pytest.mark.slow
 @settings(max_examples=300, deadline=None)
 @given(polys, polys)
 def test_product(p, q):
     assert poly_mul(p, q) == ref_mul(p, q)
 
 
+@pytest.mark.slow
 @settings(max_examples=300, deadline=None)
 @given(monomials, coefficients, polys)
 def test_monomial_times_polynomial(m, c, q):

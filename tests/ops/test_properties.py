@@ -67,6 +67,9 @@ from formac.errors import FormacError
 
 replace_module = importlib.import_module("formac.ops.replace")
 
+# hundreds of hypothesis examples per test, seconds each: left out of the fast selection
+pytestmark = pytest.mark.slow
+
 # A longer bug hunt: ``FORMAC_PROPERTY_SCALE=20`` runs twenty times the examples,
 # ``FORMAC_PROPERTY_RANDOM=1`` draws them at random instead of from the fixed seed.
 SCALE = float(os.environ.get("FORMAC_PROPERTY_SCALE", "1"))

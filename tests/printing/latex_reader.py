@@ -208,13 +208,17 @@ class _Reader:
         if self.peek() == "_":
             self.take()
             self.take("{")
-            subs = [int(self.take())]
-            while self.peek() == ",":
-                self.take()
-                subs.append(int(self.take()))
+            idx = self.integers()
             self.take("}")
-            idx = tuple(subs)
         return sym(text, idx)
+
+    def integers(self) -> tuple[int, ...]:
+        """``1,2,3``."""
+        out = [int(self.take())]
+        while self.peek() == ",":
+            self.take()
+            out.append(int(self.take()))
+        return tuple(out)
 
     def primary(self) -> Term:
         tok = self.peek()
@@ -246,14 +250,11 @@ class _Reader:
             self.take("^")
             self.take("{")
             self.take("(")
-            orders = [int(self.take())]
-            while self.peek() == ",":
-                self.take()
-                orders.append(int(self.take()))
+            orders = self.integers()
             self.take(")")
             self.take("}")
             base = self.name()
-            return impl(base, self.call(), tuple(orders))
+            return impl(base, self.call(), orders)
         if tok.isdigit() or re.fullmatch(r"\d+\.\d+", tok):
             return self.number()
         if tok.startswith("\\") and tok[1:] in FUNCTIONS:

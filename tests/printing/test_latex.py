@@ -169,6 +169,7 @@ def test_the_reader_reads_back_every_term(t):
     assert read(latex(t)) is t
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(TERMS, st.sampled_from([8, 30, 72]), st.sampled_from([None, "X(1,2)", "BETA"]))
 def test_a_broken_display_reads_back(t, width, label):

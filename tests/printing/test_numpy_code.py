@@ -58,12 +58,14 @@ def _check(term, floats, cse):
     return routine, values, got
 
 
+@pytest.mark.slow
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(TERMS, VALUES)
 def test_random_terms_match_eval(term, floats):
     _check(term, floats, cse=False)
 
 
+@pytest.mark.slow
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(TERMS, VALUES)
 def test_random_terms_match_eval_with_cse(term, floats):
