@@ -29,7 +29,7 @@ the linear and LaTeX ones.
 
 Trace (``trace=True``, ``formac run --trace``): before each value a statement
 assigns, a line ``FILE:LINE: text`` gives the statement's text (blanks and
-line breaks squeezed to one blank, cut to the width), then the value is shown
+line breaks squeezed to one blank, wrapped to the width), then the value is shown
 as PRINT_OUT would show it; DO passes (``DO J = 2``), DIFF rules, SAVE,
 ATOMIZE and PUNCH_F are traced too.  With the LaTeX printer the text lines are
 LaTeX comments (``% ...``), so the output still compiles.
@@ -806,6 +806,7 @@ def _wrap(text: str, width: int, indent: str = "    ") -> list[str]:
     """``text`` in lines of at most ``width`` characters, the later ones
     indented, each broken after a blank, an operator or a comma (anywhere,
     if a piece has none)."""
+    width = max(width, 2 * len(indent) + 8)  # (room for more than the indent)
     lines = []
     while len(text) > width:
         cut = max((k + 1 for k in range(width // 2, width) if text[k] in " +-*/=,;"),
