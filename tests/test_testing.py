@@ -1,0 +1,395 @@
+"""formac.testing: its strategies generate every head and shape of the
+kernel, assert_equal_terms passes on equal terms and fails, with the point
+and both values, on different ones; and properties written with them."""
+
+from __future__ import annotations
+
+import importlib
+import os
+import subprocess
+import sys
+from fractions import Fraction
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, Phase, assume, given, settings
+from hypothesis import strategies as st
+
+from formac import (
+    FormacEvalError,
+    deriv,
+    evaluate,
+    expand,
+    fn,
+    impl,
+    linear,
+    mul,
+    num,
+    parse,
+    postorder,
+    replace,
+    sub,
+    sym,
+)
+from formac.core.functions import FUNCTIONS
+from formac.testing import (
+    FUNCTION_NAMES,
+    NoPointInDomain,
+    TermsDiffer,
+    assert_equal_terms,
+    elementary_functions,
+    implicit_functions,
+    kernels,
+    kernels_in,
+    names,
+    numbers,
+    polynomials,
+    powers,
+    rational_functions,
+    terms,
+)
+
+REPO = Path(__file__).resolve().parents[1]
+A, B, T, X = (sym(n) for n in "ABTX")
+
+
+def budget(n: int):
+    """n derandomised examples: the same run every time."""
+    return settings(max_examples=n, derandomize=True, database=None, deadline=None,
+                    suppress_health_check=list(HealthCheck))
+
+
+def shapes(t) -> set[str]:
+    """The heads and shapes of the data model (formac.core.term) found in ``t``."""
+    out = set()
+    for n in postorder(t):
+        h, a = n.head, n.args
+        out.add(h)
+        if h == "NUM":
+            out.add(f"NUM {type(a[0]).__name__}")
+        elif h == "SYM" and a[1]:
+            out.add(f"SYM with {len(a[1])} subscript(s)")
+        elif h == "FN":
+            out.add(f"FN {a[0]}")
+        elif h == "IMPL":
+            out.add(f"IMPL of {len(a) - 2} argument(s)")
+            if any(a[1]):
+                out.add("IMPL derivative kernel")
+            if a[0].args[1]:
+                out.add("IMPL of a subscripted name")
+            if any(x.head not in ("SYM", "NUM") for x in a[2:]):
+                out.add("IMPL of a compound argument")
+        elif h == "POW":
+            out.add("POW symbolic" if a[1].head != "NUM" else "POW fractional")
+        elif h == "MUL":
+            out.add(f"MUL coefficient {type(a[0]).__name__}")
+            for b, e in a[1]:
+                if type(e) is Fraction:
+                    out.add("MUL fractional exponent")
+                if e < 0:
+                    out.add("MUL negative exponent")
+                if b.head == "NUM":
+                    out.add("MUL number base")
+                if b.head == "ADD":
+                    out.add("MUL sum factor")
+        elif h == "ADD":
+            if a[0] != 0:
+                out.add("ADD constant")
+            for _, c in a[1]:
+                out.add(f"ADD coefficient {type(c).__name__}")
+    return out
+
+
+EVERY_SHAPE = (
+    {"NUM", "SYM", "FN", "IMPL", "POW", "MUL", "ADD", "NUM int", "NUM Fraction", "NUM float",
+     "SYM with 1 subscript(s)", "SYM with 2 subscript(s)", "IMPL of 1 argument(s)",
+     "IMPL of 2 argument(s)", "IMPL derivative kernel", "IMPL of a subscripted name",
+     "IMPL of a compound argument", "POW symbolic", "POW fractional",
+     "MUL coefficient int", "MUL coefficient Fraction", "MUL coefficient float",
+     "MUL fractional exponent", "MUL negative exponent", "MUL number base", "MUL sum factor",
+     "ADD constant", "ADD coefficient int", "ADD coefficient Fraction", "ADD coefficient float"}
+    | {f"FN {name}" for name in FUNCTIONS}
+)
+
+
+def collected(strategy, n: int) -> set[str]:
+    """The shapes seen in ``n`` derandomised draws of ``strategy``."""
+    seen: set[str] = set()
+
+    @settings(budget(n), phases=[Phase.generate])  # (nothing to shrink: draws are only read)
+    @given(strategy)
+    def draw(t):
+        seen.update(shapes(t))
+
+    draw()
+    return seen
+
+
+# ---- the strategies --------------------------------------------------------------------
+
+def test_terms_generate_every_head_and_shape_of_the_kernel():
+    # exact terms, and floats mixed in by products and sums (terms(floats=True)
+    # meets a defect of the kernel, below)
+    floats = st.builds(lambda c, t, u: c * t + u, numbers(floats=True), terms(), terms())
+    missing = EVERY_SHAPE - collected(st.one_of(terms(), floats), 400)
+    assert not missing
+
+
+def test_without_floats_terms_are_exact():
+    seen = collected(terms(), 100)
+    assert not {s for s in seen if "float" in s}
+    assert {"NUM Fraction", "POW symbolic", "IMPL derivative kernel"} <= seen
+
+
+def test_function_names_are_every_function_of_the_kernel():
+    assert set(FUNCTION_NAMES) == set(FUNCTIONS)
+    assert {f"FN {n}" for n in FUNCTIONS} <= collected(elementary_functions(), 300)
+
+
+def test_the_leaf_strategies():
+    assert collected(numbers(), 60) == {"NUM", "NUM int", "NUM Fraction"}
+    assert "NUM float" in collected(numbers(floats=True), 60)
+    assert collected(names(), 60) == {"SYM", "SYM with 1 subscript(s)",
+                                      "SYM with 2 subscript(s)"}
+    seen = collected(implicit_functions(), 100)
+    assert {"IMPL derivative kernel", "IMPL of a subscripted name", "IMPL of 2 argument(s)"} <= seen
+    tops: set[str] = set()
+
+    @budget(100)
+    @given(kernels())
+    def draw(k):
+        tops.add(k.head)
+
+    draw()
+    assert tops == {"SYM", "FN", "IMPL"}
+
+
+def test_polynomials_have_no_negative_or_fractional_powers():
+    seen = collected(polynomials(), 100)
+    assert {"MUL sum factor", "ADD constant", "NUM Fraction"} <= seen
+    assert not {"MUL negative exponent", "MUL fractional exponent", "POW", "FN", "IMPL"} & seen
+
+
+def test_rational_functions_have_quotients():
+    assert "MUL negative exponent" in collected(rational_functions(), 100)
+
+
+def test_powers_are_symbolic_or_fractional():
+    seen = collected(powers(), 100)
+    assert {"POW symbolic", "POW fractional", "MUL fractional exponent",
+            "MUL number base"} <= seen
+
+
+@budget(100)
+@given(terms())
+def test_every_generated_term_reads_back_from_its_printed_form(e):
+    # a property written with formac.testing: the printers and the parser agree
+    assert parse(linear(e)) is e
+
+
+def test_kernels_in_lists_names_functions_and_implicit_functions_once():
+    q1 = impl(sym("Q"), [T], (1,))
+    found = kernels_in(parse("A*SIN(A) + Q(1).(T)*A + X(2)"), parse("A + SIN(A)"))
+    assert sorted(map(linear, found)) == ["A", "Q(1).(T)", "SIN(A)", "T", "X(2)"]
+    # inner kernels first: A before SIN(A), T before Q(1).(T)
+    assert found.index(A) < found.index(fn("SIN", A)) and found.index(T) < found.index(q1)
+
+
+# ---- assert_equal_terms: what passes ----------------------------------------------------
+
+def test_equal_terms_in_different_forms_pass():
+    assert_equal_terms(expand(parse("(A+B)**3")), parse("(A+B)**3"))  # exact values
+    assert_equal_terms(parse("SIN(X)**2 + COS(X)**2"), 1)  # floats, within the tolerance
+    assert_equal_terms("(A+B)/(A*B)", "1/A + 1/B")  # text is read with formac.parse
+    assert_equal_terms(deriv(parse("Q.(T)**2"), T), "2*Q.(T)*Q(1).(T)")
+    assert_equal_terms("F.(A+B, T)", "F.(B+A, T)")  # an implicit function of its arguments
+
+
+def test_the_derivative_of_every_function_matches_a_table_of_calculus():
+    # d/dX of each function, written from a calculus table in forms of our
+    # own (not the kernel's DERIVATIVES), checked where the function is defined
+    table = {
+        "SIN": "COS(X)", "COS": "-SIN(X)", "TAN": "1/COS(X)**2", "EXP": "EXP(X)",
+        "LOG": "1/X", "SQRT": "1/(2*SQRT(X))", "ATAN": "1/(1+X**2)",
+        "ASIN": "1/SQRT(1-X**2)", "ACOS": "-1/SQRT(1-X**2)", "SINH": "COSH(X)",
+        "COSH": "SINH(X)", "TANH": "1/COSH(X)**2", "ABS": "ABS(X)/X",
+    }
+    assert set(table) == set(FUNCTIONS)
+    for name, d in table.items():
+        assert_equal_terms(deriv(fn(name, X), X), d)
+        # and through the chain rule, at a compound argument
+        inner = parse("A*X**2+1")
+        assert_equal_terms(deriv(fn(name, inner), X),
+                           replace(parse(d), X, inner) * parse("2*A*X"))
+
+
+def test_terms_are_compared_on_their_common_domain():
+    # SQRT(X) has no value for X < 0: those points are skipped
+    assert_equal_terms(parse("SQRT(X)**2"), X)
+    assert_equal_terms(parse("X**(1/2)*X**(1/2)"), X)
+
+
+# ---- assert_equal_terms: what fails, and how it says so ----------------------------------
+
+def test_different_terms_fail_with_the_point_and_both_values():
+    a, b = parse("(A+B)**2"), parse("A**2+B**2")
+    with pytest.raises(TermsDiffer) as info:
+        assert_equal_terms(a, b)
+    err = info.value
+    point = err.point
+    assert set(point) == {A, B}
+    assert all(type(v) is Fraction and v != 0 and abs(v) <= 2 for v in point.values())
+    # the values are those of the two terms at that point (worked out here by hand)
+    pa, pb = point[A], point[B]
+    assert err.values == ((pa + pb) ** 2, pa**2 + pb**2)
+    text = str(err)
+    assert f"A = {pa}, B = {pb}" in text
+    assert "a = (A+B)**2" in text and "b = A**2+B**2" in text
+    assert f"= {(pa + pb) ** 2}" in text and f"= {pa**2 + pb**2}" in text
+    assert "(exact values)" in text
+
+
+def test_a_float_difference_beyond_the_tolerance_fails_and_says_by_how_much():
+    a, b = parse("SIN(X)**2 + COS(X)**2"), parse("1.000001")
+    with pytest.raises(TermsDiffer, match=r"floats: the difference 1e-06 exceeds rel_tol=1e-09"):
+        assert_equal_terms(a, b)
+    assert_equal_terms(a, b, rel_tol=1e-5)  # the tolerance is the caller's to choose
+    with pytest.raises(TermsDiffer):
+        assert_equal_terms(parse("1.0"), parse("1.0+1E-12"), rel_tol=0, abs_tol=0)
+
+
+def test_an_implicit_function_and_its_derivative_are_different_functions():
+    with pytest.raises(TermsDiffer):
+        assert_equal_terms("Q(1).(T)", "Q.(T)")
+    with pytest.raises(TermsDiffer):
+        assert_equal_terms("Q.(A)", "Q.(B)")
+    with pytest.raises(TermsDiffer):
+        assert_equal_terms("U(1).(T)", "U(2).(T)")
+
+
+def test_too_few_points_in_the_domain_is_its_own_failure():
+    with pytest.raises(NoPointInDomain, match=r"only 0 of 160 random points"):
+        assert_equal_terms(parse("LOG(-A**2-1)"), 0)
+    with pytest.raises(NoPointInDomain, match=r"of 5 random points"):
+        assert_equal_terms("ASIN(A+3)", "ASIN(A+3) + SIN(B)**2 + COS(B)**2 - 1", max_tries=5)
+
+
+def test_the_points_are_the_same_in_every_run_whatever_the_hash_seed():
+    code = ("from formac.testing import assert_equal_terms\n"
+            "try:\n    assert_equal_terms('Q.(A)*X(2)+SIN(B)', 'Q.(A)*X(2)+COS(B)')\n"
+            "except AssertionError as e:\n    print(e)\n")
+    outs = set()
+    for seed in ("0", "1", "12345"):
+        env = {**os.environ, "PYTHONHASHSEED": seed,
+               "PYTHONPATH": str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+        proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                              env=env, timeout=60, check=True)
+        outs.add(proc.stdout)
+    assert len(outs) == 1 and "the terms differ at" in outs.pop()
+    # a seed of one's own gives other points, the same ones every time
+
+    def point(seed):
+        with pytest.raises(TermsDiffer) as info:
+            assert_equal_terms("A", "B", seed=seed)
+        return info.value.point
+
+    assert point(1) == point(1) != point(2)
+
+
+def test_import_formac_does_not_import_hypothesis():
+    code = "import sys, formac; print('hypothesis' in sys.modules, 'formac.testing' in sys.modules)"
+    env = {**os.environ, "PYTHONPATH": str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                          timeout=60, check=True)
+    assert proc.stdout.split() == ["False", "False"]
+
+
+# ---- properties written with formac.testing -------------------------------------------------
+
+def equal(a, b) -> None:
+    """assert_equal_terms, dropping the example when the terms have (almost)
+    no common domain."""
+    try:
+        assert_equal_terms(a, b)
+    except NoPointInDomain:
+        assume(False)
+
+
+@budget(150)
+@given(terms(), terms(), kernels())
+def test_deriv_obeys_the_product_rule(f, g, x):
+    equal(deriv(f * g, x), f * deriv(g, x) + deriv(f, x) * g)
+
+
+@budget(150)
+@given(terms(), kernels())
+def test_deriv_commutes_with_expand(e, x):
+    equal(deriv(expand(e), x), deriv(e, x))
+
+
+@budget(150)
+@given(terms())
+def test_expand_keeps_the_value(e):
+    equal(expand(e), e)
+
+
+@budget(80)
+@given(st.sampled_from(FUNCTION_NAMES), polynomials(depth=2))
+def test_each_function_of_a_polynomial_differentiates_by_the_chain_rule(name, p):
+    # d f(p)/dA = f'(p) * dp/dA, with f' the derivative at the atom X
+    assume(not p.is_number)
+    outer = deriv(fn(name, X), X)
+    equal(deriv(fn(name, p), A), mul(replace(outer, X, p), deriv(p, A)))
+
+
+def test_a_property_finds_a_wrong_derivative_rule(monkeypatch):
+    # a plausible one-character slip in the table: d ATAN(a) = 1/(1-a**2)
+    deriv_module = importlib.import_module("formac.ops.deriv")
+    monkeypatch.setitem(deriv_module.DERIVATIVES, "ATAN",
+                        lambda a: (1 - a**2) ** -1)
+    with pytest.raises(TermsDiffer):
+        assert_equal_terms(deriv(fn("ATAN", X), X), "1/(1+X**2)")
+
+
+# ---- defects of the kernel these strategies found (left to the kernel's owners) -----------
+
+@pytest.mark.xfail(strict=True, raises=TypeError,
+                   reason="formac.core.numbers.power takes a negative float to a fractional "
+                          "power in Python floats and gets a complex number, which num() "
+                          "refuses with a TypeError (an exact -2 stays symbolic instead)")
+def test_a_negative_float_to_a_fractional_power_is_no_internal_error():
+    t = parse("(-2.0)**(1/2)")
+    assert all(type(n.args[0]) is not complex for n in postorder(t) if n.head == "NUM")
+
+
+@pytest.mark.xfail(strict=True, raises=TypeError,
+                   reason="terms(floats=True) builds negative floats to fractional powers, "
+                          "which meet the TypeError above")
+def test_terms_with_floats_generate_every_head_and_shape_of_the_kernel():
+    assert not EVERY_SHAPE - collected(terms(floats=True), 600)
+
+
+@pytest.mark.xfail(strict=True,
+                   reason="EVAL of a negative float to a fractional power returns a complex "
+                          "number; for an exact base it says the value is not real")
+def test_eval_of_a_negative_float_root_is_not_real():
+    with pytest.raises(FormacEvalError, match="not real"):
+        evaluate(parse("X**(1/2)"), {"X": -2.0})
+
+
+@pytest.mark.xfail(strict=True, raises=OverflowError,
+                   reason="EVAL lets Python's OverflowError out of EXP (an internal error on "
+                          "the command line) instead of a FormacEvalError")
+def test_eval_of_an_overflowing_function_is_a_formac_error():
+    with pytest.raises(FormacEvalError):
+        evaluate(parse("EXP(X)"), {"X": 1000})
+
+
+@pytest.mark.xfail(strict=True,
+                   reason="a product with a sum of float coefficients as a factor is not "
+                          "canonical: -1*(0.5+0.5*A)*(1-A) and -(0.5+0.5*A)*(1-A) read back "
+                          "are two terms, so the printed form does not read back")
+def test_a_product_with_a_float_sum_factor_reads_back():
+    e = mul(num(-1), parse("0.5+0.5*A"), sub(1, A))
+    assert parse(linear(e)) is e
+
