@@ -1,0 +1,330 @@
+"""Every code block of the documentation runs and prints what it shows.
+
+The pages are docs/*.md, README.md and examples/README.md.  A fenced block
+is one of (docs/README.md tells writers the same):
+
+* ``python``: a doctest session when it has ``>>>`` lines (compared as
+  doctest does, with ``...`` matching anything), else a script whose
+  printed output must be the ``output`` block after it, if there is one.
+  The python blocks of a page share one namespace.
+* ``formac``: a script, saved as ``example.formac`` (as ``NAME.formac`` when
+  its first line is the comment ``/* NAME.formac ... */``) and run as
+  ``formac run FILE OPTIONS``, OPTIONS being the rest of the fence line
+  (```` ```formac --print linear ````).  What it prints (stdout, then
+  stderr) must be the ``output`` block after it; without one it must run
+  without error.
+* ``sh``: commands, one a line (``#`` comments, ``&&`` chains): ``formac``,
+  ``python`` and ``cat``.  What they print (each command's stdout, then its
+  stderr) must be the ``output`` block after it; without one each must
+  succeed.  Three commands are never run, by rule: ``python -m pip
+  install`` (the tests run where everything is installed), ``python -m
+  pytest`` (the suite cannot run itself) and ``python -m rotor_example
+  accuracy`` (it runs for minutes).
+* ``output``: the expected output of the block before it.
+* a block on the line after ``<!-- not run: REASON -->`` is not run;
+* a ``formac`` block on the line after ``<!-- part of PATH -->`` is a piece
+  of the repository's file PATH: it is not run alone, but the pieces of a
+  page, put together in order, must be the whole file, which must run.
+
+Each page runs in its own scratch folder that links to the repository's
+files (relative paths work as in a checkout, and what the blocks write stays
+in the scratch folder); the derivation cache is in there too.
+
+Tables of error examples (rows ```| `SCRIPT` | `example.formac:L:C: message` |```)
+are checked too: each script, run as ``example.formac``, must report that
+message on the first line of its error output.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import doctest
+import io
+import os
+import re
+import shlex
+import subprocess
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pytest
+
+from formac.cli import main
+
+REPO = Path(__file__).resolve().parents[1]
+PAGES = [*sorted((REPO / "docs").glob("*.md")), REPO / "README.md",
+         REPO / "examples" / "README.md"]
+LANGUAGES = {"python", "formac", "sh", "output"}
+
+# commands never run, by rule (docs/README.md lists them for writers)
+NOT_RUN_COMMANDS = {
+    ("python", "-m", "pip", "install"): "the tests run where everything is installed",
+    ("python", "-m", "pytest"): "the test suite cannot run itself",
+    ("python", "-m", "rotor_example", "accuracy"): "it runs for minutes",
+}
+
+# commands of the README known to fail, with why: each must still fail, and
+# must still be in a page (remove the entry when the command is mended)
+KNOWN_BROKEN = {
+    "formac run ../shared/paper/appendix_a.formac --print linear":
+        "it reads a file outside the repository",
+}
+
+# pages linked to that other work provides: each must not exist yet
+# (remove the entry when it does)
+PENDING_PAGES = {
+    "docs/canonical_forms.md": "the page on numeric powers and radicals",
+}
+
+NOT_RUN = re.compile(r"^<!-- not run: (?P<reason>\S.*?) -->$")
+PART_OF = re.compile(r"^<!-- part of (?P<path>\S+) -->$")
+FENCE = re.compile(r"^```(?P<info>.*)$")
+ERROR_ROW = re.compile(r"^\| `(?P<script>[^`]+)` \| `(?P<message>example\.formac:[^`]+)` \|")
+LINK = re.compile(r"\[[^\]]*\]\((?P<target>[^)\s]+)\)")
+NAMED = re.compile(r"^/\* (?P<name>\w+\.formac)\b")
+
+
+@dataclass
+class Block:
+    page: Path
+    line: int  # of the opening fence, 1-based
+    lang: str
+    options: list[str]
+    text: str
+    not_run: str | None = None
+    part_of: str | None = None
+    output: Block | None = field(default=None, repr=False)
+
+    @property
+    def where(self) -> str:
+        return f"{self.page.relative_to(REPO)}:{self.line}"
+
+
+def blocks_of(page: Path) -> list[Block]:
+    """The fenced blocks of a page, each runnable one with its output block."""
+    lines = page.read_text().splitlines()
+    out: list[Block] = []
+    i = 0
+    while i < len(lines):
+        m = FENCE.match(lines[i])
+        if not m:
+            i += 1
+            continue
+        info = m["info"].split()
+        assert info, f"{page.relative_to(REPO)}:{i + 1}: a code block without a language"
+        j = i + 1
+        while j < len(lines) and lines[j] != "```":
+            j += 1
+        assert j < len(lines), f"{page.relative_to(REPO)}:{i + 1}: an unclosed code block"
+        prev = lines[i - 1] if i else ""
+        reason = NOT_RUN.match(prev)
+        part = PART_OF.match(prev)
+        block = Block(page, i + 1, info[0], info[1:], "".join(x + "\n" for x in lines[i + 1:j]),
+                      reason["reason"] if reason else None, part["path"] if part else None)
+        if block.lang == "output":
+            assert out and out[-1].lang != "output" and out[-1].output is None, \
+                f"{block.where}: an output block must follow the block it belongs to"
+            out[-1].output = block
+        out.append(block)
+        i = j + 1
+    return out
+
+
+class Scratch:
+    """A folder that links to the repository's files, where a page's blocks run."""
+
+    def __init__(self, root: Path) -> None:
+        self.root = root
+        for entry in REPO.iterdir():
+            if not entry.name.startswith("."):
+                (root / entry.name).symlink_to(entry)
+        self.env = {**os.environ, "PYTHONPATH": str(REPO) + os.pathsep +
+                    os.environ.get("PYTHONPATH", ""), "FORMAC_CACHE": str(root / ".cache"),
+                    "MPLBACKEND": "Agg"}
+        self.namespace: dict = {"__name__": "__doc__"}
+
+    @contextlib.contextmanager
+    def inside(self):
+        cwd = os.getcwd()
+        os.chdir(self.root)
+        try:
+            yield
+        finally:
+            os.chdir(cwd)
+
+
+def _capture(fn) -> tuple[object, str, str]:
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        result = fn()
+    return result, out.getvalue(), err.getvalue()
+
+
+def run_formac(block: Block, scratch: Scratch) -> tuple[int, str]:
+    named = NAMED.match(block.text)
+    name = named["name"] if named else "example.formac"
+    (scratch.root / name).write_text(block.text)
+    with scratch.inside():
+        status, out, err = _capture(lambda: main(["run", name, *block.options]))
+    assert (status != 0) == bool(err), f"{block.where}: status {status} with stderr {err!r}"
+    return status, out + err
+
+
+def _not_run_rule(argv: list[str]) -> str | None:
+    for prefix, reason in NOT_RUN_COMMANDS.items():
+        if tuple(argv[: len(prefix)]) == prefix:
+            return reason
+    return None
+
+
+def run_sh(block: Block, scratch: Scratch) -> tuple[list[int], str]:
+    statuses, printed = [], []
+    for line in block.text.splitlines():
+        words = shlex.split(line, comments=True)
+        if not words:
+            continue
+        command = " ".join(words)
+        parts: list[list[str]] = [[]]
+        for w in words:
+            if w == "&&":
+                parts.append([])
+            else:
+                parts[-1].append(w)
+        for argv in parts:
+            if _not_run_rule(argv):
+                continue
+            if argv[0] == "formac":
+                argv = [sys.executable, "-m", "formac", *argv[1:]]
+            elif argv[0] == "python":
+                argv = [sys.executable, *argv[1:]]
+            else:
+                assert argv[0] == "cat", f"{block.where}: {argv[0]!r} is not a command the " \
+                    "documentation tests run (mark the block <!-- not run: REASON -->)"
+            proc = subprocess.run(argv, cwd=scratch.root, env=scratch.env, capture_output=True,
+                                  text=True, stdin=subprocess.DEVNULL, timeout=600)
+            printed.append(proc.stdout + proc.stderr)
+            if command in KNOWN_BROKEN:
+                assert proc.returncode != 0, f"{block.where}: {command!r} works now: remove " \
+                    "it from KNOWN_BROKEN"
+                break
+            statuses.append(proc.returncode)
+            if proc.returncode != 0:
+                break
+    return statuses, "".join(printed)
+
+
+def run_python(block: Block, scratch: Scratch) -> str:
+    if any(line.lstrip().startswith(">>> ") for line in block.text.splitlines()):
+        test = doctest.DocTestParser().get_doctest(block.text, scratch.namespace, block.where,
+                                                   str(block.page), block.line)
+        runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS)
+        report = io.StringIO()
+        with scratch.inside():
+            runner.run(test, out=report.write, clear_globs=False)
+        scratch.namespace.update(test.globs)  # (a DocTest works on a copy of its globals)
+        assert runner.failures == 0, f"{block.where}: a doctest failed\n{report.getvalue()}"
+        return ""
+    code = compile(block.text, block.where, "exec")
+    with scratch.inside():
+        _, out, err = _capture(lambda: exec(code, scratch.namespace))
+    return out + err
+
+
+def run_page(page: Path, tmp_path: Path) -> int:
+    """Run every block of ``page``; return how many ran."""
+    scratch = Scratch(tmp_path)
+    ran = 0
+    parts: dict[str, list[str]] = {}
+    for block in blocks_of(page):
+        assert block.lang in LANGUAGES, f"{block.where}: unknown code block language " \
+            f"{block.lang!r} (one of {sorted(LANGUAGES)})"
+        if block.part_of:
+            assert block.lang == "formac" and block.output is None, block.where
+            parts.setdefault(block.part_of, []).append(block.text)
+            continue
+        if block.lang == "output" or block.not_run:
+            continue
+        if block.lang == "formac":
+            _, printed = run_formac(block, scratch)
+        elif block.lang == "sh":
+            statuses, printed = run_sh(block, scratch)
+            if block.output is None:
+                assert not any(statuses), f"{block.where}: a command failed:\n{printed}"
+        else:
+            printed = run_python(block, scratch)
+        if block.output is not None:
+            assert printed == block.output.text, (
+                f"{block.where}: the output differs from the block at "
+                f"{block.output.where}\n--- shown\n{block.output.text}--- printed\n{printed}")
+        elif block.lang == "formac":
+            assert not printed.startswith("example.formac:"), f"{block.where}: {printed}"
+        ran += 1
+    for path, texts in parts.items():
+        assert "".join(texts) == (REPO / path).read_text(), \
+            f"{page.relative_to(REPO)}: its pieces of {path} are not the whole file"
+        with scratch.inside():
+            status, _, err = _capture(lambda p=path: main(["run", p, "--print", "linear"]))
+        assert (status, err) == (0, ""), f"{path}: {err}"
+        ran += 1
+    return ran
+
+
+@pytest.mark.parametrize("page", PAGES, ids=lambda p: str(p.relative_to(REPO)))
+def test_the_code_blocks_of_a_page_run_and_print_what_it_shows(page, tmp_path):
+    assert run_page(page, tmp_path) > 0
+
+
+def _error_rows(page: Path):
+    for n, line in enumerate(page.read_text().splitlines(), 1):
+        m = ERROR_ROW.match(line)
+        if m:
+            yield n, m["script"], m["message"]
+
+
+ERROR_PAGES = [p for p in PAGES if any(True for _ in _error_rows(p))]
+
+
+@pytest.mark.parametrize("page", ERROR_PAGES, ids=lambda p: str(p.relative_to(REPO)))
+def test_the_error_tables_show_the_real_messages(page, tmp_path):
+    scratch = Scratch(tmp_path)
+    wrong = []
+    for n, script, message in _error_rows(page):
+        (tmp_path / "example.formac").write_text(script + "\n")
+        with scratch.inside():
+            status, _, err = _capture(lambda: main(["run", "example.formac"]))
+        first = err.splitlines()[0] if err else ""
+        if status != 2 or first != message:
+            wrong.append(f"line {n}: {script}\n  shown:   {message}\n  printed: {first}")
+    assert not wrong, "\n".join(wrong)
+
+
+def test_every_page_is_in_the_index_and_every_link_resolves():
+    index = (REPO / "docs" / "README.md").read_text()
+    for page in (REPO / "docs").glob("*.md"):
+        if page.name != "README.md":
+            assert f"]({page.name})" in index, f"docs/README.md does not link {page.name}"
+    assert "](docs/README.md)" in (REPO / "README.md").read_text()
+    pending_seen = set()
+    for page in PAGES:
+        for m in LINK.finditer(page.read_text()):
+            target = m["target"].split("#")[0]
+            if not target or re.match(r"^[a-z]+:", target):
+                continue
+            path = (page.parent / target).resolve()
+            rel = path.relative_to(REPO).as_posix() if path.is_relative_to(REPO) else None
+            if rel in PENDING_PAGES:
+                pending_seen.add(rel)
+                assert not path.exists(), f"{rel} exists now: remove it from PENDING_PAGES"
+                continue
+            assert path.exists(), f"{page.relative_to(REPO)}: the link {m['target']} is broken"
+    assert pending_seen == set(PENDING_PAGES)
+
+
+def test_the_rules_refer_to_the_pages():
+    text = "".join(p.read_text() for p in PAGES)
+    for command in KNOWN_BROKEN:
+        assert command in text, f"{command!r} is in no page now: remove it from KNOWN_BROKEN"
+    rules = (REPO / "docs" / "README.md").read_text()
+    for prefix in NOT_RUN_COMMANDS:
+        assert f"`{' '.join(prefix)}`" in rules, f"docs/README.md does not list {prefix}"
