@@ -39,6 +39,7 @@ instead of failing the draw.
 from __future__ import annotations
 
 import random
+from dataclasses import dataclass
 from fractions import Fraction
 
 from hypothesis import strategies as st
@@ -47,7 +48,7 @@ from formac.core import canon
 from formac.core.canon import add_seq, fn, impl, mul, neg, num, power, sym
 from formac.core.functions import FUNCTIONS
 from formac.core.graph import postorder
-from formac.core.term import FN, IMPL, SYM, Term
+from formac.core.term import FN, IMPL, NUM, SYM, Term
 from formac.errors import FormacError, FormacEvalError
 from formac.ops.evaluate import evaluate
 
@@ -175,41 +176,79 @@ def _built(make, fallback: Term) -> Term:
 
 
 def _exact_coefficients():
-    return st.fractions(-3, 3, max_denominator=4)
+    return st.fractions(-3, 3, max_denominator=4).map(num)
+
+
+@dataclass(frozen=True)
+class _Grammar:
+    """What the random trees of :func:`_tree` are made of: the operations
+    (drawn with the weight of their repetitions), the range of integer
+    exponents, the numbers a term is scaled by, the functions, and the bound
+    on the degree of products and integer powers."""
+
+    ops: tuple
+    exponents: tuple[int, int]
+    scale: object  # a strategy of NUM terms
+    max_degree: int
+    functions: tuple = ()
+
+
+_ROOTS = (Fraction(1, 2), Fraction(-1, 2), Fraction(1, 3), Fraction(3, 2), Fraction(-2, 3))
+_IMPLICIT_BASES = (sym("F"), sym("Q"), sym("U", (2,)))
 
 
 @st.composite
-def _polynomial(draw, depth: int, leaves, rational: bool, max_degree: int) -> tuple:
-    """(term, a bound on its degree) of a random polynomial (or, with
-    ``rational``, a rational function) of the ``leaves``."""
+def _tree(draw, depth: int, leaves, g: _Grammar) -> tuple:
+    """(term, a bound on its degree) of a random tree of ``g.ops`` over ``leaves``."""
     if depth <= 0 or draw(st.integers(0, 6)) == 0:
-        if draw(st.integers(0, 4)) == 0:
-            return num(draw(_exact_coefficients())), 0
-        return draw(leaves), 1
-    ops = ["add", "add", "mul", "pow", "neg", "scale"] + (["div"] if rational else [])
-    op = draw(st.sampled_from(ops))
-    child = _polynomial(depth - 1, leaves, rational, max_degree)
+        t = draw(leaves)
+        return t, 0 if t.head is NUM else 1
+    op = draw(st.sampled_from(g.ops))
+    child = _tree(depth - 1, leaves, g)
     if op == "add":
         parts = [draw(child) for _ in range(draw(st.integers(2, 3)))]
         return add_seq([t for t, _ in parts]), max(d for _, d in parts)
     if op == "mul" or op == "div":
         (a, da), (b, db) = draw(child), draw(child)
-        if da + db > max_degree:
+        if da + db > g.max_degree:
             return a, da
-        if op == "div":
-            return _built(lambda: canon.div(a, b), a), da + db
-        return mul(a, b), da + db
+        return _built(lambda: canon.div(a, b) if op == "div" else mul(a, b), a), da + db
     if op == "pow":
         b, d = draw(child)
-        n = draw(st.integers(-3 if rational else 0, 4))
-        while n and abs(n) * d > max_degree:
+        n = draw(st.integers(*g.exponents))
+        while n and abs(n) * d > g.max_degree:
             n = int(n / 2)
         return _built(lambda: power(b, num(n)), b), abs(n) * d
+    if op == "root":
+        b, d = draw(child)
+        e = draw(st.sampled_from(_ROOTS))
+        return _built(lambda: power(b, num(e)), b), d
+    if op == "sympow":
+        (b, d), (e, _) = draw(child), draw(child)
+        return _built(lambda: power(b, e), b), d
+    if op == "fn":
+        a, _ = draw(child)
+        name = draw(st.sampled_from(g.functions))
+        return _built(lambda: fn(name, a), a), 1
+    if op == "impl":
+        args = [draw(child)[0] for _ in range(draw(st.integers(1, 2)))]
+        orders = [draw(st.integers(0, 2)) for _ in args]
+        return impl(draw(st.sampled_from(_IMPLICIT_BASES)), args, orders), 1
     t, d = draw(child)
     if op == "neg":
         return neg(t), d
-    c = draw(_exact_coefficients().filter(lambda c: c != 0))
-    return mul(num(c), t), d
+    c = draw(g.scale.filter(lambda c: c.value != 0))  # "scale"
+    return _built(lambda: mul(c, t), t), d
+
+
+def _polynomial_leaves(leaves):
+    """The leaves of polynomials: ``leaves`` (by default names), and now and
+    then an exact number."""
+    leaves = names() if leaves is None else leaves
+    return st.one_of(leaves, leaves, leaves, leaves, _exact_coefficients())
+
+
+_POLYNOMIAL_OPS = ("add", "add", "mul", "pow", "neg", "scale")
 
 
 def polynomials(leaves=None, *, depth: int = 3, max_degree: int = 6):
@@ -218,15 +257,15 @@ def polynomials(leaves=None, *, depth: int = 3, max_degree: int = 6):
     coefficients and a total degree of at most ``max_degree`` (so that
     EXPAND stays small).  The terms are not expanded: ``C*(A+B)**3`` is a
     typical draw."""
-    leaves = names() if leaves is None else leaves
-    return _polynomial(depth, leaves, False, max_degree).map(lambda td: td[0])
+    g = _Grammar(_POLYNOMIAL_OPS, (0, 4), _exact_coefficients(), max_degree)
+    return _tree(depth, _polynomial_leaves(leaves), g).map(lambda td: td[0])
 
 
 def rational_functions(leaves=None, *, depth: int = 3, max_degree: int = 6):
     """Rational functions: :func:`polynomials` with quotients and negative
     integer powers as well (``A/(B+1)``, ``(A-B)**-2``)."""
-    leaves = names() if leaves is None else leaves
-    return _polynomial(depth, leaves, True, max_degree).map(lambda td: td[0])
+    g = _Grammar((*_POLYNOMIAL_OPS, "div"), (-3, 4), _exact_coefficients(), max_degree)
+    return _tree(depth, _polynomial_leaves(leaves), g).map(lambda td: td[0])
 
 
 def powers(bases=None, exponents=None):
@@ -262,53 +301,6 @@ def powers(bases=None, exponents=None):
     return build()
 
 
-@st.composite
-def _term(draw, depth: int, leaves, functions, floats: bool, max_degree: int) -> tuple:
-    if depth <= 0 or draw(st.integers(0, 5)) == 0:
-        return draw(leaves), 1
-    op = draw(st.sampled_from(["add", "add", "mul", "mul", "pow", "neg", "scale", "fn", "impl",
-                               "root", "sympow", "div"]))
-    child = _term(depth - 1, leaves, functions, floats, max_degree)
-    if op == "add":
-        parts = [draw(child) for _ in range(draw(st.integers(2, 3)))]
-        return add_seq([t for t, _ in parts]), max(d for _, d in parts)
-    if op == "mul" or op == "div":
-        (a, da), (b, db) = draw(child), draw(child)
-        if da + db > max_degree:
-            return a, da
-        if op == "div":
-            return _built(lambda: canon.div(a, b), a), da + db
-        return _built(lambda: mul(a, b), a), da + db
-    if op == "pow":
-        b, d = draw(child)
-        n = draw(st.integers(-2, 3))
-        while n and abs(n) * d > max_degree:
-            n = int(n / 2)
-        return _built(lambda: power(b, num(n)), b), abs(n) * d
-    if op == "root":
-        b, d = draw(child)
-        e = draw(st.sampled_from([Fraction(1, 2), Fraction(-1, 2), Fraction(1, 3),
-                                  Fraction(3, 2), Fraction(-2, 3)]))
-        return _built(lambda: power(b, num(e)), b), d
-    if op == "sympow":
-        (b, d), (e, _) = draw(child), draw(child)
-        return _built(lambda: power(b, e), b), d
-    if op == "fn":
-        a, _ = draw(child)
-        name = draw(st.sampled_from(functions))
-        return _built(lambda: fn(name, a), a), 1
-    if op == "impl":
-        args = [draw(child)[0] for _ in range(draw(st.integers(1, 2)))]
-        base = draw(st.sampled_from([sym("F"), sym("Q"), sym("U", (2,))]))
-        orders = [draw(st.integers(0, 2)) for _ in args]
-        return impl(base, args, orders), 1
-    t, d = draw(child)
-    if op == "neg":
-        return neg(t), d
-    c = draw(numbers(floats=floats).filter(lambda c: c.value != 0))
-    return _built(lambda: mul(c, t), t), d
-
-
 def terms(*, depth: int = 3, functions=FUNCTION_NAMES, floats: bool = False,
           max_degree: int = 6, leaves=None):
     """Any term the kernel builds, every head and shape mixed: exact numbers
@@ -322,7 +314,10 @@ def terms(*, depth: int = 3, functions=FUNCTION_NAMES, floats: bool = False,
     the degree of the products and integer powers."""
     if leaves is None:
         leaves = st.one_of(numbers(floats=floats), names(), names(), implicit_functions())
-    return _term(depth, leaves, tuple(functions), floats, max_degree).map(lambda td: td[0])
+    g = _Grammar(("add", "add", "mul", "mul", "pow", "neg", "scale", "fn", "impl", "root",
+                  "sympow", "div"), (-2, 3), numbers(floats=floats), max_degree,
+                 tuple(functions))
+    return _tree(depth, leaves, g).map(lambda td: td[0])
 
 
 # ---- comparing two terms -----------------------------------------------------------------
