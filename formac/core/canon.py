@@ -479,19 +479,40 @@ def fn(name: str, *args) -> Term:
     if len(args) != sp.nargs:
         raise FormacEvalError(f"{name} takes {sp.nargs} argument(s), got {len(args)}")
     a = args[0]
-    if a.head is NUM:
+    if a.head is NUM:  # (only then may a function of several arguments fold)
+        if len(args) > 1:
+            return _fn_many(sp, args)
         v = a.args[0]
         if type(v) is float:
-            try:
-                return num(float(sp.fl(v)))
-            except (OverflowError, ValueError) as e:
-                raise FormacEvalError(f"{name}({v!r}): {e}") from None
+            return _fold(sp, (v,))
         if v in sp.exact:
             return num(sp.exact[v])
     if sp.parity is not None and is_negative(a):
         inner = make(FN, (name, neg(a)))
         return neg(inner) if sp.parity == "odd" else inner
     return make(FN, (name, *args))
+
+
+def _fn_many(sp, args: tuple) -> Term:
+    """A function of several arguments, the first a number: folded when every
+    argument is a number and one is a float, exact at the registry's exact
+    points.  (It has no parity.)"""
+    if all(a.head is NUM for a in args):
+        values = tuple(a.args[0] for a in args)
+        if any(type(v) is float for v in values):
+            return _fold(sp, values)
+        if values in sp.exact:
+            return num(sp.exact[values])
+    return make(FN, (sp.name, *args))
+
+
+def _fold(sp, values: tuple) -> Term:
+    """The float value of a function at numbers (a float among them)."""
+    try:
+        return num(float(sp.fl(*map(float, values))))
+    except (OverflowError, ValueError) as e:
+        text = ", ".join(map(repr, values))
+        raise FormacEvalError(f"{sp.name}({text}): {e}") from None
 
 
 def impl(base: Term, args, orders=None) -> Term:

@@ -1,8 +1,10 @@
 """The registry of elementary functions the kernel knows.
 
 One entry per function: its arity, its parity (so ``SIN(-X)`` becomes
-``-SIN(X)``), its exact values at exact points (``SIN(0) = 0``), and its
-floating-point implementation (used to fold float arguments and by EVAL).
+``-SIN(X)``; one-argument functions only), its exact values at exact points
+(``SIN(0) = 0``, ``ATAN2(0, 1) = 0``), and its floating-point implementation
+(used to fold float arguments and by EVAL).  ``ATAN2(Y, X)`` is the angle of
+the point ``(X, Y)``, as FORTRAN's ``ATAN2`` and C's ``atan2``.
 Derivative rules live in :mod:`formac.ops.deriv`, printer names in the
 printers; each is one table row keyed by the same name.
 """
@@ -19,9 +21,10 @@ from formac.errors import FormacEvalError, UnknownFunctionError
 class FunctionSpec:
     name: str
     nargs: int
-    parity: str | None  # "odd", "even" or None
-    exact: dict = field(default_factory=dict)  # exact argument -> exact value
-    fl: object = None  # float implementation
+    parity: str | None  # "odd", "even" or None (one-argument functions only)
+    # exact argument -> exact value; the tuple of the arguments when nargs > 1
+    exact: dict = field(default_factory=dict)
+    fl: object = None  # float implementation, fl(*float_args)
     domain: object = None  # predicate on float args; False -> domain error
 
 
@@ -65,6 +68,7 @@ FUNCTIONS: dict[str, FunctionSpec] = {
         FunctionSpec("COSH", 1, "even", {0: 1}, math.cosh),
         FunctionSpec("TANH", 1, "odd", {0: 0}, math.tanh),
         FunctionSpec("ABS", 1, "even", {0: 0}, abs),
+        FunctionSpec("ATAN2", 2, None, {(0, 1): 0}, math.atan2),
     )
 }
 

@@ -13,7 +13,7 @@ from bisect import bisect_left
 from formac.core import canon, numbers
 from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, make
 
-__all__ = ["children", "node_count", "postorder", "rebuild", "rebuild_mapped"]
+__all__ = ["children", "leaves", "node_count", "postorder", "rebuild", "rebuild_mapped"]
 
 
 def children(t: Term):
@@ -62,6 +62,25 @@ def postorder(root: Term, keep=None, *, mask: int | None = None, skip=None) -> l
         for c in reversed(children(t)):  # so children come out in their own order
             if c not in seen:
                 push(c)
+    return out
+
+
+def leaves(root: Term, seen: set | None = None) -> list:
+    """The distinct names (SYM) and implicit functions (IMPL) of ``root``, the
+    first met first, not entering an implicit function; nodes already in
+    ``seen`` (a set, updated) are skipped with what is below them."""
+    seen = set() if seen is None else seen
+    out = []
+    stack = [root]
+    while stack:
+        x = stack.pop()
+        if x in seen:
+            continue
+        seen.add(x)
+        if x.head is SYM or x.head is IMPL:
+            out.append(x)
+        elif x.head is not NUM:
+            stack.extend(reversed(children(x)))
     return out
 
 

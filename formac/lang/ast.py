@@ -6,10 +6,16 @@ character offset of its first token in the script text, so run-time errors
 can name ``FILE:LINE:COLUMN``.  Expressions inside statements are
 :class:`~formac.lang.expr.Expr` programs (postfix code), not trees.
 
-Two kinds of variable meet here.  *PL/I variables* are the DO-loop counters:
-plain integers in their own namespace, used by DO bounds and ``PUT SKIP(n)``
-and imported into FORMAC with a string, ``LET(J="J")``.  *FORMAC variables*
-are names and subscripted names that hold expressions (LET targets).
+Two kinds of variable meet here.  *PL/I variables* are the DO-loop counters
+and the names of plain assignments (``N = 4;``): integers in their own
+namespace, used by DO bounds and ``PUT SKIP(n)`` and imported into FORMAC with
+a string, ``LET(J="J")``.  *FORMAC variables* are names and subscripted names
+that hold expressions (LET targets).
+
+The model statements (COORDINATE, SPEED, DYNAMICS, ... and APPLY) say what a
+script is a model of; :mod:`formac.lang.model` describes them.  An *effect
+file* holds only :class:`Effect` parts, run where the script says
+``APPLY(NAME);``.
 """
 
 from __future__ import annotations
@@ -19,10 +25,13 @@ from dataclasses import dataclass
 from formac.lang.expr import Expr
 
 __all__ = [
+    "Apply",
     "Assign",
     "Atomize",
     "ChainDecl",
     "Do",
+    "Dynamics",
+    "Effect",
     "ExprStmt",
     "FFunction",
     "FProcedure",
@@ -30,15 +39,20 @@ __all__ = [
     "FormacOptions",
     "Let",
     "MainProcedure",
+    "ModelItem",
+    "ModelList",
     "Null",
+    "PliAssign",
     "PrintItem",
     "PrintOut",
     "Program",
     "PunchF",
     "PutSkip",
+    "Quaternion",
     "Save",
     "Statement",
     "Target",
+    "Time",
 ]
 
 
@@ -203,9 +217,86 @@ class ExprStmt:
     pos: int
 
 
+@dataclass(frozen=True, slots=True)
+class PliAssign:
+    """``NAME = expr;``: a plain numeric assignment of the PL/I (integer)
+    variable ``NAME``."""
+
+    name: str
+    expr: Expr
+    pos: int
+
+
+@dataclass(frozen=True, slots=True)
+class ModelItem:
+    """One item of a model statement: ``target`` alone, or ``target = expr``."""
+
+    target: Target
+    expr: Expr | None
+    pos: int
+
+
+@dataclass(frozen=True, slots=True)
+class ModelList:
+    """``WORD(item; item; ...);`` for the model statements that list items:
+    COORDINATE, SPEED, DEFINE, OUTPUT, INTEGRAL, PARAMETER, INITIAL,
+    CONSERVED and LOCK (``word``)."""
+
+    word: str
+    items: tuple[ModelItem, ...]
+    pos: int
+
+
+@dataclass(frozen=True, slots=True)
+class Dynamics:
+    """``DYNAMICS(X, Y[, SPD]);``: the dynamical equations X*UDOT = Y over the
+    declared speeds, X and Y the base names of arrays the script derives."""
+
+    x: str
+    y: str
+    spd: bool
+    pos: int
+
+
+@dataclass(frozen=True, slots=True)
+class Quaternion:
+    """``QUATERNION(E(1), E(2), E(3), E(4));``: four coordinates that form a
+    unit quaternion, scalar part last."""
+
+    targets: tuple[Target, ...]
+    pos: int
+
+
+@dataclass(frozen=True, slots=True)
+class Time:
+    """``TIME(T[, end]);``: the time atom, and the standard end time."""
+
+    target: Target
+    end: Expr | None
+    pos: int
+
+
+@dataclass(frozen=True, slots=True)
+class Apply:
+    """``APPLY(NAME);``: run the part ``NAME`` of every effect file here."""
+
+    name: str
+    pos: int
+
+
+@dataclass(frozen=True, slots=True)
+class Effect:
+    """``NAME: EFFECT; body END NAME;``, a part of an effect file."""
+
+    name: str
+    body: tuple[Statement, ...]
+    pos: int
+
+
 Statement = (
     Let | Do | MainProcedure | FFunction | FProcedure | FReturn | PrintOut | PunchF | Save
-    | Atomize | PutSkip | FormacOptions | Null | ExprStmt
+    | Atomize | PutSkip | FormacOptions | Null | ExprStmt | PliAssign | ModelList | Dynamics
+    | Quaternion | Time | Apply | Effect
 )
 
 

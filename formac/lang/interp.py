@@ -20,6 +20,15 @@ It owns a session's state:
 * ``outputs``: every PRINT_OUT and PUNCH_F item, in order, as
   ``(lhs_text, Term)``, so results stay available after the script ATOMIZEs
   them; ``punched`` holds the PUNCH_F ones and ``cards`` their FORTRAN cards.
+* ``model``: what the model statements declared
+  (:class:`~formac.lang.model.ModelBuilder`); :meth:`Interpreter.model_spec`
+  resolves it at the end of the run.  In a script with model statements every
+  ATOMIZEd value is kept (``atomized_values``): the model may need it.
+* ``outside``: values set from outside the script (``constants``): a plain
+  assignment ``N = 4`` of such a name keeps the outside value, and a
+  PARAMETER of such a name is a constant of the derivation.
+* ``effects``: the effect files of the run; ``APPLY(P)`` runs the part ``P``
+  of each, in order, in the script's scope.
 
 Output: PRINT_OUT writes ``NAME = value`` (the value alone for an
 expression; ``NAME =`` for an ATOMIZEd name, the paper's "null string"), in
@@ -42,9 +51,11 @@ from __future__ import annotations
 
 import bisect
 import difflib
+import math
 import os
 import sys
 import weakref
+from fractions import Fraction
 
 from formac.core.canon import fn, num, sym
 from formac.core.functions import FUNCTIONS
@@ -52,8 +63,10 @@ from formac.core.term import IMPL, NUM, SYM, Term, acyclic, promote_survivors
 from formac.errors import FormacError, FormacEvalError, UnknownFunctionError
 from formac.lang import ast
 from formac.lang.evaluate import OPERATION_TABLE, Resolver, run
+from formac.lang.expr import Expr
+from formac.lang.model import ModelBuilder, ModelSpec
 from formac.lang.names import CALLABLE_NAMES
-from formac.lang.parser import parse_program
+from formac.lang.parser import parse_effects, parse_program
 from formac.lang.workfile import WorkFile
 from formac.ops.deriv import ChainRules
 from formac.printing.linear import linear
@@ -97,29 +110,39 @@ class _PliResolver(Resolver):
         raise FormacEvalError("a string is not allowed in a PL/I integer expression")
 
 
-def _static_info(body) -> tuple[set, set, list]:
-    """Names used as subscripted LET/DIFF targets, DO-loop variables, and the
-    F_PROCEDURE definitions of a program body (an explicit-stack walk)."""
+_MODEL_NODES = (ast.ModelList, ast.Dynamics, ast.Quaternion, ast.Time)
+_WITH_ITEMS = (ast.Let, ast.ModelList)  # (tuples: a union would be built at every test)
+_BLOCKS = (ast.MainProcedure, ast.Effect)
+
+
+def _static_info(body) -> tuple[set, set, list, bool]:
+    """Names used as subscripted LET/DIFF or model-statement targets, DO-loop
+    variables, the F_PROCEDURE definitions of a program body (an
+    explicit-stack walk), and whether it has model statements."""
     arrays: set = set()
     loops: set = set()
     procs: list = []
+    model = False
     stack = list(body)
     while stack:
         st = stack.pop()
-        if isinstance(st, ast.Let):
+        if isinstance(st, _WITH_ITEMS):
             for item in st.items:
                 if item.target.subscripts:
                     arrays.add(item.target.name)
+            model = model or type(st) is ast.ModelList
         elif isinstance(st, ast.Do):
             loops.add(st.var)
             stack.extend(st.body)
-        elif isinstance(st, ast.MainProcedure):
+        elif isinstance(st, _BLOCKS):
             stack.extend(st.body)
         elif isinstance(st, ast.FProcedure):
             procs.append(st)
             stack.extend(st.body)
+        elif not model and isinstance(st, _MODEL_NODES):
+            model = True
     procs.sort(key=lambda p: p.pos)
-    return arrays, loops, procs
+    return arrays, loops, procs, model
 
 
 class _Values(dict):
@@ -171,6 +194,18 @@ class Interpreter(Resolver):
         them.  ``False`` keeps memory bounded on long scripts (an ATOMIZEd or
         SAVEd value printed earlier can then be freed); ``punched`` is kept
         either way, for the deck.  ``formac run`` passes ``False``.
+    constants : mapping of str to number, optional
+        Values from outside the script (``--set N=6``, a scene's
+        ``[constants]``): an integer is a PL/I variable from the start; a
+        plain assignment ``N = 4`` of the name keeps the outside value; a
+        PARAMETER whose label (``"MB"``, ``"BETA(1)"``) is given becomes a
+        constant of the derivation.  A constant whose name neither the script
+        nor an effect file mentions is an error at the end of the run
+        (:meth:`finish`).
+    effects : sequence of (str, str), optional
+        Effect files ``(source name, text)``: ``APPLY(P)`` runs the part ``P``
+        of each, in the order given.  A part the script never applies is an
+        error at the end of the run.
 
     Examples
     --------
@@ -185,7 +220,7 @@ class Interpreter(Resolver):
     def __init__(self, *, printer: str = "2d", width: int = 72, out=None, trace: bool = False,
                  max_steps: int | None = None, echo: bool = False,
                  make_cards: bool = True, keep_outputs: bool = True,
-                 show_cards: bool = False) -> None:
+                 show_cards: bool = False, constants=None, effects=()) -> None:
         super().__init__("", None, set(), ChainRules())
         if printer not in PRINTERS:
             raise ValueError(f"`printer` must be one of {', '.join(PRINTERS)}, not {printer!r}")
@@ -227,7 +262,21 @@ class Interpreter(Resolver):
         self._labelled: dict[str, Term] = {}  # printed form -> its name
         self._texts: dict = {}  # (script text, offset) -> a statement's text, for the trace
         self._tokens: tuple = (None, [], [])  # (script text, its tokens, their offsets)
+        self.outside = _outside_values(constants)
+        self.pli.update({k: v for k, v in self.outside.items() if type(v) is int})
         self._pli = _PliResolver(self.pli)
+        self._scripts: list[str] = []  # the scripts run, and the effect files
+        self.model = ModelBuilder()
+        self.atomized_values: dict[Term, Term] = {}  # name -> its value when ATOMIZEd
+        self._keep_atomized = False  # (set by load for a script with model statements)
+        self._spec: ModelSpec | bool | None = False  # False: not resolved yet
+        self.effects: list[tuple[ast.Program, dict[str, ast.Effect]]] = []
+        self.applied: set[str] = set()
+        for source, text in effects:
+            program = parse_effects(text, source)
+            self._scripts.append(text)
+            self.load(program)
+            self.effects.append((program, {part.name: part for part in program.body}))
 
     # -- the session ----------------------------------------------------------------
     def close(self) -> None:
@@ -248,9 +297,10 @@ class Interpreter(Resolver):
 
     def load(self, program: ast.Program) -> None:
         """Learn a program's procedures and names (before running it)."""
-        arrays, loops, procs = _static_info(program.body)
+        arrays, loops, procs, model = _static_info(program.body)
         self.arrays |= arrays
         self.loop_vars |= loops
+        self._keep_atomized |= model
         if not program.subscripted <= self.subscripted:
             self.subscripted |= program.subscripted
             self.implicit_terms.clear()  # Q(1).(T) may now read as the function Q(1)
@@ -268,6 +318,7 @@ class Interpreter(Resolver):
     def run(self, program: ast.Program) -> None:
         """Load and execute ``program``."""
         self.src, self.source = program.src, program.source
+        self._scripts.append(program.src)
         self.load(program)
         self._run_body(program.body)
 
@@ -283,6 +334,58 @@ class Interpreter(Resolver):
     def values(self) -> dict[str, Term]:
         """The last printed or punched value of every named output."""
         return {k: v for k, v in self.outputs if k is not None}
+
+    # -- the end of the run -----------------------------------------------------------
+    def finish(self) -> ModelSpec | None:
+        """End the run: every effect part must have been applied and every
+        outside constant named by the script or an effect file; then the
+        model is resolved (see :mod:`formac.lang.model`).  Returns
+        :meth:`model_spec`.  Call it before :meth:`close` (SAVEd values are
+        read back from the work file)."""
+        if self._spec is not False:
+            return self._spec
+        for program, parts in self.effects:
+            for name, part in parts.items():
+                if name not in self.applied:
+                    raise self._at(FormacEvalError(f"effect {program.source}: the script has "
+                                                   f"no APPLY({name})"),
+                                   part.pos, program.src, program.source)
+        used = self._named(self.outside)
+        unused = sorted(set(self.outside) - used)
+        if unused:
+            raise FormacEvalError(
+                f"the script never uses the outside value{'s' if len(unused) > 1 else ''} of "
+                f"{', '.join(unused)} (a plain assignment such as {unused[0]} = 4, a DO bound "
+                "or a PARAMETER uses one)")
+        self._spec = self.model.spec(
+            self.final_value, self.atomized_values, source=self.source,
+            effects=[program.source for program, _ in self.effects],
+            constants={k: self.outside[k] for k in sorted(used)})
+        return self._spec
+
+    def _named(self, labels) -> set[str]:
+        """The labels (``N``, ``BETA(1)``) whose names the scripts run or the
+        effect files mention (as a name, or a string ``"N"``)."""
+        from formac.lang.lexer import tokenize
+
+        if not labels:
+            return set()
+        names = {t.text for text in self._scripts for t in tokenize(text)
+                 if t.kind == "NAME" or t.kind == "STR"}
+        return {k for k in labels if k.split("(")[0] in names}
+
+    def model_spec(self) -> ModelSpec | None:
+        """The model the script declares, resolved at the end of the run
+        (:class:`~formac.lang.model.ModelSpec`); None if it declares none (a
+        script without DYNAMICS)."""
+        return self.finish()
+
+    def final_value(self, name: Term) -> Term | None:
+        """The value of ``name`` at the end of the run, else the value it had
+        when it was last ATOMIZEd; None if it never had one."""
+        if name in self.bindings or name in self.saved:
+            return self.lookup(name)
+        return self.atomized_values.get(name)
 
     # -- name resolution (Resolver hooks) -----------------------------------------------
     def lookup(self, name: Term) -> Term:
@@ -600,6 +703,8 @@ class Interpreter(Resolver):
                     name = self.target_sym(t)
                     if self.trace:
                         self._trace_line(t.pos, f"ATOMIZE {self.label(name)}")
+                    if self._keep_atomized:
+                        self._remember_atomized(name)
                     self.values_of[name] = name
                     if self.frames and name in self.frames[-1]:
                         self.frames[-1][name] = name
@@ -642,6 +747,20 @@ class Interpreter(Resolver):
                 self.print_value(None, run(st.expr, self))
             case ast.FProcedure() | ast.FormacOptions() | ast.Null():
                 pass
+            case ast.ModelList():
+                self.exec_model_list(st)
+            case ast.PliAssign():
+                self.exec_pli_assign(st)
+            case ast.Apply():
+                self.exec_apply(st)
+            case ast.Dynamics():
+                self.model.set_dynamics(st.x, st.y, st.spd, self._here(st.pos))
+            case ast.Quaternion():
+                names = [self.target_sym(t) for t in st.targets]
+                self.model.quaternion(names, self._here(st.pos))
+            case ast.Time():
+                end = None if st.end is None else run(st.end, self)
+                self.model.set_time(self.target_sym(st.target), end, self._here(st.pos))
             case _:  # pragma: no cover - the parser builds no other node
                 raise AssertionError(st)
 
@@ -679,6 +798,72 @@ class Interpreter(Resolver):
                 self._trace_value(item.pos, self.label(name), value)
             elif not frames:
                 self.show(self.label(name), value)
+
+    # -- model statements, plain assignments, effects -------------------------------------
+    def _here(self, pos: int) -> tuple:
+        """Where ``pos`` of the code running now is, for the model's errors."""
+        return (self.src, self.source, pos)
+
+    def exec_model_list(self, st: ast.ModelList) -> None:
+        """COORDINATE, SPEED, DEFINE, OUTPUT, ... : each item is evaluated now
+        (its subscripts and its value, as LET would) and recorded."""
+        record = MODEL_ITEMS[st.word]
+        self.model.statement(st.word)
+        for item in st.items:
+            try:
+                name = self.target_sym(item.target)
+                value = None if item.expr is None else run(item.expr, self)
+                if st.word == "PARAMETER" and self.label(name) in self.outside:
+                    self._fix_parameter(name, item)
+                else:
+                    record(self.model, name, value, self._here(item.pos))
+            except FormacError as e:
+                raise self._at(e, item.pos) from None
+
+    def _fix_parameter(self, name: Term, item: ast.ModelItem) -> None:
+        """PARAMETER of a name with an outside value: LET(NAME = value), and a
+        constant of the model."""
+        v = self.outside[self.label(name)]
+        self.exec_let_item(ast.Assign(item.target, Expr((("num", item.pos, v),), item.pos),
+                                      item.pos))
+        self.model.fix(name, num(v), self._here(item.pos))
+
+    def exec_pli_assign(self, st: ast.PliAssign) -> None:
+        """``N = 4;``: the PL/I variable N; a value from outside wins."""
+        name = st.name
+        if name in self.outside:
+            v = self.outside[name]
+            if type(v) is not int:
+                raise FormacEvalError(f"{name} = ...: the value of {name} set from outside must "
+                                      f"be an integer, got {v!r}")
+            self.pli[name] = v
+            return
+        self.pli[name] = self.pli_int(st.expr, f"the value of {name} in the assignment "
+                                                f"{name} = ...")
+
+    def exec_apply(self, st: ast.Apply) -> None:
+        """``APPLY(P);``: the part P of every effect file, in order, here."""
+        self.applied.add(st.name)
+        outer = (self.src, self.source)
+        for program, parts in self.effects:
+            part = parts.get(st.name)
+            if part is None:
+                continue
+            self.src, self.source = program.src, program.source
+            try:
+                self.exec_block(part.body)
+            finally:
+                self.src, self.source = outer
+
+    def _remember_atomized(self, name: Term) -> None:
+        """Keep the value ``name`` has as it is ATOMIZEd (the model may need it)."""
+        if self.frames and name in self.frames[-1]:
+            return
+        value = self.bindings.get(name)
+        if value is None and name in self.saved:
+            value = self._restore(name)
+        if value is not None:
+            self.atomized_values[name] = value
 
     # -- the trace ----------------------------------------------------------------
     def _trace_line(self, pos: int, text: str) -> None:
@@ -834,12 +1019,43 @@ def _statement_cards():
     return statement_cards
 
 
+#: model statement word -> the ModelBuilder method that records one item
+MODEL_ITEMS = {
+    "COORDINATE": ModelBuilder.coordinate, "SPEED": ModelBuilder.speed,
+    "DEFINE": ModelBuilder.define, "OUTPUT": ModelBuilder.output,
+    "INTEGRAL": ModelBuilder.integral, "PARAMETER": ModelBuilder.parameter,
+    "INITIAL": ModelBuilder.initial_value, "CONSERVED": ModelBuilder.conserve,
+    "LOCK": ModelBuilder.lock,
+}
+
+
+def _outside_values(constants) -> dict:
+    """``constants`` checked: names (str) to finite numbers."""
+    out = {}
+    for k, v in (constants or {}).items():
+        if not isinstance(k, str) or not k:
+            raise TypeError(f"`constants`: a name must be a non-empty string, not {k!r}")
+        if type(v) not in (int, float, Fraction) or (type(v) is float and not math.isfinite(v)):
+            raise ValueError(f"`constants`: the value of {k} must be a finite number, "
+                             f"got {v!r}")
+        out[k] = v
+    return out
+
+
 def run_script(text: str, source: str | None = None, **options) -> Interpreter:
-    """Parse and run a whole script; return the interpreter (its work folder
-    already removed).  ``options`` go to :class:`Interpreter`."""
+    """Parse and run a whole script, and end the run (:meth:`Interpreter.finish`:
+    effect parts applied, outside constants used, the model resolved); return
+    the interpreter (its work folder already removed).  ``options`` go to
+    :class:`Interpreter` (``constants=``, ``effects=[(source, text), ...]``, ...).
+
+    >>> it = run_script("N = 3; DO J = 1 TO N; PUT SKIP; END;", constants={"N": 2})
+    >>> it.pli["N"], it.model_spec() is None
+    (2, True)
+    """
     it = Interpreter(**options)
     try:
         it.run_text(text, source)
+        it.finish()
     finally:
         it.close()
     return it

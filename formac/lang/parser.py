@@ -21,13 +21,25 @@ Grammar (the subset of PL/I-FORMAC that Appendix A of Levinson (1977) uses)::
                | ("SAVE" | "ATOMIZE") "(" target (";" target)* ")" ";"
                | "PUT" "SKIP" ["(" expr ")"] ";"
                | "FORMAC_OPTIONS" ";"
+               | NAME "=" expr ";"                                    (a PL/I variable)
+               | LISTWORD "(" mitem (";" mitem)* ")" ";"
+               | "DYNAMICS" "(" NAME "," NAME ["," "SPD"] ")" ";"
+               | "QUATERNION" "(" target "," target "," target "," target ")" ";"
+               | "TIME" "(" target ["," expr] ")" ";"
+               | "APPLY" "(" NAME ")" ";"
     item      := "DIFF" "(" target ["," expr] ")" "=" "CHAIN" "(" expr ")"
                | target "=" expr
+    mitem     := target ["=" expr]     (see MODEL_LISTS: which words need "= expr")
     target    := NAME ["(" expr ("," expr)* ")"]
+    LISTWORD  := "COORDINATE" | "SPEED" | "DEFINE" | "OUTPUT" | "INTEGRAL" | "PARAMETER"
+               | "INITIAL" | "CONSERVED" | "LOCK"
+
+    effects   := (NAME ":" "EFFECT" ";" statement* "END" [NAME] ";")* END-OF-INPUT
 
 Keywords are upper case, as in the paper.  DO loops, procedures and the
 main procedure nest at most :data:`MAX_DEPTH` deep.  An F_PROCEDURE may only
-appear at the top level or directly inside the main procedure.
+appear at the top level or directly inside the main procedure.  An effect
+file (:func:`parse_effects`) holds only EFFECT parts.
 """
 
 from __future__ import annotations
@@ -38,28 +50,37 @@ from formac.core.term import acyclic
 from formac.errors import FormacSyntaxError
 from formac.lang import ast
 from formac.lang.expr import Expr, parse_expr, subscripted_names
-from formac.lang.lexer import Token, syntax_error, tokenize
+from formac.lang.lexer import Token, line_col, syntax_error, tokenize
 
-__all__ = ["MAX_DEPTH", "parse_program"]
+__all__ = ["MAX_DEPTH", "MODEL_LISTS", "parse_effects", "parse_program"]
 
 MAX_DEPTH = 32  # nesting of DO / procedures; keeps the interpreter's recursion bounded
 
 STATEMENT_KEYWORDS = (
     "LET", "DO", "END", "F_END", "F_FUNCTION", "F_RETURN", "PRINT_OUT", "PUNCH_F", "SAVE",
-    "ATOMIZE", "PUT", "FORMAC_OPTIONS",
+    "ATOMIZE", "PUT", "FORMAC_OPTIONS", "DYNAMICS", "QUATERNION", "TIME", "APPLY",
 )
+
+#: The model statements that list items, and what an item is: ``"="`` a
+#: target with a value (``NAME = expr``), ``"name"`` a target alone, ``"either"``.
+MODEL_LISTS = {
+    "COORDINATE": "=", "SPEED": "name", "DEFINE": "=", "OUTPUT": "either", "INTEGRAL": "=",
+    "PARAMETER": "=", "INITIAL": "=", "CONSERVED": "either", "LOCK": "name",
+}
 
 
 class _Ctx:
     """What every parse function needs: the tokens, the text, and the options."""
 
-    __slots__ = ("allow_expr", "loops", "source", "src", "ts")
+    __slots__ = ("allow_expr", "effects", "loops", "source", "src", "ts")
 
-    def __init__(self, ts: list, src: str, source: str | None, allow_expr: bool) -> None:
+    def __init__(self, ts: list, src: str, source: str | None, allow_expr: bool,
+                 effects: bool = False) -> None:
         self.ts = ts
         self.src = src
         self.source = source
         self.allow_expr = allow_expr
+        self.effects = effects  # an effect file: only EFFECT parts at the top level
         self.loops = 0  # DO loops and procedures around the statement being parsed
 
     def error(self, pos: int, msg: str) -> FormacSyntaxError:
@@ -266,6 +287,92 @@ def parse_names(ctx: _Ctx, i: int, word: str) -> tuple[int, tuple]:
     return i, tuple(names)
 
 
+def parse_model_item(ctx: _Ctx, i: int, word: str) -> tuple[int, ast.ModelItem]:
+    """``target`` or ``target = expr``, as :data:`MODEL_LISTS` says ``word`` takes."""
+    form = MODEL_LISTS[word]
+    pos = ctx.ts[i].pos
+    i, target = parse_target(ctx, i)
+    tok = ctx.ts[i]
+    expr = None
+    if is_op(tok, "="):
+        if form == "name":
+            raise ctx.error(tok.pos, f"{word} takes names only ({word}(NAME; ...)), found '='")
+        i, expr = parse_expression(ctx, i + 1)
+    elif form == "=":
+        raise ctx.error(tok.pos, f"expected '=' after {target.name} in {word}(NAME = expr; ...), "
+                                 f"found {found(tok)}")
+    return i, ast.ModelItem(target, expr, pos)
+
+
+def parse_model_list(ctx: _Ctx, i: int, word: str) -> tuple[int, ast.ModelList]:
+    """``WORD(item; item; ...);`` of the model statements that list items."""
+    pos = ctx.ts[i].pos
+    i, items = parse_list(ctx, i + 1, word, lambda c, k: parse_model_item(c, k, word))
+    i = expect(ctx, i, ";", f"after {word}(...)")
+    return i, ast.ModelList(word, tuple(items), pos)
+
+
+def parse_dynamics(ctx: _Ctx, i: int) -> tuple[int, ast.Dynamics]:
+    """``DYNAMICS(X, Y[, SPD]);``."""
+    pos = ctx.ts[i].pos
+    i = expect(ctx, i + 1, "(", "after DYNAMICS")
+    i, x = parse_name(ctx, i, "the name of the array X in DYNAMICS(X, Y)")
+    i = expect(ctx, i, ",", f"after {x} in DYNAMICS(X, Y)")
+    i, y = parse_name(ctx, i, "the name of the array Y in DYNAMICS(X, Y)")
+    spd = is_op(ctx.ts[i], ",")
+    if spd:
+        i = expect_word(ctx, i + 1, "SPD", "as the third item of DYNAMICS(X, Y, SPD)")
+    i = expect(ctx, i, ")", "to close DYNAMICS(")
+    i = expect(ctx, i, ";", "after DYNAMICS(...)")
+    return i, ast.Dynamics(x, y, spd, pos)
+
+
+def parse_quaternion(ctx: _Ctx, i: int) -> tuple[int, ast.Quaternion]:
+    """``QUATERNION(E(1), E(2), E(3), E(4));``."""
+    pos = ctx.ts[i].pos
+    i, targets = parse_list(ctx, i + 1, "QUATERNION", parse_target, seps=(",",))
+    if len(targets) != 4:
+        raise ctx.error(pos, f"QUATERNION takes four coordinates (the scalar part last), "
+                             f"got {len(targets)}")
+    i = expect(ctx, i, ";", "after QUATERNION(...)")
+    return i, ast.Quaternion(tuple(targets), pos)
+
+
+def parse_time(ctx: _Ctx, i: int) -> tuple[int, ast.Time]:
+    """``TIME(T);`` or ``TIME(T, end);``."""
+    pos = ctx.ts[i].pos
+    i = expect(ctx, i + 1, "(", "after TIME")
+    i, target = parse_target(ctx, i)
+    end = None
+    if is_op(ctx.ts[i], ","):
+        i, end = parse_expression(ctx, i + 1)
+    i = expect(ctx, i, ")", "to close TIME(")
+    i = expect(ctx, i, ";", "after TIME(...)")
+    return i, ast.Time(target, end, pos)
+
+
+def parse_apply(ctx: _Ctx, i: int) -> tuple[int, ast.Apply]:
+    """``APPLY(NAME);``."""
+    pos = ctx.ts[i].pos
+    i = expect(ctx, i + 1, "(", "after APPLY")
+    i, name = parse_name(ctx, i, "the name of an effect part in APPLY(...)")
+    i = expect(ctx, i, ")", "to close APPLY(")
+    i = expect(ctx, i, ";", "after APPLY(...)")
+    return i, ast.Apply(name, pos)
+
+
+def parse_pli_assign(ctx: _Ctx, i: int) -> tuple[int, ast.PliAssign]:
+    """``NAME = expr;``: a plain numeric assignment (a PL/I variable)."""
+    tok = ctx.ts[i]
+    i, e = parse_expression(ctx, i + 2)
+    i = expect(ctx, i, ";", f"after the assignment {tok.text} = ...")
+    return i, ast.PliAssign(tok.text, e, tok.pos)
+
+
+MODEL_PARSERS = {"DYNAMICS": parse_dynamics, "QUATERNION": parse_quaternion, "TIME": parse_time,
+                 "APPLY": parse_apply}
+
+
 def parse_put(ctx: _Ctx, i: int) -> tuple[int, ast.PutSkip]:
     pos = ctx.ts[i].pos
     i = expect_word(ctx, i + 1, "SKIP", "after PUT (only PUT SKIP is supported)")
@@ -293,7 +400,18 @@ def parse_labelled(ctx: _Ctx, i: int, blk: _Block) -> tuple[int, ast.Statement]:
         i, body, _ = parse_block(ctx, i,
                                  _Block("main", label, tok.pos, blk.depth + 1, blk.in_proc))
         return i, ast.MainProcedure(label, body, tok.pos)
+    if is_word(word, "EFFECT"):
+        if not (ctx.effects and blk.kind == "top"):
+            raise ctx.error(tok.pos, f"the EFFECT part {label} belongs at the top level of an "
+                                     "effect file given to the run, not in a script")
+        i = expect(ctx, i + 3, ";", f"after {label}: EFFECT")
+        i, body, _ = parse_block(ctx, i,
+                                 _Block("effect", label, tok.pos, blk.depth + 1, blk.in_proc))
+        return i, ast.Effect(label, body, tok.pos)
     if is_word(word, "F_PROCEDURE"):
+        if blk.kind == "effect":
+            raise ctx.error(tok.pos, f"the F_PROCEDURE {label} must not be inside an EFFECT "
+                                     "part (define it in the script)")
         if blk.kind not in ("top", "main"):
             raise ctx.error(tok.pos, f"the F_PROCEDURE {label} must not be inside a DO loop "
                                      "or another procedure")
@@ -302,22 +420,36 @@ def parse_labelled(ctx: _Ctx, i: int, blk: _Block) -> tuple[int, ast.Statement]:
         inner = _Block("proc", label, tok.pos, blk.depth + 1, True)
         i, body, end_pos = parse_block(ctx, i, inner)
         return i, ast.FProcedure(label, params, body, tok.pos, end_pos)
-    raise ctx.error(word.pos, f"expected PROCEDURE or F_PROCEDURE after the label {label}:, "
-                              f"found {found(word)}")
+    raise ctx.error(word.pos, f"expected PROCEDURE, F_PROCEDURE or EFFECT after the label "
+                              f"{label}:, found {found(word)}")
 
 
 def parse_statement(ctx: _Ctx, i: int, blk: _Block) -> tuple[int, ast.Statement]:
     """One statement (not END or F_END, which :func:`parse_block` handles)."""
     ts = ctx.ts
     tok = ts[i]
+    if ctx.effects and blk.kind == "top" and not (
+            tok.kind == "NAME" and is_op(ts[i + 1], ":") and is_word(ts[i + 2], "EFFECT")):
+        raise ctx.error(tok.pos, "expected an effect part NAME: EFFECT; ... END NAME; (an "
+                                 f"effect file holds only those), found {found(tok)}")
     if is_op(tok, ";"):
         return i + 1, ast.Null(tok.pos)
     if tok.kind == "NAME":
         w = tok.text
-        if is_op(ts[i + 1], ":"):
-            return parse_labelled(ctx, i, blk)
-        if w == "LET" and is_op(ts[i + 1], "("):
-            return parse_let(ctx, i)
+        nxt = ts[i + 1]
+        if nxt.kind == "OP":  # NAME:, LET(, NAME(, NAME =
+            op = nxt.text
+            if op == ":":
+                return parse_labelled(ctx, i, blk)
+            if op == "(":
+                if w == "LET":
+                    return parse_let(ctx, i)
+                if w in MODEL_LISTS:
+                    return parse_model_list(ctx, i, w)
+                if w in MODEL_PARSERS:
+                    return MODEL_PARSERS[w](ctx, i)
+            elif op == "=":
+                return parse_pli_assign(ctx, i)
         if w == "DO" and ts[i + 1].kind == "NAME":
             i, (var, start, stop, step) = parse_do_head(ctx, i)
             i, body, _ = parse_block(ctx, i,
@@ -373,7 +505,14 @@ def _unclosed(ctx: _Ctx, blk: _Block) -> FormacSyntaxError:
         return ctx.error(blk.pos, f"DO {blk.name} has no matching END;")
     if blk.kind == "proc":
         return ctx.error(blk.pos, f"F_PROCEDURE {blk.name} has no matching F_END {blk.name};")
-    return ctx.error(blk.pos, f"PROCEDURE {blk.name} has no matching END {blk.name};")
+    return ctx.error(blk.pos, f"{_title(blk)} has no matching END {blk.name};")
+
+
+def _title(blk: _Block) -> str:
+    """How messages name a block closed by END: ``DO J``, ``PROCEDURE MAIN``,
+    ``EFFECT FRICTION``."""
+    word = {"do": "DO", "effect": "EFFECT"}.get(blk.kind, "PROCEDURE")
+    return f"{word} {blk.name}"
 
 
 def parse_end(ctx: _Ctx, i: int, blk: _Block) -> int:
@@ -388,8 +527,7 @@ def parse_end(ctx: _Ctx, i: int, blk: _Block) -> int:
         if blk.kind == "proc":
             raise ctx.error(tok.pos, f"expected F_END {blk.name}; to close the F_PROCEDURE, "
                                      "found END")
-        inside = f"DO {blk.name}" if blk.kind == "do" else f"PROCEDURE {blk.name}"
-        raise ctx.error(tok.pos, f"F_END inside {inside} (F_END closes an F_PROCEDURE)")
+        raise ctx.error(tok.pos, f"F_END inside {_title(blk)} (F_END closes an F_PROCEDURE)")
     i += 1
     last = tok
     if ts[i].kind == "NAME" and (is_op(ts[i + 1], ";") or (
@@ -465,9 +603,29 @@ def parse_program(src: str, source: str | None = None, *,
     return _parse_program(src, source, allow_expr)
 
 
+def parse_effects(src: str, source: str | None = None) -> ast.Program:
+    """Parse an effect file: its body holds only :class:`~formac.lang.ast.Effect`
+    parts, each named once.
+
+    >>> p = parse_effects("DRAG: EFFECT; LET(F = F - C*V); END DRAG;", "drag.formac")
+    >>> [(type(s).__name__, s.name) for s in p.body]
+    [('Effect', 'DRAG')]
+    """
+    program = _parse_program(src, source, False, True)
+    seen: dict[str, int] = {}
+    for part in program.body:
+        if part.name in seen:
+            line, _ = line_col(src, seen[part.name])
+            raise syntax_error(src, part.pos, f"the effect part {part.name} is already "
+                                              f"defined (line {line})", source)
+        seen[part.name] = part.pos
+    return program
+
+
 @acyclic  # a parse makes thousands of objects that form no cycles: no collection
-def _parse_program(src: str, source: str | None, allow_expr: bool) -> ast.Program:
+def _parse_program(src: str, source: str | None, allow_expr: bool,
+                   effects: bool = False) -> ast.Program:
     ts = tokenize(src, source)
-    ctx = _Ctx(ts, src, source, allow_expr)
+    ctx = _Ctx(ts, src, source, allow_expr, effects)
     _, body, _ = parse_block(ctx, 0, _Block("top", None, 0, 0, False))
     return ast.Program(body, src, source, frozenset(subscripted_names(ts)))

@@ -44,11 +44,12 @@ from formac.core.graph import postorder
 from formac.core.term import ADD, FN, IMPL, MUL, NUM, SYM, Term
 from formac.errors import FormacEvalError, NoRuleError, NotAKernelError
 
-__all__ = ["DERIVATIVES", "ChainRules", "deriv"]
+__all__ = ["DERIVATIVES", "PARTIALS", "ChainRules", "deriv"]
 
 HALF = Fraction(1, 2)
 
-# d/da NAME(a), as a function of the argument term a.  One row per function.
+# d/da NAME(a), as a function of the argument term a.  One row per function
+# of one argument (PARTIALS has the functions of several).
 DERIVATIVES = {
     "SIN": lambda a: fn("COS", a),
     "COS": lambda a: canon.neg(fn("SIN", a)),
@@ -63,6 +64,14 @@ DERIVATIVES = {
     "COSH": lambda a: fn("SINH", a),
     "TANH": lambda a: canon.sub(ONE, power(fn("TANH", a), num(2))),
     "ABS": lambda a: mul_seq([fn("ABS", a), power(a, num(-1))]),
+}
+
+# The partial derivatives of NAME(a1, ..., an), one per argument, as a function
+# of the argument terms.  One row per function of several arguments.
+PARTIALS = {
+    # d ATAN2(y, x) = (x dy - y dx) / (x**2 + y**2)
+    "ATAN2": lambda y, x: tuple(mul_seq([d, power(canon.add(power(x, num(2)), power(y, num(2))),
+                                                  num(-1))]) for d in (x, canon.neg(y))),
 }
 
 DEFAULT_VARIABLE = canon.sym("T")
@@ -187,14 +196,14 @@ def _d_node(node: Term, x: Term, memo: dict, rules) -> Term:
             parts.append((build_mul(mul_into(c0 * e, d, db), d), 1))
         return parts or ZERO
     if h is FN:
+        rule = DERIVATIVES.get(a[0])
+        if rule is None:
+            return _d_function(node, memo)
         da = memo[a[1]]
         if type(da) is list:
             da = _built(memo, a[1])
         if da is ZERO:
             return ZERO
-        rule = DERIVATIVES.get(a[0])
-        if rule is None:
-            raise NoRuleError(f"DERIV: no derivative rule for function {a[0]}")
         outer = rule(a[1])
         return outer if da is ONE else _Factors((outer, da))
     if h is IMPL:
@@ -226,6 +235,21 @@ def _d_node(node: Term, x: Term, memo: dict, rules) -> Term:
     if db is not ZERO:
         inner.append(mul_seq([e, db, power(b, num(-1))]))
     return mul_seq([node, add_seq(inner)])
+
+
+def _d_function(node: Term, memo: dict):
+    """The chain rule through a function of several arguments: the sum of
+    each partial derivative times the derivative of its argument."""
+    name, args = node.args[0], node.args[1:]
+    rule = PARTIALS.get(name)
+    if rule is None:
+        raise NoRuleError(f"DERIV: no derivative rule for function {name}")
+    parts = []
+    for partial, arg in zip(rule(*args), args, strict=True):
+        da = _built(memo, arg)
+        if da is not ZERO:
+            parts.append(partial if da is ONE else mul_seq([partial, da]))
+    return add_seq(parts) if parts else ZERO
 
 
 def deriv(t: Term, *spec, rules: ChainRules | None = None) -> Term:

@@ -69,7 +69,7 @@ def evaluate(t: Term, values=None, exact: bool = True):
         elif h is POW:
             v = _pow(memo[a[0]], memo[a[1]])
         elif h is FN:
-            v = spec(a[0]).fl(float(memo[a[1]]))
+            v = spec(a[0]).fl(*[float(memo[x]) for x in a[1:]])
         else:  # pragma: no cover
             raise AssertionError(h)
         if not exact and type(v) is not float:

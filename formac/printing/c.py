@@ -55,6 +55,7 @@ FUNCTIONS = {
     "COSH": "cosh",
     "TANH": "tanh",
     "ABS": "fabs",
+    "ATAN2": "atan2",
 }
 
 WIDTH = 100

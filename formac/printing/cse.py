@@ -14,7 +14,9 @@ otherwise spell out more than once becomes a temporary:
   derivative kernels such as ``Q(1).(T)``) are never temporaries; every other
   node costs at least one operation, so every shared non-leaf is worth one;
 * a node that reads a variable the routine assigns is never a temporary (its
-  value depends on where it is computed);
+  value depends on where it is computed), unless the routine is in *single
+  assignment* form (``single=True``: each variable is assigned once, before
+  it is read, so its value is the same wherever it is read);
 * a shared node that is first needed as the whole value of a variable
   assigned once lives in that variable: ``X(2,1) = X(1,2)``;
 * the other temporaries are named ``T1, T2, ...`` in postorder of the
@@ -49,7 +51,7 @@ import re
 from dataclasses import dataclass, fields
 
 from formac.core import canon
-from formac.core.graph import children
+from formac.core.graph import children, leaves
 from formac.core.term import ADD, IMPL, MUL, NUM, SYM, Term
 from formac.errors import NoRuleError
 
@@ -261,7 +263,7 @@ def _cover_all(targets: list, cands: list, index: dict, full: bool) -> dict:
     return out
 
 
-def schedule(assignments, cse: bool = False, taken=()) -> Schedule:
+def schedule(assignments, cse: bool = False, taken=(), single: bool = False) -> Schedule:
     """The steps of a routine for ``assignments`` (``(lhs, rhs)`` pairs).
 
     Parameters
@@ -272,6 +274,9 @@ def schedule(assignments, cse: bool = False, taken=()) -> Schedule:
         Make shared nodes temporaries (see the module docstring).
     taken : iterable of str
         Identifiers of the routine's variables, so temporaries avoid them.
+    single : bool
+        Every variable is assigned once (else :class:`NoRuleError`): nodes that
+        read assigned variables may be temporaries too.
     """
     pairs = [(lhs_term(lhs), rhs) for lhs, rhs in assignments]
     outputs: list = []
@@ -279,6 +284,8 @@ def schedule(assignments, cse: bool = False, taken=()) -> Schedule:
     count: dict = {}
     for lhs, _ in pairs:
         count[lhs] = count.get(lhs, 0) + 1
+        if single and count[lhs] > 1:
+            raise NoRuleError(f"{lhs} is assigned twice in a single-assignment routine")
         if lhs not in assigned:
             assigned.add(lhs)
             outputs.append(lhs)
@@ -297,7 +304,7 @@ def schedule(assignments, cse: bool = False, taken=()) -> Schedule:
                 if t not in seen_leaf:
                     seen_leaf.add(t)
                     leaves.append(t)
-            if t in assigned or any(c in dirty for c in _kids(t)):
+            if not single and (t in assigned or any(c in dirty for c in _kids(t))):
                 dirty.add(t)
         for t in leaves_of(rhs):
             if t in assigned and t not in done:
@@ -351,19 +358,7 @@ def schedule(assignments, cse: bool = False, taken=()) -> Schedule:
 
 def leaves_of(t: Term) -> list:
     """The distinct leaves (SYM and IMPL) of ``t``."""
-    out = []
-    seen: set = set()
-    stack = [t]
-    while stack:
-        x = stack.pop()
-        if x in seen:
-            continue
-        seen.add(x)
-        if x.head is SYM or x.head is IMPL:
-            out.append(x)
-        else:
-            stack.extend(children(x))
-    return out
+    return leaves(t)
 
 
 @dataclass

@@ -61,6 +61,7 @@ FUNCTIONS = {
     "COSH": ("COSH", "DCOSH"),
     "TANH": ("TANH", "DTANH"),
     "ABS": ("ABS", "DABS"),
+    "ATAN2": ("ATAN2", "DATAN2"),
 }
 
 CODE_WIDTH = 66  # columns 7-72

@@ -66,7 +66,7 @@ class Target:
 
 _FORTRAN_INTRINSICS = frozenset(
     "SIN COS TAN EXP LOG ALOG SQRT ATAN ASIN ACOS SINH COSH TANH ABS DSIN DCOS DTAN DEXP "
-    "DLOG DSQRT DATAN DASIN DACOS DSINH DCOSH DTANH DABS REAL DBLE INT".split()
+    "DLOG DSQRT DATAN DASIN DACOS DSINH DCOSH DTANH DABS REAL DBLE INT ATAN2 DATAN2".split()
 )
 _PLI_BUILTINS = frozenset(
     "SIN COS TAN EXP LOG SQRT ATAN ASIN ACOS SINH COSH TANH ABS FLOAT BINARY DECIMAL".split()
@@ -75,7 +75,7 @@ _C_RESERVED = frozenset(
     "auto break case char const continue default do double else enum extern float for goto "
     "if inline int long register restrict return short signed sizeof static struct switch "
     "typedef union unsigned void volatile while sin cos tan exp log sqrt atan asin acos sinh "
-    "cosh tanh fabs pow main".split()
+    "cosh tanh fabs pow main atan2".split()
 )
 _PY_RESERVED = frozenset(keyword.kwlist) | {"np", "numpy"}
 

@@ -1,7 +1,10 @@
 """Python/numpy source for a deck: one function, for one state or a batch.
 
-The generated module defines ``NAME(inputs...)`` returning a tuple of the
-outputs in order of first assignment (``X, Y = rotor(...)``).
+:func:`function_source` writes a module defining ``NAME(inputs...)`` that
+returns a tuple of the outputs in order of first assignment
+(``X, Y = rotor(...)``), its inputs named after the leaves;
+:func:`module` writes a module of several functions whose leaves are bound to
+positions of their arguments (``Q = y[0]``), for a model (see below).
 
 * A scalar input (``MR``) is a float, or an array of shape ``batch`` for many
   states at once.  An array input (``B`` for ``B(1)..B(3)``) has shape
@@ -22,22 +25,39 @@ Leaves get Python names from :mod:`formac.printing.names` (target
 ``cse=True`` temporaries ``T1, T2, ...`` hold shared subexpressions
 (:mod:`formac.printing.cse`).  The function ends with a comment counting its
 operations with and without CSE.
+
+A *module* (:func:`module`) holds functions whose arguments are positional
+(``rhs(t, y, p)``): each leaf is bound to an expression such as ``y[3]`` or
+``p[0]`` (``bindings``), so no two inputs can clash by name.  Quantities
+computed from the leaves (``computed``: definitions, intermediates) are
+assigned, each once, in every function that needs them, before what uses
+them.  Each function returns a tuple of :class:`Result` values, built by
+``_pack``: for one state (the function's ``batch`` expression, such as
+``y[0]``, is a float) arrays of the result's shape and Python floats; for a
+batch, arrays of the result's shape followed by the batch shape (that of the
+``batch`` expression), constant entries included.  The source does not
+import numpy as ``np``: it uses ``np`` from the namespace it runs in when
+that binds one (a caller may bind ``np`` to a namespace of Python's ``math``
+functions for one state), else numpy.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from fractions import Fraction
 
 import numpy as np
 
-from formac.core.term import Term
+from formac.core.canon import sym
+from formac.core.term import NUM, Term
 from formac.errors import NoRuleError
 from formac.printing import cse as cse_mod
 from formac.printing.infix import Dialect, Renderer, wrap
-from formac.printing.names import Namer
+from formac.printing.names import RULES, Namer
 
-__all__ = ["FUNCTIONS", "NumpyRoutine", "compile_function", "expression", "function_source"]
+__all__ = ["FUNCTIONS", "Function", "Module", "NumpyRoutine", "Result", "compile_function",
+           "expression", "function_source", "module"]
 
 #: formac function -> numpy function
 FUNCTIONS = {
@@ -54,6 +74,7 @@ FUNCTIONS = {
     "COSH": "np.cosh",
     "TANH": "np.tanh",
     "ABS": "np.abs",
+    "ATAN2": "np.arctan2",
 }
 
 WIDTH = 99
@@ -215,6 +236,217 @@ def _generate(assignments, name, cse, overrides):
         lines.append(f"    #   {text}")
     lines.append(f"    return ({', '.join(results)}{',' if len(results) == 1 else ''})")
     return "\n".join(lines) + "\n", pl, ops
+
+
+# --- modules of functions with positional arguments ------------------------------------
+
+
+@dataclass(frozen=True)
+class Result:
+    """One value a generated function returns: an array of shape ``dims``
+    from ``entries`` (``{(i, k): Term}``, 1-based; entries not given are 0),
+    or, with ``dims == ()``, the scalar ``entries[()]``.  ``name`` spells the
+    locals of its entries (``_X_1_2``)."""
+
+    name: str
+    dims: tuple
+    entries: dict
+
+
+@dataclass(frozen=True)
+class Function:
+    """A generated function: its name, its parameters (the names the
+    bindings use), what it returns, an expression whose shape is the batch
+    shape (``"y[0]"``; a float for one state), and its docstring."""
+
+    name: str
+    params: tuple
+    results: tuple
+    batch: str = "0.0"
+    doc: str = ""
+
+
+@dataclass
+class Module:
+    """A generated module: its ``source``, and per function the operation
+    counts ``(with CSE, without CSE)``."""
+
+    source: str
+    ops: dict
+
+
+_MODULE_HEAD = '''import numpy as _numpy
+
+try:  # np from the namespace this source runs in, if it binds one
+    np
+except NameError:
+    np = _numpy
+
+
+def _pack(dims, values, like):
+    """The value of shape dims from its entries: for one state (like is a
+    float) an array, or a float when dims is (); for a batch an array of
+    shape dims + the shape of like, every entry broadcast to it."""
+    if isinstance(like, float):
+        if not dims:
+            return float(values[0])
+        return _numpy.array(values, dtype=float).reshape(dims)
+    batch = _numpy.shape(like)
+    a = _numpy.empty((len(values),) + batch)
+    for i, v in enumerate(values):
+        a[i] = v
+    return a.reshape(dims + batch)
+'''
+
+
+class _Locals:
+    """The local name of every leaf of a module: the leaf's own name where
+    it is a legal, unused Python name (``Q``, ``E_1`` for ``E(1)``), else
+    ``_L1``, ``_L2``, ...; entries of results are ``_X_1_2``."""
+
+    def __init__(self, reserved) -> None:
+        self.namer = Namer("python")
+        self.taken = set(reserved)
+        self.names: dict[Term, str] = {}
+
+    def __call__(self, t: Term) -> str:
+        name = self.names.get(t)
+        if name is None:
+            name = self.names[t] = self._new(t)
+        return name
+
+    def _new(self, t: Term) -> str:
+        rule = RULES.get(t.head)
+        try:
+            name = self.namer.check(local(*rule(t)))
+        except (NoRuleError, TypeError):
+            name = None
+        if name is None or name in self.taken:
+            n = 1
+            while f"_L{n}" in self.taken:
+                n += 1
+            name = f"_L{n}"
+        self.taken.add(name)
+        return name
+
+    def entry(self, result: Result, idx: tuple) -> Term:
+        """The leaf that holds an entry (a name no script can write)."""
+        t = sym("." + result.name, idx)
+        name = "_".join(["_" + result.name, *map(str, idx)])
+        if name in self.taken and self.names.get(t) != name:
+            raise NoRuleError(f"two locals of the generated module are both {name!r}")
+        self.names[t] = name
+        self.taken.add(name)
+        return t
+
+
+def module(functions, bindings, computed=(), doc: str = "", cse: bool = True) -> Module:
+    """Python/numpy source of a module of ``functions`` (see the module docstring).
+
+    Parameters
+    ----------
+    functions : sequence of Function
+    bindings : mapping of Term to str
+        Each input leaf and the expression that gives it (``"y[3]"``).
+    computed : sequence of (Term, Term)
+        Quantities computed from the leaves, in an order in which each comes
+        after what it uses; a function computes those it needs.
+    doc : str
+        The module's docstring.
+    cse : bool
+        Shared subexpressions as temporaries.
+    """
+    reserved = {"np", "_numpy", "_pack", *(f.name for f in functions),
+                *(p for f in functions for p in f.params)}
+    spell = _Locals(reserved)
+    for leaf in [*bindings, *(name for name, _ in computed)]:
+        spell(leaf)
+    d = Dialect(leaf=spell, number=_number, func=_function, one="1", int_pow="**",
+                real_pow="np.power", comma=", ")
+    values = dict(computed)
+    source = f'"""{doc or "Generated by formac (numpy)."}"""\n\n{_MODULE_HEAD}'
+    ops = {}
+    for f in functions:
+        code, ops[f.name] = _module_function(f, bindings, computed, values, spell, d, cse)
+        source += "\n\n" + code
+    return Module(source, ops)
+
+
+def _module_function(f: Function, bindings, computed, values, spell, d, cse):
+    """The source of one function of a module, and its operation counts."""
+    assignments, returned, roots = [], [], []
+    for res in f.results:
+        direct: dict = {}
+        for idx, t in res.entries.items():
+            if len(idx) != len(res.dims) or not all(1 <= i <= n for i, n in
+                                                    zip(idx, res.dims, strict=True)):
+                raise NoRuleError(f"{f.name}: the entry {idx} of {res.name} is outside its "
+                                  f"shape {res.dims}")
+            roots.append(t)
+            if t.head is NUM or t in bindings or t in values:
+                direct[idx] = t  # read as it is: no statement
+            else:
+                assignments.append((spell.entry(res, idx), t))
+                direct[idx] = assignments[-1][0]
+        returned.append((res, direct))
+    needed = _needed(roots, values)
+    assignments = [(n, v) for n, v in computed if n in needed] + assignments
+    taken = set(spell.taken)
+    schedules = [cse_mod.schedule(assignments, cse=c, taken=taken, single=True)
+                 for c in (cse, not cse)]
+    for leaf in schedules[0].leaves:
+        if leaf not in bindings and leaf not in values:
+            raise NoRuleError(f"{f.name}: {leaf} is neither bound to an input nor computed")
+    used = set(schedules[0].leaves) | {t for t in roots if t in bindings}
+    body, chosen = _body(schedules[0], d, None)
+    _, other = _body(schedules[1], d, None)
+    lines = [f"def {f.name}({', '.join(f.params)}):"]
+    if f.doc:
+        lines.append(f'    """{f.doc}"""')
+    lines += [f"    {spell(t)} = {text}" for t, text in bindings.items() if t in used]
+    lines += body
+    for title, text in cse_mod.comment_lines(chosen, other, cse):
+        lines += [f"    # {title}", f"    #   {text}"]
+    items: list[str] = []
+    for k, (res, direct) in enumerate(returned):
+        items += _returned(res, direct, d, f.batch) + ([", "] if k < len(returned) - 1 else [])
+    if len(returned) == 1:
+        items.append(",")
+    lines += wrap("    return (", items, WIDTH, " " * 8, ")")
+    return "\n".join(lines) + "\n", (chosen, other) if cse else (other, chosen)
+
+
+def _needed(roots, values) -> set:
+    """The computed names the roots use, directly or through each other."""
+    needed: set = set()
+    stack = [t for root in roots for t in cse_mod.leaves_of(root) if t in values]
+    while stack:
+        t = stack.pop()
+        if t not in needed:
+            needed.add(t)
+            stack += [x for x in cse_mod.leaves_of(values[t]) if x in values]
+    return needed
+
+
+def _returned(res: Result, direct: dict, d: Dialect, batch: str) -> list[str]:
+    """The tokens of one returned value: ``_pack(dims, [entries], batch)``."""
+    def text(t):
+        return "".join(Renderer(d).tokens(t)) if t.head is NUM else d.leaf(t)
+
+    entries = []
+    for idx in _indices(res.dims):
+        t = direct.get(idx)
+        entries.append("0.0" if t is None or (t.head is NUM and t.args[0] == 0) else text(t))
+    shape = "(" + ", ".join(map(str, res.dims)) + ("," if len(res.dims) == 1 else "") + ")"
+    return [f"_pack({shape}, [", *_commas(entries), f"], {batch})"]
+
+
+def _indices(dims: tuple) -> list:
+    """Every 1-based index of an array of shape ``dims``, in C order."""
+    out = [()]
+    for n in dims:
+        out = [(*idx, i) for idx in out for i in range(1, n + 1)]
+    return out
 
 
 def _commas(items: list[str]) -> list[str]:

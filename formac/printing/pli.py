@@ -43,6 +43,7 @@ FUNCTIONS = {
     "COSH": "COSH",
     "TANH": "TANH",
     "ABS": "ABS",
+    "ATAN2": "ATAN",  # PL/I's ATAN(y, x) is the angle of (x, y)
 }
 
 WIDTH = 72

@@ -129,3 +129,16 @@ def test_numbers_minus_one_and_minus_two_give_different_digests(texts):
     assert a.digest != b.digest
     assert mul_seq([a, b]) is mul_seq([b, a])
     assert mul_seq([a, b, c]) is mul_seq([c, b, a])
+
+
+def test_functions_of_two_arguments():
+    from formac import FormacEvalError
+
+    assert parse("ATAN2(0, 1)") is parse("0")  # the registry's exact point
+    assert parse("ATAN2(1.0, 1)") is parse("0.7853981633974483")  # a float folds: pi/4
+    assert str(parse("ATAN2(-A, B)")) == "ATAN2(-A,B)"  # no parity: the branch cut
+    assert str(parse("ATAN2(1, 2)")) == "ATAN2(1,2)"  # exact numbers stay exact
+    with pytest.raises(FormacEvalError, match="ATAN2 takes 2 argument"):
+        parse("ATAN2(A)")
+    with pytest.raises(FormacEvalError, match="SIN takes 1 argument"):
+        parse("SIN(A, B)")

@@ -21,6 +21,12 @@ T, X, Y = sym("T"), sym("X"), sym("Y")
         ("LOG(X)", "X", "1/X"),
         ("TAN(X)", "X", "1+TAN(X)**2"),
         ("ATAN(X)", "X", "1/(1+X**2)"),
+        ("ACOS(X)", "X", "-(1-X**2)**(-1/2)"),
+        # d ATAN2(y, x) = (x dy - y dx)/(x**2 + y**2)
+        ("ATAN2(Y, X)", "Y", "X/(X**2+Y**2)"),
+        ("ATAN2(Y, X)", "X", "-Y/(X**2+Y**2)"),
+        ("ATAN2(A*X, B)", "X", "A*B/(B**2+A**2*X**2)"),
+        ("ATAN2(X, X)", "X", "0"),  # the angle of (X, X) is constant
         ("SQRT(X)", "X", "1/(2*SQRT(X))"),
         ("(A+X)**3", "X", "3*(A+X)**2"),  # the chain rule keeps the sum unexpanded
         ("A**X", "X", "A**X*LOG(A)"),

@@ -21,6 +21,13 @@ def test_function_values_are_floats():
     assert evaluate(parse("ATAN(1)*4"), {}) == pytest.approx(math.pi)
 
 
+def test_atan2_takes_y_then_x():
+    # the angle of the point (x, y) = (-1, 1) is 3 pi/4, of (-1, -1) -3 pi/4, of (0, 1) pi/2
+    assert evaluate(parse("ATAN2(Y, X)"), {"X": -1, "Y": 1}) == pytest.approx(3 * math.pi / 4)
+    assert evaluate(parse("ATAN2(Y, X)"), {"X": -1, "Y": -1}) == pytest.approx(-3 * math.pi / 4)
+    assert evaluate(parse("ATAN2(1, 0)"), {}) == pytest.approx(math.pi / 2)
+
+
 def test_implicit_functions_take_values_too():
     assert evaluate(parse("2*Q(1).(T)+Q.(T)"), {parse("Q(1).(T)"): 3, parse("Q.(T)"): 1}) == 7
 

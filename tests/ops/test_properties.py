@@ -190,7 +190,10 @@ def _trig(draw, depth: int) -> Term:
     if op == "pow":
         return power(draw(sub_), draw(st.integers(0, 3)))
     if op == "fn":
-        return fn(draw(st.sampled_from(["SIN", "COS"])), draw(sub_))
+        name = draw(st.sampled_from(["SIN", "COS", "ATAN2"]))
+        if name == "ATAN2":  # a second argument >= 2: smooth, far from the branch cut
+            return fn(name, draw(sub_), 2 + power(draw(sub_), 2))
+        return fn(name, draw(sub_))
     if op == "neg":
         return neg(draw(sub_))
     return mul(draw(NONZERO), draw(sub_))

@@ -1,9 +1,11 @@
 """The generated code really compiles and computes what the numpy code does.
 
 The deck is Appendix B (49 X(J,K) and Y(2)) plus two statements long enough to
-be split (W, a 330-term sum; V = MR*W) and one with rational coefficients (P,
+be split (W, a 330-term sum; V = MR*W), one with rational coefficients (P,
 which is also checked against the formula computed here by hand, so ``1/3``
-written as an integer division, 0, would fail).  gfortran compiles it as a SUBROUTINE
+written as an integer division, 0, would fail), and Z with the two-argument
+ATAN2 and ACOS (the states are in [-1, 1], so ACOS(SQ/2) is defined).  gfortran
+compiles it as a SUBROUTINE
 with a generated driver program, single precision with ``-std=legacy`` and
 double with ``-std=f2008``; gcc compiles the C function, called through
 ctypes.  Both are run at random states and compared with the numpy printer's
@@ -41,7 +43,8 @@ RATIONAL = "MR/3+2*B(1)**2/7-B(2)*R(3)/(3*MR)+(B(3)+R(1))**2/5"
 
 def deck():
     return [*rotor_assignments(), ("W", long_sum()), ("V", parse("MR") * long_sum()),
-            ("P", parse(RATIONAL))]
+            ("P", parse(RATIONAL)),
+            ("Z", parse("ATAN2(B(1), -CQ) + ACOS(SQ/2)"))]
 
 
 def rational_by_hand(vals) -> float:
