@@ -21,8 +21,9 @@ Notation (each row is what a formac term becomes):
 * powers: ``A^{2}``, ``A^{1/2}``, ``A^{N}``; a function to a positive integer
   power as ``\sin^{2}\left(Q\right)``;
 * functions: one table row per function (:data:`FUNCTIONS`): ``\sin``,
-  ``\cos``, ..., ``\ln`` for LOG, ``\sqrt{...}``, ``\left|...\right|`` for ABS;
-  a function with no row is a :class:`~formac.errors.NoRuleError`;
+  ``\cos``, ..., ``\ln`` for LOG, ``\sqrt{...}``, ``\left|...\right|`` for ABS,
+  ``\operatorname{atan2}\left(Y, X\right)`` for ATAN2 (arguments apart by
+  ``, ``); a function with no row is a :class:`~formac.errors.NoRuleError`;
 * implicit functions: ``Q.(T)`` is ``Q\left(T\right)``; a derivative kernel
   in Leibniz's notation, ``Q(1).(T)`` is ``\frac{\mathrm{d} Q}{\mathrm{d} T}``,
   ``F(1,2).(X,Y)`` is ``\frac{\partial^{3} F}{\partial X\,\partial Y^{2}}``;
@@ -71,6 +72,7 @@ FUNCTIONS = {
     **{name: (f"\\{tex}\\left(", "\\right)", True) for name, tex in _OPERATOR_NAMES.items()},
     "SQRT": ("\\sqrt{", "}", False),
     "ABS": ("\\left|", "\\right|", False),
+    "ATAN2": ("\\operatorname{atan2}\\left(", "\\right)", True),
 }
 
 _ESCAPES = str.maketrans({"_": "\\_", "#": "\\#", "$": "\\$"})

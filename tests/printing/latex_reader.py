@@ -21,12 +21,13 @@ GREEK = ("alpha beta gamma delta epsilon zeta eta theta iota kappa lambda mu nu 
          "sigma tau upsilon phi chi psi omega").split()
 FUNCTIONS = {"sin": "SIN", "cos": "COS", "tan": "TAN", "exp": "EXP", "ln": "LOG",
              "arctan": "ATAN", "arcsin": "ASIN", "arccos": "ACOS", "sinh": "SINH",
-             "cosh": "COSH", "tanh": "TANH"}
+             "cosh": "COSH", "tanh": "TANH", "operatorname{atan2}": "ATAN2"}
 
 _TOKEN = re.compile(r"""
     \s*(?:
       (?P<mathit>\\mathit\{(?:[^{}\\]|\\[_#$])*\})
     | (?P<mathrm>\\mathrm\{[^{}]*\})
+    | (?P<opname>\\operatorname\{[a-z0-9]+\})
     | (?P<left>\\left[(|])
     | (?P<right>\\right[)|])
     | (?P<cmd>\\[A-Za-z]+)

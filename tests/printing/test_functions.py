@@ -9,12 +9,13 @@ import pytest
 
 from formac import parse
 from formac.printing import c as c_printer
-from formac.printing import fortran, numpy_code, pli, twod
+from formac.printing import fortran, latex, numpy_code, pli, twod
 from formac.printing.linear import linear
 
 # (printer, ATAN2(Y, 2*X), ACOS(A/B)), written from each language's manual:
 # FORTRAN 77 ATAN2/DATAN2 and ACOS/DACOS; PL/I ATAN(y, x) (two arguments) and
-# ACOS; C99 atan2 and acos; numpy arctan2 and arccos.
+# ACOS; C99 atan2 and acos; numpy arctan2 and arccos; LaTeX has no atan2 of its
+# own, so amsmath's \operatorname names it (and \arccos is standard).
 SPELLINGS = [
     ("linear", linear, "ATAN2(Y,2*X)", "ACOS(A/B)"),
     ("f77", fortran.expression, "ATAN2(Y,2*X)", "ACOS(A/B)"),
@@ -22,6 +23,8 @@ SPELLINGS = [
     ("pli", pli.expression, "ATAN(Y,2*X)", "ACOS(A/B)"),
     ("c", c_printer.expression, "atan2(Y, 2*X)", "acos(A/B)"),
     ("numpy", numpy_code.expression, "np.arctan2(Y, 2*X)", "np.arccos(A/B)"),
+    ("latex", latex.latex, r"\operatorname{atan2}\left(Y, 2\,X\right)",
+     r"\arccos\left(\frac{A}{B}\right)"),
 ]
 
 

@@ -58,6 +58,8 @@ from tests.printing.latex_reader import BLOCK, read, read_blocks, split_rows
     ("LOG(X)", r"\ln\left(X\right)"),
     ("SQRT(A+B)", r"\sqrt{A + B}"),
     ("ABS(A)", r"\left|A\right|"),
+    ("ATAN2(Y, 2*X)", r"\operatorname{atan2}\left(Y, 2\,X\right)"),
+    ("ATAN2(B, A)**2", r"\operatorname{atan2}^{2}\left(B, A\right)"),
     ("Q.(T)", r"Q\left(T\right)"),
     ("Q(1).(T)", r"\frac{\mathrm{d} Q}{\mathrm{d} T}"),
     ("Q(2).(T)", r"\frac{\mathrm{d}^{2} Q}{\mathrm{d} T^{2}}"),
@@ -74,9 +76,11 @@ def test_notation(text, tex):
 
 def test_every_kernel_function_has_a_row():
     assert set(FUNCTIONS) == set(KERNEL_FUNCTIONS)
-    a = sym("A")
-    for name in KERNEL_FUNCTIONS:
-        for t in (fn(name, a + 1), power(fn(name, a), 3), power(fn(name, a), num(Fraction(1, 2)))):
+    a, others = sym("A"), [sym("B"), sym("C")]
+    for name, spec in KERNEL_FUNCTIONS.items():
+        rest = others[:spec.nargs - 1]  # the arguments after the first
+        for t in (fn(name, a + 1, *rest), power(fn(name, a, *rest), 3),
+                  power(fn(name, a, *rest), num(Fraction(1, 2)))):
             assert read(latex(t)) is t, name
 
 
@@ -117,8 +121,9 @@ def _shape(draw, depth: int = 3):
     """Terms with every head the printer has a rule for: names of every kind
     (one letter, longer, Greek, escaped characters, subscripts), numbers
     (integers, fractions, floats with and without exponents), every kernel
-    function, implicit functions of names and of expressions with derivative
-    kernels of every order, numeric and symbolic powers, sums and products."""
+    function with its number of arguments, implicit functions of names and of
+    expressions with derivative kernels of every order, numeric and symbolic
+    powers, sums and products."""
     if depth <= 0 or draw(st.integers(0, 4)) == 0:
         kind = draw(st.integers(0, 3))
         if kind == 0:
@@ -145,7 +150,8 @@ def _shape(draw, depth: int = 3):
     if op == "sympow":
         return power(draw(st.sampled_from(NAMES)) + draw(sub), draw(st.sampled_from(NAMES)))
     if op == "fn":
-        return fn(draw(st.sampled_from(sorted(KERNEL_FUNCTIONS))), draw(sub))
+        name = draw(st.sampled_from(sorted(KERNEL_FUNCTIONS)))
+        return fn(name, *[draw(sub) for _ in range(KERNEL_FUNCTIONS[name].nargs)])
     if op == "impl":
         n = draw(st.integers(1, 3))
         plain = draw(st.booleans())
@@ -180,9 +186,10 @@ def test_a_broken_display_reads_back(t, width, label):
     rows = BLOCK.fullmatch(text).group(1).split("\n")
     assert all(row.startswith(r"&\quad {}+ ") or row.startswith(r"&\quad {}- ")
                for row in rows[1:])
-    # a long sum is broken, a short one is not
+    # a long row is broken, a short one is not (the label is part of the first row)
     if len(rows) > 1:
-        assert len(latex(t)) > width
+        labelled = 0 if lhs is None else len(latex(lhs) + " &= ")
+        assert labelled + len(latex(t)) > width
 
 
 def test_breaks_fall_between_terms_inside_products_too():
