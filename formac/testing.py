@@ -6,7 +6,8 @@ computes:
 * `hypothesis <https://hypothesis.readthedocs.io>`_ strategies that generate
   canonical terms: exact numbers, names and subscripted names, implicit
   functions and their derivative kernels, references to every elementary
-  function of :data:`formac.core.functions.FUNCTIONS`, polynomials, rational
+  function of :data:`formac.core.functions.FUNCTIONS` (with as many arguments
+  as each takes), polynomials, rational
   functions, symbolic and fractional powers, and :func:`terms`, which mixes
   them all;
 * :func:`assert_equal_terms`, which checks that two terms are the same
@@ -135,9 +136,10 @@ def implicit_functions(bases=("Q", "F"), arrays=("U",), arguments=None, *, max_a
 
 
 def elementary_functions(arguments=None, functions=FUNCTION_NAMES):
-    """References to elementary functions (FN), ``SIN(A)``, ``LOG(1+X(2))``:
-    one of ``functions`` (every function of the kernel by default) applied to
-    an argument drawn from ``arguments`` (small polynomials by default).
+    """References to elementary functions (FN), ``SIN(A)``, ``LOG(1+X(2))``,
+    ``ATAN2(A, B-1)``: one of ``functions`` (every function of the kernel by
+    default) applied to as many arguments as it takes, each drawn from
+    ``arguments`` (small polynomials by default).
 
     The kernel simplifies as it builds: ``SIN(0)`` is 0, ``COS(-A)`` is
     ``COS(A)`` and a float argument gives a float, so not every draw is an
@@ -148,8 +150,8 @@ def elementary_functions(arguments=None, functions=FUNCTION_NAMES):
     @st.composite
     def build(draw):
         name = draw(st.sampled_from(functions))
-        arg = draw(arguments)
-        return _built(lambda: fn(name, arg), arg)
+        args = [draw(arguments) for _ in range(FUNCTIONS[name].nargs)]
+        return _built(lambda: fn(name, *args), args[0])
 
     return build()
 
@@ -227,9 +229,9 @@ def _tree(draw, depth: int, leaves, g: _Grammar) -> tuple:
         (b, d), (e, _) = draw(child), draw(child)
         return _built(lambda: power(b, e), b), d
     if op == "fn":
-        a, _ = draw(child)
         name = draw(st.sampled_from(g.functions))
-        return _built(lambda: fn(name, a), a), 1
+        args = [draw(child)[0] for _ in range(FUNCTIONS[name].nargs)]
+        return _built(lambda: fn(name, *args), args[0]), 1
     if op == "impl":
         args = [draw(child)[0] for _ in range(draw(st.integers(1, 2)))]
         orders = [draw(st.integers(0, 2)) for _ in args]

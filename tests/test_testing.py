@@ -50,7 +50,7 @@ from formac.testing import (
 )
 
 REPO = Path(__file__).resolve().parents[1]
-A, B, T, X = (sym(n) for n in "ABTX")
+A, B, T, X, Y = (sym(n) for n in "ABTXY")
 
 
 def budget(n: int):
@@ -206,21 +206,35 @@ def test_equal_terms_in_different_forms_pass():
 
 
 def test_the_derivative_of_every_function_matches_a_table_of_calculus():
-    # d/dX of each function, written from a calculus table in forms of our
-    # own (not the kernel's DERIVATIVES), checked where the function is defined
+    # d/dX of each function of X, and the partial derivatives of ATAN2(Y, X) in
+    # Y and in X, written from a calculus table in forms of our own (not the
+    # kernel's DERIVATIVES or PARTIALS), checked where the function is defined.
+    # ATAN2(Y, X) is ATAN(Y/X) plus a constant (0 or +-PI) on each half-plane
+    # X > 0, X < 0, so its partials are those of ATAN(Y/X):
+    # (1/X)/(1+(Y/X)**2) and -(Y/X**2)/(1+(Y/X)**2).
     table = {
-        "SIN": "COS(X)", "COS": "-SIN(X)", "TAN": "1/COS(X)**2", "EXP": "EXP(X)",
-        "LOG": "1/X", "SQRT": "1/(2*SQRT(X))", "ATAN": "1/(1+X**2)",
-        "ASIN": "1/SQRT(1-X**2)", "ACOS": "-1/SQRT(1-X**2)", "SINH": "COSH(X)",
-        "COSH": "SINH(X)", "TANH": "1/COSH(X)**2", "ABS": "ABS(X)/X",
+        "SIN": ["COS(X)"], "COS": ["-SIN(X)"], "TAN": ["1/COS(X)**2"], "EXP": ["EXP(X)"],
+        "LOG": ["1/X"], "SQRT": ["1/(2*SQRT(X))"], "ATAN": ["1/(1+X**2)"],
+        "ASIN": ["1/SQRT(1-X**2)"], "ACOS": ["-1/SQRT(1-X**2)"], "SINH": ["COSH(X)"],
+        "COSH": ["SINH(X)"], "TANH": ["1/COSH(X)**2"], "ABS": ["ABS(X)/X"],
+        "ATAN2": ["(1/X)/(1+(Y/X)**2)", "-(Y/X**2)/(1+(Y/X)**2)"],
     }
     assert set(table) == set(FUNCTIONS)
-    for name, d in table.items():
-        assert_equal_terms(deriv(fn(name, X), X), d)
-        # and through the chain rule, at a compound argument
-        inner = parse("A*X**2+1")
-        assert_equal_terms(deriv(fn(name, inner), X),
-                           replace(parse(d), X, inner) * parse("2*A*X"))
+    atoms = {1: [X], 2: [Y, X]}
+    # compound arguments for the chain rule, and their derivatives in T
+    inner = {1: [("A*T**2+1", "2*A*T")], 2: [("B*T-1", "B"), ("A*T**2+1", "2*A*T")]}
+    for name, partials in table.items():
+        n = FUNCTIONS[name].nargs
+        assert len(partials) == n, name
+        for v, d in zip(atoms[n], partials, strict=True):
+            assert_equal_terms(deriv(fn(name, *atoms[n]), v), d)
+        # and through the chain rule: the sum of each partial derivative at the
+        # arguments times the derivative of its argument
+        args = [parse(a) for a, _ in inner[n]]
+        pairs = [t for v, a in zip(atoms[n], args, strict=True) for t in (v, a)]
+        chain = [replace(parse(d), *pairs) * parse(da)
+                 for d, (_, da) in zip(partials, inner[n], strict=True)]
+        assert_equal_terms(deriv(fn(name, *args), T), sum(chain[1:], chain[0]))
 
 
 def test_terms_are_compared_on_their_common_domain():
@@ -334,12 +348,19 @@ def test_expand_keeps_the_value(e):
 
 
 @budget(80)
-@given(st.sampled_from(FUNCTION_NAMES), polynomials(depth=2))
-def test_each_function_of_a_polynomial_differentiates_by_the_chain_rule(name, p):
-    # d f(p)/dA = f'(p) * dp/dA, with f' the derivative at the atom X
-    assume(not p.is_number)
-    outer = deriv(fn(name, X), X)
-    equal(deriv(fn(name, p), A), mul(replace(outer, X, p), deriv(p, A)))
+@given(st.sampled_from(FUNCTION_NAMES), polynomials(depth=2), polynomials(depth=2))
+def test_each_function_of_a_polynomial_differentiates_by_the_chain_rule(name, p, q):
+    # d f(p)/dA = f'(p) * dp/dA, with f' the derivative at the atom X; for a
+    # function of two arguments, d f(p, q)/dA = f_1(p, q) * dp/dA + f_2(p, q) * dq/dA,
+    # with f_1 and f_2 its partial derivatives at the atoms (X, Y)
+    # (polynomials() draws neither X nor Y, so X and Y are replaced one after the other)
+    args = [p, q][:FUNCTIONS[name].nargs]
+    assume(not all(a.is_number for a in args))
+    atoms = [X, Y][:len(args)]
+    pairs = [t for v, a in zip(atoms, args, strict=True) for t in (v, a)]
+    chain = [mul(replace(deriv(fn(name, *atoms), v), *pairs), deriv(a, A))
+             for v, a in zip(atoms, args, strict=True)]
+    equal(deriv(fn(name, *args), A), sum(chain[1:], chain[0]))
 
 
 def test_a_property_finds_a_wrong_derivative_rule(monkeypatch):
