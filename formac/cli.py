@@ -10,6 +10,10 @@
     formac repl [--print 2d|linear|latex] [--width N] [--trace]
     formac --version
 
+``run`` and ``emit`` end the run as :func:`formac.lang.interp.run_script`
+does (:meth:`~formac.lang.interp.Interpreter.finish`): a script with model
+statements (``DYNAMICS``, ...) is resolved as a model, so its model errors
+are errors of the command.
 ``--debug`` (before or after the command) shows Python tracebacks.  Every
 error is ``FILE:LINE:COLUMN: message`` on stderr, then the source line with a
 caret under the column (and, for an error inside an F_PROCEDURE, each call
@@ -231,6 +235,7 @@ def _cmd_run(args) -> int:
         started = True
         try:
             interp.run(program)
+            interp.finish()  # the end of the run: the model's checks
         except KeyboardInterrupt:
             stopped = "was interrupted"
             raise
@@ -285,6 +290,7 @@ def _cmd_emit(args) -> int:
     try:
         program = parse_program(_read_script(args.file), args.file)
         interp.run(program)
+        interp.finish()
         if not interp.punched:
             raise FormacError("the script punches nothing (no PUNCH_F): nothing to emit",
                               source=args.file, line=1, column=1)

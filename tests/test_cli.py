@@ -340,6 +340,25 @@ def test_write_atomically_text_bytes_permissions_and_failure(tmp_path, monkeypat
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out.txt"]  # no temporary left
 
 
+def test_a_model_error_of_the_end_of_the_run_fails_run_and_emit(tmp_path, capsys):
+    # the checks run after the last statement: nothing is punched or emitted
+    script = tmp_path / "m.formac"
+    script.write_text("COORDINATE(TH = W); SPEED(W);\nDYNAMICS(X, Y);\n"
+                      "LET(X(1,1) = -1; Y(1) = -K*SIN(TH)); PUNCH_F(Y(1));\n")
+    message = (f"{script}:2:1: Y(1) uses K, which is no coordinate, speed, parameter or "
+               "definition\n    DYNAMICS(X, Y);\n    ^\n")
+    deck, routine = tmp_path / "m.f", tmp_path / "m.c"
+    assert main(["run", str(script), "--punch", str(deck)]) == 2
+    assert capsys.readouterr().err == message
+    assert main(["emit", str(script), "--lang", "c", "-o", str(routine)]) == 2
+    assert capsys.readouterr().err == message
+    assert not deck.exists() and not routine.exists()
+    # declared, K is a parameter and both commands succeed
+    script.write_text("PARAMETER(K = 2);\n" + script.read_text())
+    assert main(["emit", str(script), "--lang", "c", "-o", str(routine)]) == 0
+    assert "    Y[0] = -K*sin(TH);\n" in routine.read_text()
+
+
 def test_version(capsys):
     for args in (["--version"],):
         with pytest.raises(SystemExit) as info:

@@ -33,7 +33,7 @@ from formac.core.canon import ZERO, add_seq, mul, sym
 from formac.core.graph import leaves
 from formac.core.term import NUM, SYM, Term
 from formac.errors import FormacError, FormacEvalError
-from formac.lang.lexer import line_col
+from formac.lang.lexer import line_at, line_col
 from formac.ops.expand import expand
 from formac.printing.linear import linear
 
@@ -122,7 +122,7 @@ class ModelSpec:
 def _error(where: Where, msg: str) -> FormacError:
     src, source, pos = where
     line, col = line_col(src, pos)
-    return FormacEvalError(msg, source=source, line=line, column=col)
+    return FormacEvalError(msg, source=source, line=line, column=col, text=line_at(src, pos))
 
 
 def _place(where: Where) -> str:

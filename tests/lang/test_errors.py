@@ -25,6 +25,8 @@ REQUIRED = {
     "subscript_out_of_range", "do_without_end", "freturn_outside", "division_by_zero",
     "replace_odd", "coeff_non_kernel", "unknown_function_suggestion", "end_without_semicolon",
     "error_in_procedure", "error_in_nested_procedure", "keyword_lower_case",
+    # the model's checks at the end of the run
+    "model_atom_not_declared", "model_entry_without_value", "model_lock_not_a_speed",
 }
 
 
@@ -32,6 +34,7 @@ def _run(path: Path) -> FormacError:
     src = path.read_text()
     with pytest.raises(FormacError) as info, Interpreter(out=io.StringIO()) as it:
         it.run(parse_program(src, path.name))
+        it.finish()  # the end of the run, as the command line ends it: the model's checks
     return info.value
 
 
