@@ -1,5 +1,6 @@
-"""Shared test helpers: the paper's files, the rule for a missing tool, and
-runs in fresh processes with different hash seeds; and the fast selection.
+"""Shared test helpers: the paper's files, the rule for a missing tool, what
+the command line prints for a script with an error, and runs in fresh
+processes with different hash seeds; and the fast selection.
 
 ``python -m pytest`` runs the fast selection: every test but those marked
 ``slow`` (each takes seconds: long simulations, fuzzing, deep terms, large
@@ -11,6 +12,7 @@ only the slow ones).
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -80,6 +82,21 @@ def installed(program: str, without: str) -> str:
     if path is None:
         unavailable(f"{program} is not installed: {without}")
     return path
+
+
+def expected_report(path: Path) -> str:
+    """What the command line prints for the invalid script ``path``: each
+    ``FILE:LINE:COLUMN: ...`` line of its ``.err`` file (positions counted by
+    hand), each followed by that line of the script and a caret under the
+    column, built here from the script itself."""
+    script = path.read_text().split("\n")
+    out = []
+    for entry in path.with_suffix(".err").read_text().splitlines():
+        line, column = (int(x) for x in re.match(r"[^:]+:(\d+):(\d+): ", entry).groups())
+        text = script[line - 1]
+        assert "\t" not in text
+        out += [entry, "    " + text, "    " + " " * (column - 1) + "^"]
+    return "\n".join(out) + "\n"
 
 
 def appendix_b_statements() -> list[tuple[str, str]]:

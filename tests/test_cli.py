@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import re
 import stat
 import subprocess
 import sys
@@ -14,7 +13,7 @@ import pytest
 
 import formac
 from formac.cli import main
-from tests.conftest import appendix_b_statements, installed, paper_file
+from tests.conftest import appendix_b_statements, expected_report, installed, paper_file
 
 REPO = Path(__file__).resolve().parents[1]
 INVALID = REPO / "tests" / "data" / "scripts" / "invalid"
@@ -79,21 +78,6 @@ def test_check_parses_only(appendix_a, capsys):
     assert capsys.readouterr().out.endswith("ok, 1 top-level statement(s)\n")
     # a run-time error is not found by check
     assert main(["check", str(INVALID / "division_by_zero.formac")]) == 0
-
-
-def expected_report(path: Path) -> str:
-    """What the command line prints for the invalid script ``path``: each
-    ``FILE:LINE:COLUMN: ...`` line of its ``.err`` file (positions counted by
-    hand), each followed by that line of the script and a caret under the
-    column, built here from the script itself."""
-    script = path.read_text().split("\n")
-    out = []
-    for entry in path.with_suffix(".err").read_text().splitlines():
-        line, column = (int(x) for x in re.match(r"[^:]+:(\d+):(\d+): ", entry).groups())
-        text = script[line - 1]
-        assert "\t" not in text
-        out += [entry, "    " + text, "    " + " " * (column - 1) + "^"]
-    return "\n".join(out) + "\n"
 
 
 @pytest.mark.parametrize("path", sorted(INVALID.glob("*.formac")), ids=lambda p: p.stem)

@@ -12,7 +12,9 @@ is one of (docs/README.md tells writers the same):
   ``formac run FILE OPTIONS``, OPTIONS being the rest of the fence line
   (```` ```formac --print linear ````).  What it prints (stdout, then
   stderr) must be the ``output`` block after it; without one it must run
-  without error.
+  without error.  A block that starts ``NAME: EFFECT;`` is an effect file
+  (docs/model.md): saved under its name, it must read as one, and later
+  blocks give it to their runs.
 * ``sh``: commands, one a line (``#`` comments, ``&&`` chains): ``formac``,
   ``python`` and ``cat``.  What they print (each command's stdout, then its
   stderr) must be the ``output`` block after it; without one each must
@@ -28,7 +30,8 @@ is one of (docs/README.md tells writers the same):
 
 Each page runs in its own scratch folder that links to the repository's
 files (relative paths work as in a checkout, and what the blocks write stays
-in the scratch folder); the derivation cache is in there too.
+in the scratch folder); the derivation cache (``FORMAC_CACHE``) is in there
+too, for the commands and for the python blocks.
 
 Tables of error examples (rows ```| `SCRIPT` | `example.formac:L:C: message` |```)
 are checked too: each script, run as ``example.formac``, must report that
@@ -51,6 +54,8 @@ from pathlib import Path
 import pytest
 
 from formac.cli import main
+from formac.lang.lexer import tokenize
+from formac.lang.parser import parse_effects
 
 REPO = Path(__file__).resolve().parents[1]
 PAGES = [*sorted((REPO / "docs").glob("*.md")), REPO / "README.md",
@@ -66,10 +71,7 @@ NOT_RUN_COMMANDS = {
 
 # commands of the README known to fail, with why: each must still fail, and
 # must still be in a page (remove the entry when the command is mended)
-KNOWN_BROKEN = {
-    "formac run ../shared/paper/appendix_a.formac --print linear":
-        "it reads a file outside the repository",
-}
+KNOWN_BROKEN: dict[str, str] = {}
 
 # pages linked to that other work provides: each must not exist yet
 # (remove the entry when it does)
@@ -139,19 +141,28 @@ class Scratch:
         for entry in REPO.iterdir():
             if not entry.name.startswith("."):
                 (root / entry.name).symlink_to(entry)
+        self.settings = {"FORMAC_CACHE": str(root / ".cache"), "MPLBACKEND": "Agg"}
         self.env = {**os.environ, "PYTHONPATH": str(REPO) + os.pathsep +
-                    os.environ.get("PYTHONPATH", ""), "FORMAC_CACHE": str(root / ".cache"),
-                    "MPLBACKEND": "Agg"}
+                    os.environ.get("PYTHONPATH", ""), **self.settings}
         self.namespace: dict = {"__name__": "__doc__"}
 
     @contextlib.contextmanager
     def inside(self):
+        """In the folder, with its settings in the environment (what runs in
+        this process must not write to the user's cache)."""
         cwd = os.getcwd()
+        saved = {k: os.environ.get(k) for k in self.settings}
         os.chdir(self.root)
+        os.environ.update(self.settings)
         try:
             yield
         finally:
             os.chdir(cwd)
+            for k, v in saved.items():
+                if v is None:
+                    os.environ.pop(k, None)
+                else:
+                    os.environ[k] = v
 
 
 def _capture(fn) -> tuple[object, str, str]:
@@ -161,10 +172,24 @@ def _capture(fn) -> tuple[object, str, str]:
     return result, out.getvalue(), err.getvalue()
 
 
+def is_effect_file(text: str) -> bool:
+    """True if ``text`` starts as an effect file does, ``NAME: EFFECT;``."""
+    ts = tokenize(text)
+    return len(ts) > 3 and ts[0].kind == "NAME" and \
+        [(t.kind, t.text) for t in ts[1:3]] == [("OP", ":"), ("NAME", "EFFECT")]
+
+
 def run_formac(block: Block, scratch: Scratch) -> tuple[int, str]:
+    """Save the block and run it with ``formac run`` (an effect file is only
+    read); the exit status and what it printed."""
     named = NAMED.match(block.text)
     name = named["name"] if named else "example.formac"
     (scratch.root / name).write_text(block.text)
+    if is_effect_file(block.text):
+        assert named and not block.options, \
+            f"{block.where}: an effect file needs a name, /* NAME.formac */, and no options"
+        parse_effects(block.text, name)
+        return 0, ""
     with scratch.inside():
         status, out, err = _capture(lambda: main(["run", name, *block.options]))
     assert (status != 0) == bool(err), f"{block.where}: status {status} with stderr {err!r}"
@@ -246,7 +271,9 @@ def run_page(page: Path, tmp_path: Path) -> int:
         if block.lang == "output" or block.not_run:
             continue
         if block.lang == "formac":
-            _, printed = run_formac(block, scratch)
+            status, printed = run_formac(block, scratch)
+            if block.output is None:
+                assert status == 0, f"{block.where}: the script failed:\n{printed}"
         elif block.lang == "sh":
             statuses, printed = run_sh(block, scratch)
             if block.output is None:
@@ -257,8 +284,6 @@ def run_page(page: Path, tmp_path: Path) -> int:
             assert printed == block.output.text, (
                 f"{block.where}: the output differs from the block at "
                 f"{block.output.where}\n--- shown\n{block.output.text}--- printed\n{printed}")
-        elif block.lang == "formac":
-            assert not printed.startswith("example.formac:"), f"{block.where}: {printed}"
         ran += 1
     for path, texts in parts.items():
         assert "".join(texts) == (REPO / path).read_text(), \
@@ -301,10 +326,12 @@ def test_the_error_tables_show_the_real_messages(page, tmp_path):
 
 def test_every_page_is_in_the_index_and_every_link_resolves():
     index = (REPO / "docs" / "README.md").read_text()
+    readme = (REPO / "README.md").read_text()
     for page in (REPO / "docs").glob("*.md"):
         if page.name != "README.md":
             assert f"]({page.name})" in index, f"docs/README.md does not link {page.name}"
-    assert "](docs/README.md)" in (REPO / "README.md").read_text()
+            assert f"`{page.name}`" in readme, f"README.md's layout does not list {page.name}"
+    assert "](docs/README.md)" in readme
     pending_seen = set()
     for page in PAGES:
         for m in LINK.finditer(page.read_text()):

@@ -5,7 +5,11 @@ were worked out by hand (the expressions in :data:`HAND` below, written in
 forms of our own, not copied from the program's output); the tests compare
 them with the values the script computes (``--print linear``) and with the
 2-D golden text read back by the independent reader of tests/lang/test_twod.
-``broken_*.formac`` scripts fail on purpose: ``NAME.err`` is their message.
+``broken_*.formac`` scripts fail on purpose: ``NAME.err`` is their message,
+which the command line shows with the script's line and a caret.  The
+example models (:data:`MODELS`) print nothing; their equations are checked
+against ones worked by hand in tests/lang/test_examples_models.py, and here
+that ``formac run`` ends them with the model's checks and no error.
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ import pytest
 
 import formac
 from formac.cli import main
+from tests.conftest import expected_report
 from tests.lang.test_twod import _is_raised, read_2d
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
@@ -73,6 +78,10 @@ HAND = {
 
 BROKEN = sorted(p.stem for p in EXAMPLES.glob("broken_*.formac"))
 
+# the models, and the test module that checks what they derive
+MODELS = ("double_pendulum", "pendulum_chain")
+MODEL_TESTS = EXAMPLES.parent / "tests" / "lang" / "test_examples_models.py"
+
 
 def _run(capsys, monkeypatch, *args: str) -> tuple[int, str, str]:
     monkeypatch.chdir(EXAMPLES)
@@ -87,8 +96,10 @@ def _hand(name: str) -> list[tuple[str, formac.Term | None]]:
 
 def test_every_example_is_checked():
     scripts = {p.stem for p in EXAMPLES.glob("*.formac")}
-    assert scripts == set(HAND) | set(BROKEN)
+    assert scripts == set(HAND) | set(BROKEN) | set(MODELS)
     assert BROKEN
+    for stem in MODELS:
+        assert f'"{stem}.formac"' in MODEL_TESTS.read_text(), stem
     for stem in HAND:
         assert (EXAMPLES / f"{stem}.out").is_file(), stem
     for stem in BROKEN:
@@ -151,8 +162,13 @@ def test_the_pendulum_is_m_l2_theta2_equals_minus_m_g_l_sin_theta(capsys, monkey
 def test_a_broken_example_gives_its_message(name, capsys, monkeypatch):
     status, out, err = _run(capsys, monkeypatch, f"{name}.formac")
     assert (status, out) == (2, "")
-    assert err == (EXAMPLES / f"{name}.err").read_text()
+    assert err == expected_report(EXAMPLES / f"{name}.formac")
     assert "Traceback" not in err
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_an_example_model_runs_through_the_models_checks(name, capsys, monkeypatch):
+    assert _run(capsys, monkeypatch, f"{name}.formac") == (0, "", "")
 
 
 def test_the_loop_variable_example_runs_once_j_is_imported(tmp_path, capsys, monkeypatch):
