@@ -56,17 +56,19 @@ __all__ = ["MAX_DEPTH", "MODEL_LISTS", "parse_effects", "parse_program"]
 
 MAX_DEPTH = 32  # nesting of DO / procedures; keeps the interpreter's recursion bounded
 
-STATEMENT_KEYWORDS = (
-    "LET", "DO", "END", "F_END", "F_FUNCTION", "F_RETURN", "PRINT_OUT", "PUNCH_F", "SAVE",
-    "ATOMIZE", "PUT", "FORMAC_OPTIONS", "DYNAMICS", "QUATERNION", "TIME", "APPLY",
-)
-
 #: The model statements that list items, and what an item is: ``"="`` a
 #: target with a value (``NAME = expr``), ``"name"`` a target alone, ``"either"``.
 MODEL_LISTS = {
     "COORDINATE": "=", "SPEED": "name", "DEFINE": "=", "OUTPUT": "either", "INTEGRAL": "=",
     "PARAMETER": "=", "INITIAL": "=", "CONSERVED": "either", "LOCK": "name",
 }
+
+#: Every word a statement starts with (what an unknown statement is compared with)
+STATEMENT_KEYWORDS = (
+    "LET", "DO", "END", "F_END", "F_FUNCTION", "F_RETURN", "PRINT_OUT", "PUNCH_F", "SAVE",
+    "ATOMIZE", "PUT", "FORMAC_OPTIONS", "DYNAMICS", "QUATERNION", "TIME", "APPLY",
+    *MODEL_LISTS,
+)
 
 
 class _Ctx:

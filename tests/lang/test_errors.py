@@ -27,7 +27,15 @@ REQUIRED = {
     "error_in_procedure", "error_in_nested_procedure", "keyword_lower_case",
     # the model's checks at the end of the run
     "model_atom_not_declared", "model_entry_without_value", "model_lock_not_a_speed",
+    "model_statement_misspelt",
 }
+
+# every statement of docs/language.md and docs/model.md, by its first word
+STATEMENTS = (
+    "LET", "DO", "END", "F_END", "F_FUNCTION", "F_RETURN", "PRINT_OUT", "PUNCH_F", "SAVE",
+    "ATOMIZE", "PUT", "FORMAC_OPTIONS", "COORDINATE", "SPEED", "DYNAMICS", "DEFINE", "OUTPUT",
+    "INTEGRAL", "PARAMETER", "INITIAL", "QUATERNION", "CONSERVED", "LOCK", "TIME", "APPLY",
+)
 
 
 def _run(path: Path) -> FormacError:
@@ -68,6 +76,15 @@ def test_syntax_errors_are_found_without_running():
         path = DATA / f"{stem}.formac"
         with pytest.raises(FormacSyntaxError):
             parse_program(path.read_text(), path.name)
+
+
+@pytest.mark.parametrize("word", STATEMENTS)
+def test_a_statement_in_lower_case_is_told_its_upper_case_keyword(word):
+    with pytest.raises(FormacSyntaxError) as info:
+        parse_program(f"{word.lower()}(A);", "s.formac")
+    assert str(info.value) == (f"s.formac:1:1: expected a statement (LET, DO, PRINT_OUT, ...), "
+                               f"found '{word.lower()}'; did you mean {word}? (keywords are "
+                               "upper case)")
 
 
 def test_unknown_function_is_its_own_error_type():
