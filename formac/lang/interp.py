@@ -20,11 +20,28 @@ It owns a session's state:
 * ``outputs``: every PRINT_OUT and PUNCH_F item, in order, as
   ``(lhs_text, Term)``, so results stay available after the script ATOMIZEs
   them; ``punched`` holds the PUNCH_F ones and ``cards`` their FORTRAN cards.
+* ``model``: what the model statements declared
+  (:class:`~formac.lang.model.ModelBuilder`); :meth:`Interpreter.model_spec`
+  resolves it at the end of the run.  In a script with model statements every
+  ATOMIZEd value is kept (``atomized_values``): the model may need it.
+* ``outside``: values set from outside the script (``constants``): a plain
+  assignment ``N = 4`` of such a name keeps the outside value, and a
+  PARAMETER of such a name is a constant of the derivation.
+* ``effects``: the effect files of the run; ``APPLY(P)`` runs the part ``P``
+  of each, in order, in the script's scope.
 
 Output: PRINT_OUT writes ``NAME = value`` (the value alone for an
-expression; ``NAME =`` for an ATOMIZEd name, the paper's "null string").
+expression; ``NAME =`` for an ATOMIZEd name, the paper's "null string"), in
+the 2-D layout, on one line, or as a LaTeX ``align*`` display.
 ``PUT SKIP(n)`` leaves ``n - 1`` blank lines in the 2-D style and nothing in
-the linear one, which stays one line per value.
+the linear and LaTeX ones.
+
+Trace (``trace=True``, ``formac run --trace``): before each value a statement
+assigns, a line ``FILE:LINE: text`` gives the statement's text (blanks and
+line breaks squeezed to one blank, wrapped to the width), then the value is shown
+as PRINT_OUT would show it; DO passes (``DO J = 2``), DIFF rules, SAVE,
+ATOMIZE and PUNCH_F are traced too.  With the LaTeX printer the text lines are
+LaTeX comments (``% ...``), so the output still compiles.
 
 Errors are :class:`~formac.errors.FormacError` located at the expression or
 statement that caused them (``FILE:LINE:COLUMN: message``).
@@ -32,8 +49,13 @@ statement that caused them (``FILE:LINE:COLUMN: message``).
 
 from __future__ import annotations
 
+import bisect
+import difflib
+import math
+import os
 import sys
 import weakref
+from fractions import Fraction
 
 from formac.core.canon import fn, num, sym
 from formac.core.functions import FUNCTIONS
@@ -41,14 +63,17 @@ from formac.core.term import IMPL, NUM, SYM, Term, acyclic, promote_survivors
 from formac.errors import FormacError, FormacEvalError, UnknownFunctionError
 from formac.lang import ast
 from formac.lang.evaluate import OPERATION_TABLE, Resolver, run
+from formac.lang.expr import Expr
+from formac.lang.model import ModelBuilder, ModelSpec
 from formac.lang.names import CALLABLE_NAMES
-from formac.lang.parser import parse_program
+from formac.lang.parser import parse_effects, parse_program
 from formac.lang.workfile import WorkFile
 from formac.ops.deriv import ChainRules
 from formac.printing.linear import linear
 
-__all__ = ["MAX_CALL_DEPTH", "MAX_SUBSCRIPT", "Interpreter", "run_script"]
+__all__ = ["MAX_CALL_DEPTH", "MAX_SUBSCRIPT", "PRINTERS", "Interpreter", "run_script"]
 
+PRINTERS = ("2d", "linear", "latex")  # the PRINT_OUT styles
 MAX_SUBSCRIPT = 32767  # PL/I FIXED BINARY(15): the largest subscript
 MAX_CALL_DEPTH = 20  # F_PROCEDURE calls nested deeper than this are an error
 
@@ -85,29 +110,39 @@ class _PliResolver(Resolver):
         raise FormacEvalError("a string is not allowed in a PL/I integer expression")
 
 
-def _static_info(body) -> tuple[set, set, list]:
-    """Names used as subscripted LET/DIFF targets, DO-loop variables, and the
-    F_PROCEDURE definitions of a program body (an explicit-stack walk)."""
+_MODEL_NODES = (ast.ModelList, ast.Dynamics, ast.Quaternion, ast.Time)
+_WITH_ITEMS = (ast.Let, ast.ModelList)  # (tuples: a union would be built at every test)
+_BLOCKS = (ast.MainProcedure, ast.Effect)
+
+
+def _static_info(body) -> tuple[set, set, list, bool]:
+    """Names used as subscripted LET/DIFF or model-statement targets, DO-loop
+    variables, the F_PROCEDURE definitions of a program body (an
+    explicit-stack walk), and whether it has model statements."""
     arrays: set = set()
     loops: set = set()
     procs: list = []
+    model = False
     stack = list(body)
     while stack:
         st = stack.pop()
-        if isinstance(st, ast.Let):
+        if isinstance(st, _WITH_ITEMS):
             for item in st.items:
                 if item.target.subscripts:
                     arrays.add(item.target.name)
+            model = model or type(st) is ast.ModelList
         elif isinstance(st, ast.Do):
             loops.add(st.var)
             stack.extend(st.body)
-        elif isinstance(st, ast.MainProcedure):
+        elif isinstance(st, _BLOCKS):
             stack.extend(st.body)
         elif isinstance(st, ast.FProcedure):
             procs.append(st)
             stack.extend(st.body)
+        elif not model and isinstance(st, _MODEL_NODES):
+            model = True
     procs.sort(key=lambda p: p.pos)
-    return arrays, loops, procs
+    return arrays, loops, procs, model
 
 
 class _Values(dict):
@@ -130,21 +165,26 @@ class Interpreter(Resolver):
 
     Parameters
     ----------
-    printer : {"2d", "linear"}
-        How PRINT_OUT shows values: the paper's 2-D style or one re-readable
-        line per value.
+    printer : {"2d", "linear", "latex"}
+        How PRINT_OUT shows values: the paper's 2-D style, one re-readable
+        line per value, or a LaTeX display per value.
     width : int
-        Line width of the 2-D printer.
+        Line width of the 2-D and LaTeX printers, and of the trace.
     out : file-like, optional
         Where PRINT_OUT, PUT SKIP and --trace write (default ``sys.stdout``).
     trace : bool
-        Print every LET item as it is executed, with its result.
+        Show each statement's text and the values it assigns, step by step
+        (see the module docstring).
     max_steps : int, optional
         Stop with an error after this many statements and loop iterations
         (a guard for generated or fuzzed scripts); unlimited by default.
     echo : bool
-        Show the value of every LET item as it is assigned (the REPL does);
-        echoed values are not recorded in ``outputs``.
+        Show the value of every LET item as it is assigned (the REPL does),
+        except the import of a loop variable (``LET(J="J")``) and the LETs
+        inside an F_PROCEDURE; echoed values are not recorded in ``outputs``.
+    show_cards : bool
+        Write the FORTRAN cards of each PUNCH_F to ``out`` as it runs (the
+        REPL does, having no deck file).
     make_cards : bool
         Kept for compatibility: the FORTRAN cards of the PUNCH_F statements
         (``cards``) are made when first asked for, from the ``punched`` pairs.
@@ -154,6 +194,18 @@ class Interpreter(Resolver):
         them.  ``False`` keeps memory bounded on long scripts (an ATOMIZEd or
         SAVEd value printed earlier can then be freed); ``punched`` is kept
         either way, for the deck.  ``formac run`` passes ``False``.
+    constants : mapping of str to number, optional
+        Values from outside the script (``--set N=6``, a scene's
+        ``[constants]``): an integer is a PL/I variable from the start; a
+        plain assignment ``N = 4`` of the name keeps the outside value; a
+        PARAMETER whose label (``"MB"``, ``"BETA(1)"``) is given becomes a
+        constant of the derivation.  A constant whose name neither the script
+        nor an effect file mentions is an error at the end of the run
+        (:meth:`finish`).
+    effects : sequence of (str, str), optional
+        Effect files ``(source name, text)``: ``APPLY(P)`` runs the part ``P``
+        of each, in the order given.  A part the script never applies is an
+        error at the end of the run.
 
     Examples
     --------
@@ -167,16 +219,18 @@ class Interpreter(Resolver):
 
     def __init__(self, *, printer: str = "2d", width: int = 72, out=None, trace: bool = False,
                  max_steps: int | None = None, echo: bool = False,
-                 make_cards: bool = True, keep_outputs: bool = True) -> None:
+                 make_cards: bool = True, keep_outputs: bool = True,
+                 show_cards: bool = False, constants=None, effects=()) -> None:
         super().__init__("", None, set(), ChainRules())
-        if printer not in ("2d", "linear"):
-            raise ValueError(f"`printer` must be '2d' or 'linear', not {printer!r}")
+        if printer not in PRINTERS:
+            raise ValueError(f"`printer` must be one of {', '.join(PRINTERS)}, not {printer!r}")
         self.printer = printer
         self.width = width
         self.out = out
         self.trace = trace
         self.max_steps = max_steps
         self.echo = echo
+        self.show_cards = show_cards
         self.make_cards = make_cards
         self.keep_outputs = keep_outputs
         self.steps = 0
@@ -205,7 +259,24 @@ class Interpreter(Resolver):
         self._fn_calls: dict = {}  # (function, *arguments) -> its term, for names,
         # numbers and implicit functions as arguments (so it stays small)
         self._labels: dict[Term, str] = {}  # name -> its printed form
+        self._labelled: dict[str, Term] = {}  # printed form -> its name
+        self._texts: dict = {}  # (script text, offset) -> a statement's text, for the trace
+        self._tokens: tuple = (None, [], [])  # (script text, its tokens, their offsets)
+        self.outside = _outside_values(constants)
+        self.pli.update({k: v for k, v in self.outside.items() if type(v) is int})
         self._pli = _PliResolver(self.pli)
+        self._scripts: list[str] = []  # the scripts run, and the effect files
+        self.model = ModelBuilder()
+        self.atomized_values: dict[Term, Term] = {}  # name -> its value when ATOMIZEd
+        self._keep_atomized = False  # (set by load for a script with model statements)
+        self._spec: ModelSpec | bool | None = False  # False: not resolved yet
+        self.effects: list[tuple[ast.Program, dict[str, ast.Effect]]] = []
+        self.applied: set[str] = set()
+        for source, text in effects:
+            program = parse_effects(text, source)
+            self._scripts.append(text)
+            self.load(program)
+            self.effects.append((program, {part.name: part for part in program.body}))
 
     # -- the session ----------------------------------------------------------------
     def close(self) -> None:
@@ -226,9 +297,10 @@ class Interpreter(Resolver):
 
     def load(self, program: ast.Program) -> None:
         """Learn a program's procedures and names (before running it)."""
-        arrays, loops, procs = _static_info(program.body)
+        arrays, loops, procs, model = _static_info(program.body)
         self.arrays |= arrays
         self.loop_vars |= loops
+        self._keep_atomized |= model
         if not program.subscripted <= self.subscripted:
             self.subscripted |= program.subscripted
             self.implicit_terms.clear()  # Q(1).(T) may now read as the function Q(1)
@@ -246,6 +318,7 @@ class Interpreter(Resolver):
     def run(self, program: ast.Program) -> None:
         """Load and execute ``program``."""
         self.src, self.source = program.src, program.source
+        self._scripts.append(program.src)
         self.load(program)
         self._run_body(program.body)
 
@@ -261,6 +334,58 @@ class Interpreter(Resolver):
     def values(self) -> dict[str, Term]:
         """The last printed or punched value of every named output."""
         return {k: v for k, v in self.outputs if k is not None}
+
+    # -- the end of the run -----------------------------------------------------------
+    def finish(self) -> ModelSpec | None:
+        """End the run: every effect part must have been applied and every
+        outside constant named by the script or an effect file; then the
+        model is resolved (see :mod:`formac.lang.model`).  Returns
+        :meth:`model_spec`.  Call it before :meth:`close` (SAVEd values are
+        read back from the work file)."""
+        if self._spec is not False:
+            return self._spec
+        for program, parts in self.effects:
+            for name, part in parts.items():
+                if name not in self.applied:
+                    raise self._at(FormacEvalError(f"effect {program.source}: the script has "
+                                                   f"no APPLY({name})"),
+                                   part.pos, program.src, program.source)
+        used = self._named(self.outside)
+        unused = sorted(set(self.outside) - used)
+        if unused:
+            raise FormacEvalError(
+                f"the script never uses the outside value{'s' if len(unused) > 1 else ''} of "
+                f"{', '.join(unused)} (a plain assignment such as {unused[0]} = 4, a DO bound "
+                "or a PARAMETER uses one)")
+        self._spec = self.model.spec(
+            self.final_value, self.atomized_values, source=self.source,
+            effects=[program.source for program, _ in self.effects],
+            constants={k: self.outside[k] for k in sorted(used)})
+        return self._spec
+
+    def _named(self, labels) -> set[str]:
+        """The labels (``N``, ``BETA(1)``) whose names the scripts run or the
+        effect files mention (as a name, or a string ``"N"``)."""
+        from formac.lang.lexer import tokenize
+
+        if not labels:
+            return set()
+        names = {t.text for text in self._scripts for t in tokenize(text)
+                 if t.kind == "NAME" or t.kind == "STR"}
+        return {k for k in labels if k.split("(")[0] in names}
+
+    def model_spec(self) -> ModelSpec | None:
+        """The model the script declares, resolved at the end of the run
+        (:class:`~formac.lang.model.ModelSpec`); None if it declares none (a
+        script without DYNAMICS)."""
+        return self.finish()
+
+    def final_value(self, name: Term) -> Term | None:
+        """The value of ``name`` at the end of the run, else the value it had
+        when it was last ATOMIZEd; None if it never had one."""
+        if name in self.bindings or name in self.saved:
+            return self.lookup(name)
+        return self.atomized_values.get(name)
 
     # -- name resolution (Resolver hooks) -----------------------------------------------
     def lookup(self, name: Term) -> Term:
@@ -298,7 +423,7 @@ class Interpreter(Resolver):
             if name in self.declared:
                 raise FormacEvalError(f"F_FUNCTION({name}) has no F_PROCEDURE {name}")
             return None
-        return self._call(proc, args)
+        return self._call(proc, args, pos)
 
     def ref(self, name, sizes, literal, groups, iargs, pos):
         if iargs is None:  # the common cases first, as the base class would do them
@@ -368,14 +493,23 @@ class Interpreter(Resolver):
             loop_var = x.head is SYM and not x.args[1] and x.args[0] in self.loop_vars
             if not (array or name in self.arrays or loop_var):
                 raise UnknownFunctionError(
-                    f"unknown function {name} (if {name} is a subscripted name, its subscript "
-                    f"must be an integer, got {x})")
+                    f"unknown function {name}{self._did_you_mean(name)} (if {name} is a "
+                    f"subscripted name, its subscript must be an integer, got {x})")
             hint = ""
             if loop_var:
                 hint = (f' (a loop variable must be imported first: '
                         f'LET({x.args[0]}="{x.args[0]}"))')
             raise FormacEvalError(f"a subscript of {name} must be an integer, got {x}{hint}")
         return tuple(idx)
+
+    def _did_you_mean(self, name: str) -> str:
+        """``"; did you mean SIN?"`` for a name close to a function this session
+        knows (built-in or F_PROCEDURE), or nothing."""
+        known = sorted(CALLABLE_NAMES | set(self.procs) | self.declared)
+        if name.upper() in known:
+            return f"; did you mean {name.upper()}? (function names are upper case)"
+        close = difflib.get_close_matches(name.upper(), known, n=1, cutoff=0.6)
+        return f"; did you mean {close[0]}?" if close else ""
 
     # -- helpers --------------------------------------------------------------------
     def _at(self, err: FormacError, pos: int, src: str | None = None,
@@ -384,10 +518,10 @@ class Interpreter(Resolver):
             return err
         if src is None:
             return self.locate(err, pos)
-        from formac.lang.lexer import line_col
+        from formac.lang.lexer import line_at, line_col
 
         line, col = line_col(src, pos)
-        return err.located(source, line, col)
+        return err.located(source, line, col, line_at(src, pos))
 
     def _step(self) -> None:
         """Count a step (a statement, or a DO pass); past ``max_steps``, stop."""
@@ -434,6 +568,7 @@ class Interpreter(Resolver):
         text = self._labels.get(name)
         if text is None:
             text = self._labels[name] = linear(name)
+            self._labelled[text] = name
         return text
 
     # -- SAVE -------------------------------------------------------------------------
@@ -492,7 +627,9 @@ class Interpreter(Resolver):
         for name in (*self.frames.pop(), *(self.frames[-1] if self.frames else ())):
             values.pop(name, None)
 
-    def _call(self, proc: tuple, args: list) -> Term:
+    def _call(self, proc: tuple, args: list, pos: int) -> Term:
+        """Run the F_PROCEDURE ``proc`` on ``args``, called at offset ``pos`` of
+        the caller's text; an error inside it also names this call."""
         node, src, source = proc
         if len(args) != len(node.params):
             raise FormacEvalError(f"{node.name} takes {len(node.params)} argument(s), "
@@ -509,6 +646,13 @@ class Interpreter(Resolver):
                            node.end_pos)
         except _Return as r:
             return r.value
+        except FormacError as e:
+            if e.line is not None:  # located in the body: say where it was called from
+                from formac.lang.lexer import line_at, line_col
+
+                line, col = line_col(outer[0], pos)
+                e.calls.append((outer[1], line, col, line_at(outer[0], pos), node.name))
+            raise
         finally:
             self._leave()
             self.src, self.source = outer
@@ -557,6 +701,10 @@ class Interpreter(Resolver):
                 self._last_text = None  # the printed-text memo must not keep a value alive
                 for t in st.targets:
                     name = self.target_sym(t)
+                    if self.trace:
+                        self._trace_line(t.pos, f"ATOMIZE {self.label(name)}")
+                    if self._keep_atomized:
+                        self._remember_atomized(name)
                     self.values_of[name] = name
                     if self.frames and name in self.frames[-1]:
                         self.frames[-1][name] = name
@@ -577,12 +725,17 @@ class Interpreter(Resolver):
                         raise self._at(FormacEvalError("PUNCH_F needs a variable name, such as "
                                                        "PUNCH_F(X(1,1)), not an expression"),
                                        item.pos)
+                    if self.trace:
+                        self._trace_value(item.pos, label, value, "PUNCH_F ")
                     self.punch(label, value)
             case ast.FReturn():
                 raise _Return(run(st.expr, self))
             case ast.Save():
                 for t in st.targets:
-                    self._save(self.target_sym(t))
+                    name = self.target_sym(t)
+                    if self.trace:
+                        self._trace_line(t.pos, f"SAVE {self.label(name)}")
+                    self._save(name)
             case ast.MainProcedure():
                 self.exec_block(st.body)
             case ast.FFunction():
@@ -594,6 +747,20 @@ class Interpreter(Resolver):
                 self.print_value(None, run(st.expr, self))
             case ast.FProcedure() | ast.FormacOptions() | ast.Null():
                 pass
+            case ast.ModelList():
+                self.exec_model_list(st)
+            case ast.PliAssign():
+                self.exec_pli_assign(st)
+            case ast.Apply():
+                self.exec_apply(st)
+            case ast.Dynamics():
+                self.model.set_dynamics(st.x, st.y, st.spd, self._here(st.pos))
+            case ast.Quaternion():
+                names = [self.target_sym(t) for t in st.targets]
+                self.model.quaternion(names, self._here(st.pos))
+            case ast.Time():
+                end = None if st.end is None else run(st.end, self)
+                self.model.set_time(self.target_sym(st.target), end, self._here(st.pos))
             case _:  # pragma: no cover - the parser builds no other node
                 raise AssertionError(st)
 
@@ -605,8 +772,8 @@ class Interpreter(Resolver):
             self.rules.declare(name, value, variable)
             if self.trace:
                 v = "" if variable is None else f",{linear(variable)}"
-                self.write(f"{self._where(item.pos)}: DIFF({linear(name)}{v}) = "
-                           f"CHAIN({linear(value, self.subscripted)})\n")
+                self._trace_line(item.pos, f"DIFF({linear(name)}{v}) = "
+                                           f"CHAIN({linear(value, self.subscripted)})")
             return
         target = item.target
         name = None if target.subscripts else self._names.get(target.name)  # (name_term's)
@@ -625,17 +792,125 @@ class Interpreter(Resolver):
                 self.atomized.discard(name)
             if name in self.saved:  # (_saved_refs holds only saved names)
                 self._forget_saved(name)
-        if self.echo:
-            self.show(self.label(name), value)
-        if self.trace:
-            self.write(f"{self._where(item.pos)}: {linear(name)} = "
-                       f"{linear(value, self.subscripted)}\n")
+        if (self.trace or self.echo) and not _imports_a_loop_variable(item):
+            # (a loop variable's import shows nothing new: the DO pass is traced)
+            if self.trace:
+                self._trace_value(item.pos, self.label(name), value)
+            elif not frames:
+                self.show(self.label(name), value)
 
-    def _where(self, pos: int) -> str:
+    # -- model statements, plain assignments, effects -------------------------------------
+    def _here(self, pos: int) -> tuple:
+        """Where ``pos`` of the code running now is, for the model's errors."""
+        return (self.src, self.source, pos)
+
+    def exec_model_list(self, st: ast.ModelList) -> None:
+        """COORDINATE, SPEED, DEFINE, OUTPUT, ... : each item is evaluated now
+        (its subscripts and its value, as LET would) and recorded."""
+        record = MODEL_ITEMS[st.word]
+        self.model.statement(st.word)
+        for item in st.items:
+            try:
+                name = self.target_sym(item.target)
+                value = None if item.expr is None else run(item.expr, self)
+                if st.word == "PARAMETER" and self.label(name) in self.outside:
+                    self._fix_parameter(name, item)
+                else:
+                    record(self.model, name, value, self._here(item.pos))
+            except FormacError as e:
+                raise self._at(e, item.pos) from None
+
+    def _fix_parameter(self, name: Term, item: ast.ModelItem) -> None:
+        """PARAMETER of a name with an outside value: LET(NAME = value), and a
+        constant of the model."""
+        v = self.outside[self.label(name)]
+        self.exec_let_item(ast.Assign(item.target, Expr((("num", item.pos, v),), item.pos),
+                                      item.pos))
+        self.model.fix(name, num(v), self._here(item.pos))
+
+    def exec_pli_assign(self, st: ast.PliAssign) -> None:
+        """``N = 4;``: the PL/I variable N; a value from outside wins."""
+        name = st.name
+        if name in self.outside:
+            v = self.outside[name]
+            if type(v) is not int:
+                raise FormacEvalError(f"{name} = ...: the value of {name} set from outside must "
+                                      f"be an integer, got {v!r}")
+            self.pli[name] = v
+            return
+        self.pli[name] = self.pli_int(st.expr, f"the value of {name} in the assignment "
+                                                f"{name} = ...")
+
+    def exec_apply(self, st: ast.Apply) -> None:
+        """``APPLY(P);``: the part P of every effect file, in order, here."""
+        self.applied.add(st.name)
+        outer = (self.src, self.source)
+        for program, parts in self.effects:
+            part = parts.get(st.name)
+            if part is None:
+                continue
+            self.src, self.source = program.src, program.source
+            try:
+                self.exec_block(part.body)
+            finally:
+                self.src, self.source = outer
+
+    def _remember_atomized(self, name: Term) -> None:
+        """Keep the value ``name`` has as it is ATOMIZEd (the model may need it)."""
+        if self.frames and name in self.frames[-1]:
+            return
+        value = self.bindings.get(name)
+        if value is None and name in self.saved:
+            value = self._restore(name)
+        if value is not None:
+            self.atomized_values[name] = value
+
+    # -- the trace ----------------------------------------------------------------
+    def _trace_line(self, pos: int, text: str) -> None:
+        """A trace line, ``FILE:LINE: text``, wrapped to the width after an
+        operator or a blank (LaTeX comments with the LaTeX printer)."""
         from formac.lang.lexer import line_col
 
+        mark = "% " if self.printer == "latex" else ""
         line, _ = line_col(self.src, pos)
-        return f"{self.source or '<input>'}:{line}"
+        where = f"{os.path.basename(self.source or '<input>')}:{line}"  # (short: for reading)
+        lines = _wrap(f"{where}: {text}", self.width - len(mark))
+        self.write("".join(f"{mark}{line}\n" for line in lines))
+
+    def _trace_value(self, pos: int, label: str, value: Term, word: str = "") -> None:
+        """The statement at ``pos`` (after ``word``), then ``label = value`` as
+        PRINT_OUT shows it."""
+        self._trace_line(pos, word + self._statement_text(pos))
+        self.show(label, value)
+
+    def _statement_text(self, pos: int) -> str:
+        """The text of the statement (or LET item) that starts at offset
+        ``pos``: its tokens up to the ``;`` or the unmatched ``)`` that ends it,
+        one blank where the script has blanks, line breaks or comments."""
+        key = (self.src, pos)
+        text = self._texts.get(key)
+        if text is not None:
+            return text
+        if self._tokens[0] is not self.src:
+            from formac.lang.lexer import tokenize
+
+            ts = tokenize(self.src)
+            self._tokens = (self.src, ts, [tok.pos for tok in ts])
+        _, ts, starts = self._tokens
+        pieces: list[str] = []
+        depth = 0
+        end = None
+        for tok in ts[bisect.bisect_left(starts, pos):]:
+            if tok.kind == "END" or (tok.kind == "OP" and (
+                    (tok.text == ";" and depth == 0) or (tok.text == ")" and depth == 0))):
+                break
+            if tok.kind == "OP":
+                depth += (tok.text == "(") - (tok.text == ")")
+            raw = f'"{tok.text}"' if tok.kind == "STR" else tok.text
+            pieces.append(" " + raw if end is not None and tok.pos > end else raw)
+            end = tok.pos + len(raw)
+        text = self._texts[key] = "".join(pieces)
+        return text
 
     def exec_do(self, st: ast.Do) -> None:
         start = self.pli_int(st.start, f"the start of DO {st.var}")
@@ -648,6 +923,8 @@ class Interpreter(Resolver):
         while (v <= stop) if step > 0 else (v >= stop):
             pli[var] = v
             self._step()
+            if self.trace:
+                self._trace_line(st.pos, f"DO {var} = {v}")
             run_block(body)
             v = pli[var] + step
         pli[var] = v
@@ -678,6 +955,12 @@ class Interpreter(Resolver):
                 self._last_text = (value, text)
                 self.write(text + "\n" if label is None else f"{label} = {text}\n")
             return
+        if self.printer == "latex":
+            from formac.printing.latex import block
+
+            name = None if label is None else self._labelled[label]
+            self.write(block(name, None if null else value, width=self.width))
+            return
         from formac.printing.twod import render
 
         lines = render(label, None if null else value, width=self.width,
@@ -689,6 +972,10 @@ class Interpreter(Resolver):
             self.outputs.append((label, value))
         self.punched.append((label, value))
         self._cards = None
+        if self.show_cards:
+            make_cards = _statement_cards()
+            if make_cards is not None:
+                self.write("".join(card + "\n" for card in make_cards(label, value)))
 
     @property
     def cards(self) -> list[str]:
@@ -698,6 +985,27 @@ class Interpreter(Resolver):
             self._cards = [] if make_cards is None else [
                 card for label, value in self.punched for card in make_cards(label, value)]
         return self._cards
+
+
+def _wrap(text: str, width: int, indent: str = "    ") -> list[str]:
+    """``text`` in lines of at most ``width`` characters, the later ones
+    indented, each broken after a blank, an operator or a comma (anywhere,
+    if a piece has none)."""
+    width = max(width, 2 * len(indent) + 8)  # (room for more than the indent)
+    lines = []
+    while len(text) > width:
+        cut = max((k + 1 for k in range(width // 2, width) if text[k] in " +-*/=,;"),
+                  default=width)
+        lines.append(text[:cut].rstrip())
+        text = indent + text[cut:].lstrip()
+    lines.append(text)
+    return lines
+
+
+def _imports_a_loop_variable(item: ast.Assign) -> bool:
+    """True for ``LET(J="J")``: the item's value is a string, a PL/I variable."""
+    code = item.expr.code
+    return len(code) == 1 and code[0][0] == "str"
 
 
 def _statement_cards():
@@ -711,12 +1019,43 @@ def _statement_cards():
     return statement_cards
 
 
+#: model statement word -> the ModelBuilder method that records one item
+MODEL_ITEMS = {
+    "COORDINATE": ModelBuilder.coordinate, "SPEED": ModelBuilder.speed,
+    "DEFINE": ModelBuilder.define, "OUTPUT": ModelBuilder.output,
+    "INTEGRAL": ModelBuilder.integral, "PARAMETER": ModelBuilder.parameter,
+    "INITIAL": ModelBuilder.initial_value, "CONSERVED": ModelBuilder.conserve,
+    "LOCK": ModelBuilder.lock,
+}
+
+
+def _outside_values(constants) -> dict:
+    """``constants`` checked: names (str) to finite numbers."""
+    out = {}
+    for k, v in (constants or {}).items():
+        if not isinstance(k, str) or not k:
+            raise TypeError(f"`constants`: a name must be a non-empty string, not {k!r}")
+        if type(v) not in (int, float, Fraction) or (type(v) is float and not math.isfinite(v)):
+            raise ValueError(f"`constants`: the value of {k} must be a finite number, "
+                             f"got {v!r}")
+        out[k] = v
+    return out
+
+
 def run_script(text: str, source: str | None = None, **options) -> Interpreter:
-    """Parse and run a whole script; return the interpreter (its work folder
-    already removed).  ``options`` go to :class:`Interpreter`."""
+    """Parse and run a whole script, and end the run (:meth:`Interpreter.finish`:
+    effect parts applied, outside constants used, the model resolved); return
+    the interpreter (its work folder already removed).  ``options`` go to
+    :class:`Interpreter` (``constants=``, ``effects=[(source, text), ...]``, ...).
+
+    >>> it = run_script("N = 3; DO J = 1 TO N; PUT SKIP; END;", constants={"N": 2})
+    >>> it.pli["N"], it.model_spec() is None
+    (2, True)
+    """
     it = Interpreter(**options)
     try:
         it.run_text(text, source)
+        it.finish()
     finally:
         it.close()
     return it
