@@ -15,6 +15,10 @@ accepted steps it
   projection; the samples are projected too);
 * reports progress (``progress(t)``).
 
+A stage of an explicit Runge-Kutta step that meets a singular X (the solve
+raises) shortens the step and tries again, down to a step of 1e-10 t: the
+run then stops where X becomes singular, not a whole step beyond.
+
 It never raises because an integration failed: failures become the status of
 the returned :class:`Run` (:mod:`formac.numeric.status`), and the output ends
 at the last accepted step, without a non-finite number.  Bad arguments raise
@@ -27,11 +31,20 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.integrate import BDF
+from scipy.integrate._ivp.rk import RungeKutta
 
 from formac.numeric import validate
 from formac.numeric.integrators import METHODS
 from formac.numeric.quaternion import Blocks
-from formac.numeric.status import DONE, NON_FINITE, SOLVER_FAILED, SUCCESS, NonFinite, Stop
+from formac.numeric.status import (
+    DONE,
+    NON_FINITE,
+    SINGULAR,
+    SOLVER_FAILED,
+    SUCCESS,
+    NonFinite,
+    Stop,
+)
 
 __all__ = ["Run", "integrate"]
 
@@ -235,11 +248,15 @@ def integrate(fun, t_span, y0, method: str = "DOP853", *, rtol: float = 1e-10,
     except Stop as e:  # at the initial state already
         return _Recorder(t0, y0, t_eval, Blocks()).run(e.status, e.message, 1, t0, y0)
     record = _Recorder(t0, solver.y, t_eval, samples)
+    locate = isinstance(solver, RungeKutta)
     while True:
         t_prev, y_prev = solver.t, solver.y
         try:
             message = solver.step()
         except Stop as e:
+            if e.status == SINGULAR and locate and solver.h_abs > 1e-10 * max(1.0, abs(t_prev)):
+                solver.h_abs *= 0.25  # a stage met a singular X: shorten the step to find it
+                continue
             return record.run(e.status, e.message, solver.nfev, t_prev, y_prev)
         if solver.status == "failed":
             return record.run(SOLVER_FAILED, message or "The solver failed.", solver.nfev,

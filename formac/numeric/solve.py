@@ -19,6 +19,7 @@ asks, at the start of every segment and at sampled output times, against
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -71,7 +72,9 @@ def _factor(X, spd: bool):
     try:
         if spd:
             return linalg.cho_factor(-X, lower=True, check_finite=False)
-        lu = linalg.lu_factor(X, check_finite=False)
+        with warnings.catch_warnings():  # a zero pivot is reported, not warned about
+            warnings.simplefilter("ignore", linalg.LinAlgWarning)
+            lu = linalg.lu_factor(X, check_finite=False)
     except (linalg.LinAlgError, ValueError):
         return None
     return lu if np.all(np.diag(lu[0]) != 0) else None
