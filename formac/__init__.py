@@ -39,6 +39,15 @@ __version__ = "0.1.0"
 
 _hooks.install(linear, parse)
 
+
+def __getattr__(name: str):
+    """``formac.load_model``: imported on first use, with the numeric layer (numpy)."""
+    if name == "load_model":
+        from formac.numeric.model import load_model
+
+        return load_model
+    raise AttributeError(f"module 'formac' has no attribute {name!r}")
+
 __all__ = [
     "ONE",
     "ZERO",
@@ -63,6 +72,7 @@ __all__ = [
     "highpow",
     "impl",
     "linear",
+    "load_model",
     "lowpow",
     "mul",
     "neg",

@@ -21,46 +21,15 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import tempfile
 import traceback
 
 from formac.errors import FormacError
+from formac.numeric.files import write_atomic as write_atomically
 
 __all__ = ["main", "write_atomically"]
 
 EXIT_OK = 0
 EXIT_ERROR = 2
-
-
-def write_atomically(path, data: str | bytes, mode: int | None = None) -> None:
-    """Write ``data`` (text, or bytes) to ``path`` via a temporary file in the
-    same folder and :func:`os.replace`, so ``path`` is either the old file or
-    the whole new one.  The new file gets ``mode``, by default the
-    permissions a plain ``open()`` would give it (0o666 less the umask; a
-    temporary file alone would be 0o600)."""
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".formac-", suffix=".tmp", dir=folder)
-    try:
-        if isinstance(data, bytes):
-            f = os.fdopen(fd, "wb")
-        else:
-            f = os.fdopen(fd, "w", encoding="utf-8", newline="\n")
-        with f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp, _umask_mode() if mode is None else mode)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
-
-
-def _umask_mode() -> int:
-    umask = os.umask(0o022)  # (the umask can only be read by setting it)
-    os.umask(umask)
-    return 0o666 & ~umask
 
 
 def _width(text: str) -> int:

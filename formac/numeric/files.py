@@ -15,7 +15,7 @@ __all__ = ["write_atomic"]
 
 
 def write_atomic(path, data: str | bytes, mode: int | None = None, *,
-                 parents: bool = True) -> None:
+                 parents: bool = False) -> None:
     """Write ``data`` (text, or bytes) to ``path`` atomically.
 
     Parameters
@@ -28,7 +28,8 @@ def write_atomic(path, data: str | bytes, mode: int | None = None, *,
         The new file's permissions; by default those a plain ``open()`` would
         give it (0o666 less the umask; a temporary file alone would be 0o600).
     parents : bool
-        Make the folder (and its parents) first when it does not exist.
+        Make the folder (and its parents) first when it does not exist
+        (otherwise a missing folder is an OSError, as for ``open()``).
     """
     folder = os.path.dirname(os.path.abspath(path))
     if parents:

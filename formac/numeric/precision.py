@@ -380,7 +380,7 @@ def plot_problem(problem: Problem, points, folder) -> list:
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=110)
     plt.close(fig)
-    write_atomic(path, buf.getvalue())
+    write_atomic(path, buf.getvalue(), parents=True)
     return [path]
 
 

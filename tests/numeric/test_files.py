@@ -17,7 +17,7 @@ def test_text_bytes_permissions_and_folders(tmp_path):
     path = tmp_path / "new" / "folder" / "out.txt"
     old = os.umask(0o027)
     try:
-        write_atomic(path, "A+B\n")
+        write_atomic(path, "A+B\n", parents=True)
     finally:
         os.umask(old)
     assert path.read_text() == "A+B\n"
@@ -25,7 +25,7 @@ def test_text_bytes_permissions_and_folders(tmp_path):
     write_atomic(path, b"\x89PNG\r\n", mode=0o604)
     assert path.read_bytes() == b"\x89PNG\r\n" and stat.S_IMODE(path.stat().st_mode) == 0o604
     with pytest.raises(FileNotFoundError):
-        write_atomic(tmp_path / "missing" / "x.txt", "x", parents=False)
+        write_atomic(tmp_path / "missing" / "x.txt", "x")
 
 
 @pytest.mark.parametrize("error", [OSError("disk full"), KeyboardInterrupt()])
