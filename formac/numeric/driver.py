@@ -34,7 +34,7 @@ from scipy.integrate import BDF
 from scipy.integrate._ivp.rk import RungeKutta
 
 from formac.numeric import validate
-from formac.numeric.integrators import METHODS
+from formac.numeric.integrators import METHODS, method_and_step
 from formac.numeric.quaternion import Blocks
 from formac.numeric.status import (
     DONE,
@@ -199,9 +199,7 @@ def integrate(fun, t_span, y0, method: str = "DOP853", *, rtol: float = 1e-10,
     """
     if not callable(fun):
         raise ValueError(f"`fun` must be callable, got {fun!r}")
-    m = METHODS.get(method) if isinstance(method, str) else None
-    if m is None:
-        raise ValueError(f"`method` must be one of {', '.join(METHODS)}; got {method!r}")
+    m, step = method_and_step(method, step)
     try:
         t0, t1 = (float(t) for t in t_span)
     except (TypeError, ValueError):
@@ -216,13 +214,6 @@ def integrate(fun, t_span, y0, method: str = "DOP853", *, rtol: float = 1e-10,
         raise ValueError("`y0` must be a non-empty 1-D array of finite numbers")
     validate.number("rtol", rtol, positive=True)
     atol = validate.atol_value(atol, y0.size)
-    if m.fixed_step:
-        if step is None:
-            raise ValueError(f"`step` is required by method {method!r}")
-        step = validate.number("step", step, positive=True)
-    elif step is not None:
-        raise ValueError(f"`step` is only used by the fixed-step methods "
-                         f"({', '.join(k for k, v in METHODS.items() if v.fixed_step)})")
     if t_eval is not None:
         t_eval = validate.sample_times("t_eval", t_eval, t0, t1)
     blocks = Blocks(quaternions, y0.size)

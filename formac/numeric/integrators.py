@@ -47,11 +47,12 @@ import numpy as np
 from scipy import linalg
 from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, DenseOutput, OdeSolver, Radau
 
-from formac.numeric import stability
+from formac.numeric import stability, validate
 from formac.numeric.quaternion import Blocks, quat_exp, quat_mul, rate_omega
 from formac.numeric.status import NonFinite, Stop, Unstable
 
-__all__ = ["METHODS", "RK4", "FixedStep", "Hermite", "LieRK4", "Method", "Midpoint"]
+__all__ = ["METHODS", "RK4", "FixedStep", "Hermite", "LieRK4", "Method", "Midpoint",
+           "method_and_step"]
 
 
 class Hermite(DenseOutput):
@@ -84,10 +85,7 @@ class FixedStep(OdeSolver):
         if extraneous:
             raise ValueError(f"`{next(iter(extraneous))}` is not an option of "
                              f"{type(self).__name__}")
-        if isinstance(step, bool) or not (isinstance(step, int | float) and math.isfinite(step)
-                                          and step > 0):
-            raise ValueError(f"`step` must be a positive finite number for method "
-                             f"{type(self).__name__!r}, got {step!r}")
+        step = validate.number("step", step, positive=True)
         if check_stability and not self.rk4_stability:
             raise ValueError(f"`check_stability` is not used by {type(self).__name__}")
         super().__init__(fun, t0, y0, t_bound, vectorized)
@@ -312,3 +310,19 @@ METHODS = {m.name: m for m in (
     Method("Midpoint", Midpoint, fixed_step=True,
            summary="implicit midpoint, fixed step: conserves quadratic invariants"),
 )}
+
+
+def method_and_step(method, step):
+    """``(Method, step)`` of a method's name and its step: required by the
+    fixed-step methods, refused by the others (ValueErrors naming them)."""
+    m = METHODS.get(method) if isinstance(method, str) else None
+    if m is None:
+        raise ValueError(f"`method` must be one of {', '.join(METHODS)}; got {method!r}")
+    if m.fixed_step:
+        if step is None:
+            raise ValueError(f"`step` is required by method {method!r}")
+        return m, validate.number("step", step, positive=True)
+    if step is not None:
+        raise ValueError(f"`step` is only used by the fixed-step methods "
+                         f"({', '.join(k for k, v in METHODS.items() if v.fixed_step)})")
+    return m, None

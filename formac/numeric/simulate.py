@@ -37,7 +37,7 @@ import numpy as np
 
 from formac.numeric import validate
 from formac.numeric.driver import integrate
-from formac.numeric.integrators import METHODS
+from formac.numeric.integrators import method_and_step
 from formac.numeric.result import Result
 from formac.numeric.solve import MAX_COND, condition, solve_udot
 from formac.numeric.stability import stability_limit
@@ -97,20 +97,11 @@ def _options(model, params, initial, t_end, method, rtol, atol, step, t_eval, ou
                                               len(model.coordinates) + len(model.speeds)),
                              strict=True)))
     t_end = model.t_end if t_end is None else validate.number("t_end", t_end, positive=True)
-    m = METHODS.get(method) if isinstance(method, str) else None
-    if m is None:
-        raise ValueError(f"`method` must be one of {', '.join(METHODS)}; got {method!r}")
+    m, step = method_and_step(method, step)
     if m.quaternions and not model.quaternions:
         raise ValueError(f"`method` {method!r} moves quaternion blocks; the model "
                          f"{model.name} declares none (use 'RK4')")
     validate.number("rtol", rtol, positive=True)
-    if m.fixed_step:
-        if step is None:
-            raise ValueError(f"`step` is required by method {method!r}")
-        step = validate.number("step", step, positive=True)
-    elif step is not None:
-        raise ValueError(f"`step` is only used by the fixed-step methods "
-                         f"({', '.join(k for k, v in METHODS.items() if v.fixed_step)})")
     times = validate.output_times(t_end, output_step, t_eval)
     wanted, integrals, all_cond = _wanted(model, outputs)
     atol = validate.atol_value(atol, y0.size + len(integrals))
