@@ -29,6 +29,7 @@ from formac.numeric import validate
 from formac.numeric.evaluator import ModelCode
 from formac.numeric.labels import Names
 from formac.numeric.schedule import Schedule
+from formac.numeric.simulate import simulate
 from formac.numeric.solve import fast_solver
 
 __all__ = ["Model", "ModelFolderError", "load_model"]
@@ -170,7 +171,7 @@ class Model:
     def _check_shapes(self) -> None:
         """One evaluation at the standard state: the generated code returns what
         the metadata says."""
-        y = self.state().tolist()
+        y = list(self.initial.values())  # (not checked: a model loads with any standard state)
         p = list(self.parameters.values())
         X, Y, R, I = self.code.rhs(0.0, y, p)
         ns, nc, ni = len(self.speeds), len(self.coordinates), len(self.integrals)
@@ -334,11 +335,7 @@ class Model:
                 out[label] = a[0] if one else a
         return out
 
-    def simulate(self, params=None, **options):
-        """Simulate the model: see :func:`formac.numeric.simulate.simulate`."""
-        from formac.numeric.simulate import simulate
-
-        return simulate(self, params, **options)
+    simulate = simulate
 
 
 def _values(schedule: Schedule):

@@ -115,3 +115,12 @@ def test_load_model_reads_a_model_folder(tmp_path):
     model = load_model(folder)
     assert model.name == "oscillator" and json.loads((folder / "model.json").read_text())
     assert load_model(str(folder)).folder == folder
+
+
+def test_formac_load_model_is_the_numeric_layers(tmp_path):
+    import formac
+
+    assert formac.load_model is load_model
+    assert formac.load_model(folders.write(tmp_path / "osc", "oscillator")).name == "oscillator"
+    with pytest.raises(AttributeError, match="no attribute 'nothing'"):
+        _ = formac.nothing

@@ -2,6 +2,8 @@
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from formac.numeric.schedule import Schedule
 
@@ -43,3 +45,38 @@ def test_a_vector_schedule():
 def test_bad_schedules_are_named(kwargs, name):
     with pytest.raises(ValueError, match=f"`{name}`"):
         Schedule(**kwargs)
+
+
+@st.composite
+def schedules(draw):
+    n = draw(st.integers(1, 5))
+    times = sorted(draw(st.sets(st.integers(0, 40), min_size=n, max_size=n)))
+    values = draw(st.lists(st.integers(-9, 9), min_size=n, max_size=n))
+    starts = sorted(draw(st.sets(st.integers(0, 40), max_size=4)))
+    on = [[a / 4, a / 4 + draw(st.integers(1, 3)) / 8] for a in starts]
+    on = [w for i, w in enumerate(on) if i == 0 or w[0] >= on[i - 1][1]]
+    kind = draw(st.sampled_from(["step", "linear"]))
+    return Schedule(times=[t / 4 for t in times], values=values, interpolation=kind,
+                    on=on or None)
+
+
+@settings(max_examples=200, deadline=None)
+@given(schedules(), st.floats(0.0, 12.0))
+def test_the_value_is_affine_between_breakpoints(s, t):
+    edges = [-1.0, *s.breakpoints(), 20.0]
+    i = max(k for k, e in enumerate(edges) if e <= t)
+    ta, tb = edges[i], edges[i + 1]
+    a, b = s.affine(ta, tb)
+    assert float(s(t)) == pytest.approx(float(a + b * t), abs=1e-9)
+    # and by hand: 0 outside the windows, else the table's value
+    if s.on and not any(lo <= t < hi for lo, hi in s.on):
+        assert float(s(t)) == 0.0
+    else:
+        times, values = s.times.tolist(), s.values.tolist()
+        j = max([k for k, x in enumerate(times) if x <= t], default=0)
+        if t <= times[0] or j == len(times) - 1 or s.interpolation == "step":
+            expected = values[j]
+        else:
+            w = (t - times[j]) / (times[j + 1] - times[j])
+            expected = values[j] + w * (values[j + 1] - values[j])
+        assert float(s(t)) == pytest.approx(expected, abs=1e-9)

@@ -4,6 +4,8 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from formac.numeric import validate
 
@@ -45,3 +47,12 @@ def test_switches():
     for bad in ([(6.0, {})], [(2.0, {}), (1.0, {})], [(1.0, 3)], [1.0], 7):
         with pytest.raises(ValueError, match="`switches`"):
             validate.switches(bad, 5.0)
+
+
+@given(st.integers(1, 999), st.integers(1, 4), st.integers(1, 200))
+def test_exact_times_are_the_decimal_multiples(digits, scale, count):
+    step = digits / 10**scale  # a decimal step such as 0.125 or 0.7
+    t_end = float(Fraction(str(step)) * count)
+    t = validate.exact_times(step, t_end)
+    assert t.size == count + 1 and t[-1] == t_end
+    assert all(t[k] == float(k * Fraction(str(step))) for k in range(count + 1))
