@@ -36,6 +36,7 @@ import numpy as np
 from formac.numeric.driver import integrate
 from formac.numeric.integrators import METHODS
 from formac.numeric.quaternion import Blocks
+from formac.numeric.result import drift_series, relative_drift
 from formac.numeric.validate import exact_times
 
 __all__ = ["ATOL_FACTOR", "DEFAULT_LEVELS", "Point", "Problem", "default_ladders",
@@ -158,11 +159,6 @@ def run_point(problem: Problem, method: str, setting: float, repeats: int = 3,
                  series)
 
 
-def _relative_drift(v) -> float:
-    v = np.asarray(v, dtype=float)
-    return float(np.max(np.abs(v / v[0] - 1)) if v[0] else np.max(np.abs(v - v[0])))
-
-
 def model_problem(model, name: str | None = None, *, params=None, initial=None,
                   t_end: float | None = None, dt: float = 0.5, error: str | None = None,
                   reference: bool = True, title: str | None = None) -> Problem:
@@ -196,7 +192,7 @@ def model_problem(model, name: str | None = None, *, params=None, initial=None,
 
     def drift(y):
         values = outputs(y)
-        return {c: _relative_drift(values[c]) for c in model.conserved}
+        return {c: relative_drift(values[c]) for c in model.conserved}
 
     if error is not None and error not in model.outputs:
         raise ValueError(f"`error`: {error!r} is no output of {model.name}; it has "
@@ -207,8 +203,7 @@ def model_problem(model, name: str | None = None, *, params=None, initial=None,
             values = outputs(blocks.normalize(y) if blocks else y)
             out = {"t": t_eval.tolist()}
             for c in model.conserved:
-                v = values[c]
-                out[c] = (np.abs(v / v[0] - 1) if v[0] else np.abs(v - v[0])).tolist()
+                out[c] = drift_series(values[c]).tolist()
             if blocks:
                 out["quat_norm"] = [blocks.norm_error(y[:, [i]]) for i in range(y.shape[1])]
             return out

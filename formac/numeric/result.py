@@ -20,7 +20,7 @@ import numpy as np
 from formac.numeric.labels import Names
 from formac.numeric.status import STATUS
 
-__all__ = ["FIELDS", "Result"]
+__all__ = ["FIELDS", "Result", "drift_series", "relative_drift"]
 
 #: The fields every result has, beside the model's labels.
 FIELDS = ("t", "y", "status", "message", "nfev", "success", "method", "seconds", "cond",
@@ -129,6 +129,18 @@ class Result(dict):
         for row in zip(*data, strict=True):
             buf.write(",".join(repr(float(v)) for v in row) + "\n")
         return buf.getvalue()
+
+
+def drift_series(v) -> np.ndarray:
+    """The change of ``v`` from ``v[0]`` at each time, relative to ``v[0]``
+    (absolute when ``v[0]`` is 0)."""
+    v = np.asarray(v, dtype=float)
+    return np.abs(v / v[0] - 1) if v[0] else np.abs(v - v[0])
+
+
+def relative_drift(v) -> float:
+    """The largest of :func:`drift_series`."""
+    return float(np.max(drift_series(v)))
 
 
 def _floats(a) -> list:

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import dataclass
 from itertools import pairwise
 
 import numpy as np
@@ -38,7 +39,8 @@ import numpy as np
 from formac.numeric import validate
 from formac.numeric.driver import integrate
 from formac.numeric.integrators import method_and_step
-from formac.numeric.result import Result
+from formac.numeric.labels import Names
+from formac.numeric.result import Result, relative_drift
 from formac.numeric.solve import MAX_COND, condition, solve_udot
 from formac.numeric.stability import stability_limit
 from formac.numeric.status import DONE, INVARIANT_DRIFT, SINGULAR, SUCCESS, UNSTABLE_STEP
@@ -86,30 +88,47 @@ class _Segment:
         return p
 
 
+@dataclass
+class _Options:
+    """A simulation's arguments, checked and normalised."""
+
+    p0: np.ndarray
+    y0: np.ndarray
+    t_end: float
+    method: object  # integrators.Method
+    step: float | None
+    rtol: float
+    atol: object
+    times: np.ndarray
+    wanted: list  # output labels
+    rows: tuple  # integrals carried as states
+    all_cond: bool
+    schedules: list
+    params_at: list  # [(t, parameter vector from t on)]
+    max_drift: float | None
+    max_cond: float
+    stability_every: int
+
+
 def _options(model, params, initial, t_end, method, rtol, atol, step, t_eval, output_step,
              outputs, schedules, switches, progress, project, max_drift, max_cond,
-             stability_every):
+             stability_every) -> _Options:
     """The validation pass: everything checked and normalised, nothing evaluated."""
     p0 = model.params(params)
-    y0 = model.state(initial) if (initial is None or isinstance(initial, dict)) else \
-        model.state(dict(zip(model.coordinates + model.speeds,
-                             validate.numbers("initial", initial,
-                                              len(model.coordinates) + len(model.speeds)),
-                             strict=True)))
+    y0 = model.state(initial)
     t_end = model.t_end if t_end is None else validate.number("t_end", t_end, positive=True)
     m, step = method_and_step(method, step)
     if m.quaternions and not model.quaternions:
         raise ValueError(f"`method` {method!r} moves quaternion blocks; the model "
                          f"{model.name} declares none (use 'RK4')")
-    validate.number("rtol", rtol, positive=True)
+    rtol = validate.number("rtol", rtol, positive=True)
     times = validate.output_times(t_end, output_step, t_eval)
-    wanted, integrals, all_cond = _wanted(model, outputs)
-    atol = validate.atol_value(atol, y0.size + len(integrals))
+    wanted, rows, all_cond = _wanted(model, outputs)
+    atol = validate.atol_value(atol, y0.size + len(rows))
     sched = model.schedules(schedules)
-    changes = validate.switches(switches, t_end)
     p = p0
     params_at = []
-    for t_switch, change in changes:
+    for t_switch, change in validate.switches(switches, t_end):
         p = model.params({**dict(zip(model.parameters, p.tolist(), strict=True)), **change})
         params_at.append((t_switch, p))
     validate.callable_or_none("progress", progress)
@@ -117,10 +136,9 @@ def _options(model, params, initial, t_end, method, rtol, atol, step, t_eval, ou
         raise ValueError(f"`project` must be true or false, got {project!r}")
     if max_drift is not None:
         max_drift = validate.number("max_drift", max_drift, positive=True)
-    max_cond = validate.number("max_cond", max_cond, positive=True)
-    stability_every = validate.integer("stability_every", stability_every, minimum=1)
-    return (p0, y0, t_end, m, step, atol, times, wanted, integrals, all_cond, sched, params_at,
-            max_drift, max_cond, stability_every)
+    return _Options(p0, y0, t_end, m, step, rtol, atol, times, wanted, rows, all_cond, sched,
+                    params_at, max_drift, validate.number("max_cond", max_cond, positive=True),
+                    validate.integer("stability_every", stability_every, minimum=1))
 
 
 def _wanted(model, outputs):
@@ -129,8 +147,6 @@ def _wanted(model, outputs):
         return list(model.outputs), model.integral_rows(True), False
     if isinstance(outputs, str):
         outputs = [outputs]
-    from formac.numeric.labels import Names
-
     out_names, int_names = Names(model.outputs), Names(model.integrals)
     labels, ints, all_cond = [], [], False
     for name in outputs:
@@ -241,12 +257,12 @@ def simulate(model, params=None, *, initial=None, t_end=None, method: str = "DOP
     Result
         Failures are a negative ``status`` with a ``message``.
     """
-    (p0, y0, t_end, m, step, atol, times, wanted, rows, all_cond, sched, params_at, max_drift,
-     max_cond, stability_every) = _options(
-        model, params, initial, t_end, method, rtol, atol, step, t_eval, output_step, outputs,
-        schedules, switches, progress, project, max_drift, max_cond, stability_every)
-    segments = _segments(t_end, p0, sched, params_at)
-    y = np.concatenate([y0, np.zeros(len(rows))])
+    o = _options(model, params, initial, t_end, method, rtol, atol, step, t_eval, output_step,
+                 outputs, schedules, switches, progress, project, max_drift, max_cond,
+                 stability_every)
+    m, step, rows = o.method, o.step, o.rows
+    segments = _segments(o.t_end, o.p0, o.schedules, o.params_at)
+    y = np.concatenate([o.y0, np.zeros(len(rows))])
     ts, ys, where = [], [], []  # samples, and the segment of each
     nfev = nfev_checks = 0
     checks, done = [], []
@@ -256,19 +272,19 @@ def simulate(model, params=None, *, initial=None, t_end=None, method: str = "DOP
         ta, tb = seg.ta, seg.tb
         p_start = seg.params(ta)
         X, Y = _reduced(model, *model.code.rhs(ta, y.tolist(), p_start)[:2])
-        solve = solve_udot(X, Y, model.spd, max_cond)
+        solve = solve_udot(X, Y, model.spd, o.max_cond)
         if i == 0:
             cond0 = solve.cond
         if not solve.success:
             status, message = SINGULAR, f"{solve.message} at t = {ta:.6g}"
             break
         f = model.function(seg.constant(), seg.functions(), rows)
-        guard = max_drift is not None and bool(model.conserved)
+        guard = o.max_drift is not None and bool(model.conserved)
         c0 = _conserved(model, y, p_start, ta) if guard else None
         edges = [ta, tb]
         if m.fixed_step:
             n = max(1, math.ceil((tb - ta) / step - 1e-9))
-            edges = [ta + j * step for j in range(0, n, stability_every)] + [tb]
+            edges = [ta + j * step for j in range(0, n, o.stability_every)] + [tb]
         for j, (ca, cb) in enumerate(pairwise(edges)):
             if m.rk4_stability:
                 stab = stability_limit(f, ca, y, step)
@@ -277,8 +293,8 @@ def simulate(model, params=None, *, initial=None, t_end=None, method: str = "DOP
                 if not stab.stable(step):
                     status, message = UNSTABLE_STEP, stab.message(step, m.name)
                     break
-            te, keep = _chunk_times(times, ca, cb, first=(i == 0 and j == 0))
-            run = integrate(f, (ca, cb), y, m.name, rtol=rtol, atol=atol,
+            te, keep = _chunk_times(o.times, ca, cb, first=(i == 0 and j == 0))
+            run = integrate(f, (ca, cb), y, m.name, rtol=o.rtol, atol=o.atol,
                             step=step if m.fixed_step else None, t_eval=te,
                             quaternions=model.quaternions, project=project, progress=progress,
                             check_stability=m.rk4_stability)
@@ -293,28 +309,30 @@ def simulate(model, params=None, *, initial=None, t_end=None, method: str = "DOP
             y = run.y_last
             if guard:
                 drift = _drift(_conserved(model, y, seg.params(cb), cb), c0)
-                if drift > max_drift:
+                if drift > o.max_drift:
                     status = INVARIANT_DRIFT
                     message = (f"the conserved outputs drifted by {drift:.3g} (relative) > "
-                               f"max_drift = {max_drift:.3g} by t = {cb:.6g}")
+                               f"max_drift = {o.max_drift:.3g} by t = {cb:.6g}")
                     break
         done.append((ta, float(ts[-1][-1]) if ts and ts[-1].size else ta))
         if status != SUCCESS:
             break
     seconds = time.perf_counter() - start
-    return _result(model, m.name, segments, ts, ys, where, rows, wanted, all_cond, status,
-                   message, nfev, nfev_checks, seconds, done, checks, cond0, max_cond)
+    res = Result(method=m.name, nfev=int(nfev), nfev_checks=int(nfev_checks), seconds=seconds,
+                 segments=done, stability=checks)
+    return _result(model, o, res, segments, ts, ys, where, status, message, cond0)
 
 
-def _result(model, method, segments, ts, ys, where, rows, wanted, all_cond, status, message,
-            nfev, nfev_checks, seconds, done, checks, cond0, max_cond) -> Result:
+def _result(model, o: _Options, res: Result, segments, ts, ys, where, status, message,
+            cond0) -> Result:
+    """``res`` completed: the samples, the outputs, the condition numbers, the drift."""
+    rows, wanted = o.rows, o.wanted
     n = len(model.coordinates) + len(model.speeds) + len(rows)
     t = np.concatenate(ts) if ts else np.zeros(0)
     y = np.concatenate(ys, axis=1) if ys else np.zeros((n, 0))
     seg_of = np.concatenate(where).astype(int) if where else np.zeros(0, dtype=int)
     labels = list(model.coordinates + model.speeds) + [model.integrals[k] for k in rows]
-    res = Result(t=t, y=y, method=method, nfev=int(nfev), nfev_checks=int(nfev_checks),
-                 seconds=seconds, segments=done, stability=checks)
+    res.update(t=t, y=y)
     for k, label in enumerate(labels):
         res[label] = y[k]
     cond = np.array([cond0]) if (cond0 is not None and not t.size) else np.zeros(0)
@@ -325,15 +343,13 @@ def _result(model, method, segments, ts, ys, where, rows, wanted, all_cond, stat
         for label in wanted:
             res[label] = values[label]
         labels += wanted
-        for c in model.conserved:
-            v = values[c]
-            drift[c] = float(np.max(np.abs(v / v[0] - 1)) if v[0] else np.max(np.abs(v - v[0])))
-        idx = np.arange(t.size) if all_cond else \
+        drift = {c: relative_drift(values[c]) for c in model.conserved}
+        idx = np.arange(t.size) if o.all_cond else \
             np.unique(np.linspace(0, t.size - 1, min(t.size, 11)).astype(int))
         cond = np.array([_cond_at(model, t[i], y[:, i], [pk if np.ndim(pk) == 0 else pk[i]
                                                           for pk in p]) for i in idx])
-        if status == SUCCESS and not (np.all(np.isfinite(cond)) and cond.max() <= max_cond):
-            k = int(np.argmax(~np.isfinite(cond) | (cond > max_cond)))
+        if status == SUCCESS and not (np.all(np.isfinite(cond)) and cond.max() <= o.max_cond):
+            k = int(np.argmax(~np.isfinite(cond) | (cond > o.max_cond)))
             status, message = SINGULAR, (f"X became singular or ill-conditioned (condition "
                                          f"number {cond[k]:.3g}) by t = {t[idx[k]]:.6g}")
     res.update(status=int(status), message=message, success=status == SUCCESS, cond=cond,
