@@ -11,7 +11,8 @@ side by side with ``rotor_example``'s ``rhs_function`` and ``simulate``:
 * the paper's 100 s run at rtol 1e-10 (atol 1e-12), both with outputs every
   1 s (interleaved repeats, medians), and each with its own default outputs
   (rotor_example: every step; formac.numeric: every 1 s);
-* theta every 10 s of both runs (they must agree to 1e-9 rad).
+* theta every 10 s of both runs (they must agree to 1e-9 rad);
+* with ``--run-instructions``, the instructions of the 100 s run.
 
 Targets: one RHS no slower than rotor_example's (~12 us), the 100 s run no
 slower than ~0.19 s.  Prints a table and writes
@@ -59,19 +60,25 @@ else:
     y = old.initial_state({q!r}, {u!r}, [0, 0, 0, 1], [0, 0, 0])
 f(0.0, y)
 for _ in range(N):
-    f(0.0, y)
+    {call}
 """
 
 
-def _instructions(folder: Path, cache: str) -> dict | None:
+def _instructions(folder: Path, cache: str, run: bool = False) -> dict | None:
+    """Instructions of one RHS (or, with ``run``, of the 100 s run with outputs
+    every 1 s), old and new."""
     if shutil.which("valgrind") is None:
         return None
     from instructions import instructions
 
     out = {}
+    reps = 1 if run else 2000
     for name, new in (("rotor_example", False), ("formac.numeric", True)):
-        code = "import os\n" + _CALLS.format(cache=cache, new=new, folder=str(folder), q=Q, u=U)
-        out[name] = (instructions(code, 2000) - instructions(code, 0)) / 2000
+        call = (("m.simulate(t_end=100.0)" if new else "old.simulate(PAPER_PARAMS, t_end=100.0, "
+                 "t_eval=[float(k) for k in range(101)])") if run else "f(0.0, y)")
+        code = "import os\n" + _CALLS.format(cache=cache, new=new, folder=str(folder), q=Q, u=U,
+                                             call=call)
+        out[name] = (instructions(code, reps) - instructions(code, 0)) / reps
     return out
 
 
@@ -84,6 +91,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=7)
     ap.add_argument("--no-valgrind", action="store_true")
+    ap.add_argument("--run-instructions", action="store_true",
+                    help="also count the instructions of the 100 s run (two minutes more)")
     args = ap.parse_args(argv)
     cache = os.environ.setdefault("FORMAC_CACHE", tempfile.mkdtemp(prefix="formac-bench-"))
     legacy = load_model()
@@ -124,6 +133,8 @@ def main(argv=None) -> int:
             times[name].append(time.perf_counter() - t0)
     runs = [{"case": name, "seconds_median": statistics.median(ts), "seconds_min": min(ts),
              "nfev": int(results[name].nfev)} for name, ts in times.items()]
+    run_counts = _instructions(folder, cache, run=True) if args.run_instructions and \
+        not args.no_valgrind else None
     new = model.simulate(t_end=100.0, output_step=10.0)
     old = legacy.simulate(PAPER_PARAMS, t_end=100.0, t_eval=np.arange(0.0, 100.01, 10.0))
     dtheta = float(np.abs(new.THETA - old.theta).max())
@@ -139,9 +150,14 @@ def main(argv=None) -> int:
     for row in runs:
         print(f"  {row['case']:42s} {row['seconds_median']:7.3f} s (min "
               f"{row['seconds_min']:.3f})  nfev {row['nfev']}")
+    if run_counts:
+        print(f"  instructions, outputs every 1 s  {run_counts['rotor_example'] / 1e6:9,.1f} M  ->"
+              f"  {run_counts['formac.numeric'] / 1e6:9,.1f} M   (x"
+              f"{run_counts['formac.numeric'] / run_counts['rotor_example']:.3f})")
     print(f"K(0) = {new.KE[0]:.4f} N-m, H(0) = {new.HABS[0]:.4f} kg-m^2/s; "
           f"max |theta - theta_rotor_example| every 10 s = {dtheta:.2e} rad")
-    out = {"rhs": rhs, "runs": runs, "K0": float(new.KE[0]), "H0": float(new.HABS[0]),
+    out = {"rhs": rhs, "runs": runs, "run_instructions": run_counts,
+           "K0": float(new.KE[0]), "H0": float(new.HABS[0]),
            "theta_max_difference_rad": dtheta,
            "theta_deg": np.degrees(new.THETA).tolist(),
            "loadavg": os.getloadavg() if hasattr(os, "getloadavg") else None}

@@ -26,7 +26,7 @@ import numpy as np
 from scipy import linalg
 from scipy.linalg import lapack
 
-from formac.numeric.status import SINGULAR, SUCCESS, Singular
+from formac.numeric.status import SINGULAR, SUCCESS, NonFinite, Singular
 
 __all__ = ["MAX_COND", "MAX_RESIDUAL", "Solve", "condition", "fast_solver", "solve_udot"]
 
@@ -123,6 +123,12 @@ def condition(X, spd: bool = True) -> float:
     return float(np.linalg.cond(X))
 
 
+def _finite(X, Y, t) -> None:
+    """A failed factorization of a matrix with NaN or inf in it is no singular X."""
+    if not (np.all(np.isfinite(X)) and np.all(np.isfinite(Y))):
+        raise NonFinite(t, "X or Y")
+
+
 def fast_solver(n: int, spd: bool, free=None):
     """``solve(X, Y, t) -> udot`` for one state, as fast as LAPACK allows.
 
@@ -164,6 +170,7 @@ def fast_solver(n: int, spd: bool, free=None):
                 X, Y = reduce(X, Y)
             _, x, info = dposv(negative(X), negative(Y))
             if info:
+                _finite(X, Y, t)
                 raise Singular(f"{_NOT_SPD} at t = {float(t):.6g} (Cholesky pivot {info})", t)
             return x if reduce is None else expand(x)
 
@@ -176,9 +183,12 @@ def fast_solver(n: int, spd: bool, free=None):
             X, Y = reduce(X, Y)
         lu, piv, x, info = dgesv(X, Y)
         if info > 0:
+            _finite(X, Y, t)
             raise Singular(f"X is singular at t = {float(t):.6g} (LU pivot {info} is zero)", t)
         s = 1
         for i, (d, p) in enumerate(zip(lu.diagonal().tolist(), piv.tolist(), strict=True)):
+            if d != d:  # NaN: X was not finite
+                raise NonFinite(t, "X or Y")
             if (d < 0) != (p != i):
                 s = -s
         if sign[0] == 0:

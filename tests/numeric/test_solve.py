@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from formac.numeric.solve import MAX_COND, condition, fast_solver, solve_udot
-from formac.numeric.status import SINGULAR, SUCCESS, Singular
+from formac.numeric.status import SINGULAR, SUCCESS, NonFinite, Singular
 
 
 def _spd(rng, n, cond=10.0):
@@ -48,6 +48,12 @@ def test_ill_conditioned_and_singular():
         fast_solver(2, False)(np.array([[1.0, 2.0], [2.0, 4.0]]), np.ones(2), 0.0)
     s = solve_udot(np.array([[np.nan, 0.0], [0.0, -1.0]]), np.ones(2))
     assert s.status == SINGULAR and "not finite" in s.message
+    # a NaN is no singular X: NaN out of Cholesky (the right-hand side reports it), or
+    # NonFinite from LU (whose determinant's sign it would garble)
+    nan_x = np.array([[np.nan, 0.0], [0.0, -1.0]])
+    assert np.isnan(fast_solver(2, True)(nan_x, np.ones(2), 3.0)).any()
+    with pytest.raises(NonFinite, match="X or Y became non-finite at t = 3"):
+        fast_solver(2, False)(nan_x, np.ones(2), 3.0)
 
 
 def test_lu_notices_a_change_of_sign_of_the_determinant():
