@@ -51,6 +51,12 @@ def _names(meta: dict, key: str, where: str) -> tuple:
     return tuple(value)
 
 
+def _position(index: dict, label, what: str, where: str) -> int:
+    if label not in index:
+        raise ModelFolderError(f"{where}: {label} is no {what} of the model")
+    return index[label]
+
+
 class OutputLabels(tuple):
     """The labels of a model's outputs, which, called, evaluate them:
     ``model.outputs`` is ``("KE", "THETA")`` and ``model.outputs(t, y, params)``
@@ -119,9 +125,13 @@ class Model:
             self._state_names = Names(self.state_labels)
             self._output_names = Names(self.outputs + self.integrals)
             initial = {str(k): float(v) for k, v in dict(meta.get("initial", {})).items()}
-            self.quaternions = tuple(tuple(self._base.index[e] for e in block)
+            coords = {label: i for i, label in enumerate(self.coordinates)}
+            self.quaternions = tuple(tuple(_position(coords, e, "coordinate", where)
+                                           for e in block)
                                      for block in meta.get("quaternions", []))
-            self.locked = tuple(self.speeds.index(s) for s in meta.get("locked", []))
+            speeds = {label: i for i, label in enumerate(self.speeds)}
+            self.locked = tuple(_position(speeds, s, "speed", where)
+                                for s in meta.get("locked", []))
             self.spd = bool(meta.get("spd", False))
             t_end = meta.get("t_end")
             self.t_end = DEFAULT_T_END if t_end is None else float(t_end)

@@ -105,6 +105,12 @@ def test_bad_folders(tmp_path):
     folder = folders.write(tmp_path / "d", "oscillator", initial={"Z": 1})
     with pytest.raises(ModelFolderError, match="initial values of Z"):
         Model.load(folder)
+    folder = folders.write(tmp_path / "f", "oscillator", locked=["V"])
+    with pytest.raises(ModelFolderError, match="V is no speed of the model"):
+        Model.load(folder)
+    folder = folders.write(tmp_path / "g", "oscillator", quaternions=[["Q", "A", "B", "C"]])
+    with pytest.raises(ModelFolderError, match="A is no coordinate of the model"):
+        Model.load(folder)
     folder = folders.write(tmp_path / "e", "oscillator", outputs=["E", "t"])
     with pytest.raises(ModelFolderError, match="the names t are fields of a result"):
         Model.load(folder)
