@@ -94,7 +94,11 @@ class Blocks:
         """``y`` (shape ``(n,)`` or ``(n, m)``) with every block at unit norm."""
         y = np.array(y, dtype=float) if copy else y
         for ix in self._index:
-            y[ix] /= np.sqrt(np.sum(y[ix] ** 2, axis=0))
+            if y.ndim == 1:  # one state (after every step): Python floats are quicker
+                a, b, c, d = y[ix].tolist()
+                y[ix] *= 1.0 / math.sqrt(a * a + b * b + c * c + d * d)
+            else:
+                y[ix] /= np.sqrt(np.sum(y[ix] ** 2, axis=0))
         return y
 
     def norm_error(self, y) -> float:
