@@ -145,7 +145,7 @@ def test_a_singular_x_stops_the_run_with_a_named_status(system, spd):
     r = model.simulate(t_end=3.0, output_step=0.1)
     assert r.status == SINGULAR and not r.success
     t_stop = float(r.message.split("t = ")[1].split()[0].rstrip(".()"))
-    assert abs(t_stop - math.sqrt(2)) <= 0.05
+    assert abs(t_stop - math.sqrt(2)) <= 1e-5  # located: the step is shortened to it
     assert ("not positive definite" if spd else "singular matrix") in r.message
     assert r.t[-1] < math.sqrt(2) and np.all(np.isfinite(r.y)) and np.all(np.isfinite(r.Q1))
     assert np.abs(r["Q(1)"] - r.t**2 / 2).max() <= 1e-9  # what is returned is right
