@@ -318,6 +318,7 @@ class Interpreter(Resolver):
     def run(self, program: ast.Program) -> None:
         """Load and execute ``program``."""
         self.src, self.source = program.src, program.source
+        self.model.main = program.source
         self._scripts.append(program.src)
         self.load(program)
         self._run_body(program.body)
@@ -808,7 +809,7 @@ class Interpreter(Resolver):
         """COORDINATE, SPEED, DEFINE, OUTPUT, ... : each item is evaluated now
         (its subscripts and its value, as LET would) and recorded."""
         record = MODEL_ITEMS[st.word]
-        self.model.statement(st.word)
+        self.model.statement(st.word, self._here(st.pos))
         for item in st.items:
             try:
                 name = self.target_sym(item.target)

@@ -152,8 +152,10 @@ class ModelBuilder:
         self.parameters: list = []  # (name, number, where)
         self.fixed: dict[Term, Term] = {}  # parameters given a value from outside
         self.initial: dict[Term, tuple] = {}  # name -> (number, where)
+        self.main: str | None = None  # the script's name (its values yield to effects')
         self.quaternions: list = []  # (names, where)
-        self.conserved: list = []  # (name, where): the last CONSERVED statement's
+        # per file (its name): the items (name, where, defined) of its last CONSERVED
+        self.conserved: dict[str | None, list] = {}
         self.locked: list = []  # (name, where)
         self.time: tuple | None = None  # (name, end or None, where)
 
@@ -165,10 +167,11 @@ class ModelBuilder:
         self.kinds[name] = (kind, where)
 
     # -- the statements, item by item ------------------------------------------------
-    def statement(self, word: str) -> None:
-        """A list statement ``word`` starts (a CONSERVED replaces the list)."""
+    def statement(self, word: str, where: Where) -> None:
+        """A list statement ``word`` starts at ``where`` (a CONSERVED replaces
+        the list of its file)."""
         if word == "CONSERVED":
-            self.conserved = []
+            self.conserved[where[1]] = []
 
     def coordinate(self, name: Term, rate: Term, where: Where) -> None:
         self._declare(name, "coordinate", where)
@@ -201,17 +204,35 @@ class ModelBuilder:
         self.fixed[name] = value
 
     def initial_value(self, name: Term, value: Term, where: Where) -> None:
+        """An item of INITIAL: an effect file's value replaces the script's
+        (:attr:`main` names the script), twice in one file is an error."""
         v = _a_number(value, f"INITIAL({label(name)} = ...)")
-        if name in self.initial:
+        old = self.initial.get(name)
+        if old is not None and old[1][1] == where[1]:
             raise FormacEvalError(f"INITIAL({label(name)} = ...) is given twice (first at "
-                                  f"{_place(self.initial[name][1])})")
-        self.initial[name] = (v, where)
+                                  f"{_place(old[1])})")
+        if old is None or where[1] != self.main:
+            self.initial[name] = (v, where)
 
     def conserve(self, name: Term, value: Term | None, where: Where) -> None:
         """An item of CONSERVED (``NAME = expr`` also defines the output)."""
         if value is not None:
             self.output(name, value, where)
-        self.conserved.append((name, where))
+        self.conserved.setdefault(where[1], []).append((name, where, value is not None))
+
+    def conserved_outputs(self, main: str | None) -> list:
+        """The model's conserved outputs ``(name, where)``: the main script's
+        list and the quantities the effect files define in theirs
+        (``CONSERVED(KV = ...)``), less what an effect file that states a
+        CONSERVED of its own leaves out of its list (the names it keeps and
+        the quantities it defines): a damper that keeps ``HABS`` leaves the
+        script's ``KE`` out, and a spring's ``KV`` with it."""
+        effects = [items for source, items in self.conserved.items() if source != main]
+        out = [*self.conserved.get(main, ()), *(i for items in effects for i in items if i[2])]
+        for items in effects:
+            names = {name for name, _, _ in items}
+            out = [i for i in out if i[0] in names]
+        return list({name: (name, where) for name, where, _ in out}.values())
 
     def lock(self, name: Term, value, where: Where) -> None:
         self.locked.append((name, where))
@@ -286,7 +307,7 @@ class ModelBuilder:
             parameters=tuple((p, v) for p, v, _ in self.parameters),
             initial={k: v for k, (v, _) in self.initial.items()},
             quaternions=tuple(q for q, _ in self.quaternions),
-            conserved=tuple(c for c, _ in self.conserved),
+            conserved=tuple(c for c, _ in self.conserved_outputs(source)),
             time=None if self.time is None else self.time[0],
             t_end=None if self.time is None else self.time[1],
             constants=dict(constants or {}),
@@ -330,7 +351,7 @@ class ModelBuilder:
                 if e in members:
                     raise _error(where, f"QUATERNION: {label(e)} is in two quaternions")
                 members.add(e)
-        for name, where in self.conserved:
+        for name, where, _ in (i for items in self.conserved.values() for i in items):
             if self._kind(name) != "output":
                 raise _error(where, f"CONSERVED({label(name)}): {label(name)} is no OUTPUT "
                                     f"(declare it with OUTPUT, or write CONSERVED({label(name)}"

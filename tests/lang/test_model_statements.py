@@ -298,6 +298,47 @@ def test_conserved_replaces_the_list_and_defines_outputs():
     assert dict(s.outputs)[sym("W")] is P("2*H")  # the output H, not its value
 
 
+def _forces(*statements) -> str:
+    return "FORCES: EFFECT;\n" + "".join(f"    {st}\n" for st in statements) + "END FORCES;\n"
+
+
+# effect files like the rotor's: a damper keeps H only, a spring defines its own
+# energy, a field conserves a quantity of its own, a lock conserves what the script does
+FRICTION = ("friction.formac", _forces("LET(E = E - C*U);", "PARAMETER(C = 1);",
+                                       "CONSERVED(H);"))
+SPRING_EFFECT = ("spring.formac", _forces("CONSERVED(KE);",
+                                          "CONSERVED(H; KV = KE + KS*Q**2/2);",
+                                          "PARAMETER(KS = 1);", "LET(E = E - KS*Q);"))
+FIELD = ("field.formac", _forces("CONSERVED(JAC = KE - H);"))
+LOCKED = ("locked.formac", _forces("INITIAL(Q = 0);"))
+
+
+@pytest.mark.parametrize(("effects", "conserved"), [
+    ((), ("KE", "H")),
+    ((FRICTION,), ("H",)),
+    ((SPRING_EFFECT,), ("H", "KV")),  # (its first CONSERVED is replaced by its second)
+    ((FRICTION, SPRING_EFFECT), ("H",)),
+    ((SPRING_EFFECT, FRICTION), ("H",)),
+    ((FIELD,), ("JAC",)),
+    ((FIELD, FRICTION), ()),
+    ((LOCKED,), ("KE", "H")),
+    ((LOCKED, SPRING_EFFECT), ("H", "KV")),
+])
+def test_the_conserved_outputs_of_a_script_with_effects(effects, conserved):
+    text = SPRING.replace("CONSERVED(H);", "CONSERVED(KE; H);")
+    s = spec_of(text, effects=list(effects))
+    assert s.conserved == tuple(sym(c) for c in conserved)
+
+
+def test_an_effects_initial_value_replaces_the_scripts():
+    s = spec_of(SPRING, effects=[LOCKED])
+    assert s.initial == {sym("Q"): 0}
+    twice = ("twice.formac", _forces("INITIAL(Q = 0);", "INITIAL(Q = 2);"))
+    err = error_of(SPRING, effects=[twice])
+    assert str(err).startswith("twice.formac:3:13: INITIAL(Q = ...) is given twice (first at "
+                               "twice.formac:2)")
+
+
 def test_integrals_and_locked_speeds():
     text = SPRING + "INTEGRAL(WD = K*Q*U);\nLOCK(U);\nINITIAL(U = 0);\n"
     s = spec_of(text)
