@@ -42,8 +42,9 @@ REPO = HERE.parent
 sys.path.insert(0, str(REPO))
 
 import formac  # noqa: E402
+from formac.numeric.routine import compile_function  # noqa: E402
 from formac.printing import cse as cse_mod  # noqa: E402
-from formac.printing import fortran, numpy_code  # noqa: E402
+from formac.printing import fortran  # noqa: E402
 from formac.printing.infix import Renderer  # noqa: E402
 from formac.printing.names import Namer  # noqa: E402
 
@@ -91,7 +92,7 @@ def formac_side(deck) -> dict:
         t0 = time.perf_counter()
         cards = fortran.statements(deck, cse=cse)
         t1 = time.perf_counter()
-        routine = numpy_code.compile_function(deck, cse=cse)
+        routine = compile_function(deck, cse=cse)
         t2 = time.perf_counter()
         out["cse" if cse else "plain"] = {
             "fortran_chars": len("\n".join(cards)),

@@ -109,9 +109,9 @@ def _complete(folder: Path, key: str) -> bool:
 
 
 def _write(path: Path, text: str) -> None:
-    from formac.cli import write_atomically
+    from formac.numeric.files import write_atomic
 
-    write_atomically(path, text)
+    write_atomic(path, text)
 
 
 def write_model(spec: ModelSpec, folder, *, script: str = "", effects=(), seconds: float = 0.0,

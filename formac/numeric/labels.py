@@ -10,22 +10,9 @@ subscript order.  (numpy-free.)
 
 from __future__ import annotations
 
-import re
+from formac.core.labels import split
 
 __all__ = ["Names", "split"]
-
-_LABEL = re.compile(r"\s*([A-Za-z_$#@][A-Za-z0-9_$#@]*)\s*(?:\(\s*(-?\d+(?:\s*,\s*-?\d+)*)\s*\))?"
-                    r"\s*\Z")
-
-
-def split(label: str) -> tuple[str, tuple[int, ...]]:
-    """``"BETA(1)"`` -> ``("BETA", (1,))``; ``"MB"`` -> ``("MB", ())``; anything
-    else is its own base with no subscripts."""
-    m = _LABEL.match(label)
-    if not m:
-        return label, ()
-    idx = tuple(int(i) for i in m.group(2).split(",")) if m.group(2) else ()
-    return m.group(1), idx
 
 
 class Names:

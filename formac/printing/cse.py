@@ -52,6 +52,7 @@ from dataclasses import dataclass, fields
 
 from formac.core import canon
 from formac.core.graph import children, leaves
+from formac.core.labels import name_of
 from formac.core.term import ADD, IMPL, MUL, NUM, SYM, Term
 from formac.errors import NoRuleError
 
@@ -144,9 +145,10 @@ class Schedule:
 def lhs_term(lhs) -> Term:
     """The leaf an assignment assigns: a Term, or its text (``"X(1,2)"``)."""
     if isinstance(lhs, str):
-        from formac.lang.parse import parse
-
-        lhs = parse(lhs)
+        try:
+            lhs = name_of(lhs)
+        except ValueError as e:
+            raise NoRuleError(f"the left-hand side {e}") from None
     if not isinstance(lhs, Term) or lhs.head not in (SYM, IMPL):
         raise NoRuleError(f"the left-hand side {lhs} is not a name")
     return lhs

@@ -47,6 +47,7 @@ import keyword
 import re
 from dataclasses import dataclass, field
 
+from formac.core.labels import name_of
 from formac.core.term import IMPL, SYM, Term
 from formac.errors import NoRuleError
 
@@ -150,9 +151,10 @@ class Namer:
         self._over: dict[Term, tuple[str, tuple]] = {}
         for k, v in (overrides or {}).items():
             if not isinstance(k, Term):
-                from formac.lang.parse import parse
-
-                k = parse(k)
+                try:
+                    k = name_of(k)
+                except ValueError as e:
+                    raise NoRuleError(f"overrides: {e}") from None
             self._over[k] = _parse_element(v)
         self._memo: dict[Term, tuple[str, tuple]] = {}
         self._owner: dict[tuple[str, tuple], Term] = {}

@@ -47,8 +47,6 @@ import math
 from dataclasses import dataclass
 from fractions import Fraction
 
-import numpy as np
-
 from formac.core.canon import sym
 from formac.core.term import NUM, Term
 from formac.errors import NoRuleError
@@ -56,8 +54,8 @@ from formac.printing import cse as cse_mod
 from formac.printing.infix import Dialect, Renderer, wrap
 from formac.printing.names import RULES, Namer
 
-__all__ = ["FUNCTIONS", "Function", "Module", "NumpyRoutine", "Result", "compile_function",
-           "expression", "function_source", "module"]
+__all__ = ["FUNCTIONS", "Function", "Module", "Result", "expression", "function_source",
+           "generate", "module"]
 
 #: formac function -> numpy function
 FUNCTIONS = {
@@ -169,10 +167,13 @@ def function_source(assignments, name: str = "rotor", cse: bool = False,
     overrides : mapping, optional
         Leaf -> Python name (see :mod:`formac.printing.names`).
     """
-    return _generate(assignments, name, cse, overrides)[0]
+    return generate(assignments, name, cse, overrides)[0]
 
 
-def _generate(assignments, name, cse, overrides):
+def generate(assignments, name: str = "rotor", cse: bool = False, overrides=None):
+    """``(source, plan, ops)`` of :func:`function_source`: the module text,
+    the :class:`formac.printing.cse.Plan` (its ``variables`` are the
+    function's arguments and outputs) and the operation counts."""
     namer = Namer("python", overrides)
     pl = cse_mod.plan(assignments, namer, cse)
     d = dialect(namer)
@@ -456,70 +457,3 @@ def _commas(items: list[str]) -> list[str]:
         if i < len(items) - 1:
             out.append(" ")
     return out
-
-
-class NumpyRoutine:
-    """A compiled generated function, with what is needed to call it by leaf.
-
-    Attributes
-    ----------
-    source : str
-        The generated module source.
-    function : callable
-        The generated function.
-    variables : list of formac.printing.names.Variable
-        Its arguments (inputs, in call order) and outputs.
-    ops : formac.printing.cse.OpCount
-        Operation counts of the generated code.
-    """
-
-    def __init__(self, source: str, name: str, variables, ops) -> None:
-        self.source = source
-        namespace: dict = {}
-        exec(compile(source, f"<formac numpy {name}>", "exec"), namespace)
-        self.function = namespace[name]
-        self.variables = variables
-        self.ops = ops
-
-    @property
-    def inputs(self) -> list:
-        return [v for v in self.variables if not v.output]
-
-    @property
-    def outputs(self) -> list:
-        return [v for v in self.variables if v.output]
-
-    def __call__(self, *args, **kwargs):
-        return self.function(*args, **kwargs)
-
-    def arguments(self, values) -> list:
-        """Positional arguments from ``values``: a mapping from leaves (Terms or
-        their text, ``"B(1)"``) to floats or arrays of one batch shape.
-        Elements of an array not given are 0."""
-        from formac.printing.cse import lhs_term
-
-        vals = {lhs_term(k) if isinstance(k, str) else k: v for k, v in values.items()}
-        args = []
-        for v in self.inputs:
-            if not v.dims:
-                args.append(vals[v.leaves[()]])
-                continue
-            given = [vals[t] for t in v.leaves.values() if t in vals]
-            batch = np.shape(given[0]) if given else ()
-            a = np.zeros(v.dims + batch)
-            for idx, t in v.leaves.items():
-                if t in vals:
-                    a[tuple(i - 1 for i in idx)] = vals[t]
-            args.append(a)
-        return args
-
-    def call_terms(self, values):
-        """Call with ``values`` keyed by leaf (see :meth:`arguments`)."""
-        return self.function(*self.arguments(values))
-
-
-def compile_function(assignments, name: str = "rotor", cse: bool = False,
-                     overrides=None) -> NumpyRoutine:
-    """Generate and compile the numpy function for ``assignments``."""
-    source, pl, ops = _generate(assignments, name, cse, overrides)
-    return NumpyRoutine(source, name, pl.variables, ops)

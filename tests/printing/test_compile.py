@@ -23,9 +23,10 @@ import numpy as np
 import pytest
 
 from formac import parse
+from formac.numeric.routine import compile_function
 from formac.printing import c as c_printer
 from formac.printing import cse as cse_mod
-from formac.printing import fortran, numpy_code
+from formac.printing import fortran
 from formac.printing.names import Namer
 from tests.printing.helpers import (
     assert_close,
@@ -77,7 +78,7 @@ def states(variables):
 
 @lru_cache(maxsize=1)
 def _numpy_routine():
-    return numpy_code.compile_function(deck())
+    return compile_function(deck())
 
 
 def expected(vals):

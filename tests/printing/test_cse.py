@@ -7,6 +7,7 @@ import re
 import pytest
 
 from formac import NoRuleError, parse
+from formac.numeric.routine import compile_function
 from formac.printing import c as c_printer
 from formac.printing import cse, fortran, numpy_code, pli
 from formac.printing.fortran import dialect
@@ -170,7 +171,7 @@ def test_inverted_and_sum_covers_compute_the_same():
     text = fortran.subroutine(deck, cse=True)
     assert "      T1 = B*C" in text and "A/T1" in text
     assert re.search(r"T\d+ = A\+B$", text, re.M)
-    routine = numpy_code.compile_function(deck, cse=True)
+    routine = compile_function(deck, cse=True)
     vals = {parse(k): v for k, v in {"A": 0.7, "B": 1.3, "C": -0.4, "D": 0.2}.items()}
     z, w = routine.call_terms(vals)
     assert z == pytest.approx(evaluate(deck[0][1], vals, exact=False), rel=1e-14)

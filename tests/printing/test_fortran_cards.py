@@ -217,9 +217,12 @@ def test_name_errors():
 
 
 def test_overrides_and_strict_names():
-    deck = fortran.subroutine([("QDD", parse("Q(1).(T)*2"))], overrides={"Q(1).(T)": "QDOT"},
-                              target="fortran66")
+    deck = fortran.subroutine([("QDD", parse("Q(1).(T)*2"))],
+                              overrides={parse("Q(1).(T)"): "QDOT"}, target="fortran66")
     assert "      QDD = 2*QDOT" in deck.splitlines()
+    # a printer reads names, never expressions: other leaves are given as Terms
+    with pytest.raises(NoRuleError, match=re.escape("'Q(1).(T)' is no name")):
+        fortran.subroutine([("QDD", parse("Q(1).(T)*2"))], overrides={"Q(1).(T)": "QDOT"})
 
 
 def test_statement_cards_signature():
