@@ -37,11 +37,12 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
 
-_SETUP = f"""
-import os, sys
-sys.path.insert(0, {str(REPO)!r}); sys.path.insert(0, {str(HERE)!r})
-N = int(os.environ["FORMAC_REPS"])
-"""
+def setup(root: Path = REPO) -> str:
+    """The head of a workload run from the checkout ``root``: its packages and
+    benchmarks on the path, ``N`` the repetitions."""
+    return (f"import os, sys\nsys.path.insert(0, {str(root)!r}); "
+            f"sys.path.insert(0, {str(root / 'benchmarks')!r})\n"
+            "N = int(os.environ['FORMAC_REPS'])\n")
 
 WORKLOADS = {
     "derive": ("Appendix A, parse + run (fresh table)", 1, """
@@ -88,11 +89,12 @@ for _ in range(N):
 """)
 
 
-def instructions(code: str, reps: int) -> int:
-    env = dict(os.environ, FORMAC_REPS=str(reps), PYTHONHASHSEED="0")
+def instructions(code: str, reps: int, root: Path = REPO, env=None) -> int:
+    """Instructions of ``code`` run with ``N = reps`` from the checkout ``root``."""
+    env = dict(os.environ if env is None else env, FORMAC_REPS=str(reps), PYTHONHASHSEED="0")
     out = subprocess.run(
         ["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null",
-         sys.executable, "-c", _SETUP + code],
+         sys.executable, "-c", setup(root) + code],
         env=env, capture_output=True, text=True, check=True)
     m = re.search(r"I\s+refs:\s+([\d,]+)", out.stderr)
     if m is None:

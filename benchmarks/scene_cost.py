@@ -1,15 +1,16 @@
 """What each scene effect costs (issue: scenes), as a ratio to the base scene.
 
-For the base scene (no effect: the paper's program without F and T), each
-effect alone, and all together, measures:
+For the base scene (no effect: rotor.formac with F = T = 0 as constants),
+each effect alone, and all together, measures:
 
-* derivation: the CPU time of the formac run of the scene's program (in a
-  fresh interpreter each time: formac interns its terms, and a second
-  derivation in one process reuses them), and the code generation (deck and
-  numpy modules) separately;
-* the operation count of the generated X and Y (with shared subexpressions);
-* the CPU time of one right-hand side (generated X and Y, the effect's
-  leaves, the Cholesky solve, the kinematics);
+* derivation: the formac run of ``rotor.formac`` with the scene's effect
+  files and constants (in a fresh interpreter each time: formac interns its
+  terms, and a second derivation in one process reuses them), and the code
+  generation of its model folder separately;
+* the operation count of the generated right-hand side (X, Y, the rates,
+  with shared subexpressions);
+* the CPU time of one right-hand side (the generated code, the Cholesky
+  solve);
 * the wall time (and CPU time) of a 100 s run (DOP853, rtol 1e-10, atol
   1e-12, output every 0.1 s of theta, K and H), and its right-hand-side count
   (a run's time also depends on how the effect changes the motion).
@@ -46,8 +47,7 @@ import scipy
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
-from rotor_example import effects as fx  # noqa: E402
-from rotor_example.derivation import derive, write_products  # noqa: E402
+from formac.numeric.files import write_atomic  # noqa: E402
 from rotor_example.scene import parse_scene  # noqa: E402
 
 SETTINGS = {
@@ -74,17 +74,22 @@ def scene_text(effects) -> str:
     return text + "".join(f"[effects.{e}]\n{SETTINGS[e]}\n" for e in effects)
 
 
-def _derive_fresh(names) -> float:
-    """The formac run of the program in a fresh interpreter: formac interns its
-    terms, so in one process a derivation would reuse the terms of the one
-    before it."""
-    code = ("import time; from rotor_example import effects as fx; "
-            "from rotor_example.derivation import derive; "
-            f"p = fx.program({list(names)!r}); t0 = time.process_time(); derive(p); "
-            "print(time.process_time() - t0)")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         check=True, cwd=REPO)
-    return float(out.stdout.strip().splitlines()[-1])
+def _derive_fresh(scene) -> tuple[float, float]:
+    """``(derivation, code generation)`` seconds of the scene's model in a
+    fresh interpreter: formac interns its terms, so in one process a
+    derivation would reuse the terms of the one before it."""
+    g = scene.general()
+    effects = [(str(p), Path(p).read_text()) for p in g.effects]
+    code = ("import json, sys, tempfile; from formac.derivation import derive_model; "
+            "e, c = json.loads(sys.argv[1]); text = open(sys.argv[2]).read(); "
+            "f = derive_model(text, sys.argv[2], effects=[tuple(x) for x in e], constants=c, "
+            "folder=tempfile.mkdtemp(), use_cache=False); "
+            "s = json.load(open(f / 'summary.json')); "
+            "print(s['derive_seconds'], s['codegen_seconds'])")
+    out = subprocess.run([sys.executable, "-c", code, json.dumps([effects, g.constants]),
+                          str(g.model)], capture_output=True, text=True, check=True, cwd=REPO)
+    derive_s, codegen_s = out.stdout.split()
+    return float(derive_s), float(codegen_s)
 
 
 class Case:
@@ -93,25 +98,20 @@ class Case:
     def __init__(self, effects) -> None:
         self.scene = parse_scene(scene_text(effects), "<benchmark>")
         self.names = self.scene.effect_names
-        self.program = fx.program(self.names)
         self.model = self.scene.model()
-        fixed, dynamic = self.scene.drivers().segment(0.0, self.scene.t_end)
-        self.f = self.model.rhs_function(self.scene.params, fixed=fixed, dynamic=dynamic)
-        u = np.array([0.1, 0.2, 0.3, 0.0 if self.model.locked else 1.0, 0.5, 0.6, 0.7])
-        self.y = self.model.initial_state(0.3, u, [0.0, 0.0, 0.0, 1.0], [0.0, 0.0, 0.0])
+        m = self.model.model
+        options = self.scene.general().simulate_options()
+        self.f = m.rhs(options["params"], schedules=options["schedules"])
+        u = [0.1, 0.2, 0.3, 0.0 if m.locked else 1.0, 0.5, 0.6, 0.7]
+        self.y = m.state({"Q": 0.3, "U": u})
         self.times: dict = {"derive_s": [], "codegen_s": [], "rhs_us": [], "run_s": [],
                             "run_cpu_s": []}
-        self.summary: dict = {}
+        self.summary = self.model.summary
         self.nfev = 0
 
     def round(self) -> None:
         """One timing of everything (the cases take turns, so a change of the
         machine's load falls on all of them)."""
-        d = derive(self.program)
-        with tempfile.TemporaryDirectory() as tmp:
-            t0 = time.perf_counter()
-            self.summary = write_products(d, Path(tmp), self.names, fx.speeds(self.names))
-            self.times["codegen_s"].append(time.perf_counter() - t0)
         n = 1000
         self.times["rhs_us"].append(min(timeit.repeat(
             lambda: self.f(0.0, self.y), number=n, repeat=5, timer=time.process_time)) / n * 1e6)
@@ -123,11 +123,11 @@ class Case:
         self.nfev = int(r.nfev)
 
     def row(self) -> dict:
-        xy = self.summary["operations"]["xy"]
+        xy = self.summary["operations"]["rhs"]["cse"]
         return {"effects": list(self.names), **{k: min(v) for k, v in self.times.items()},
                 "xy_operations": xy["operations"], "xy_adds": xy["adds"],
                 "xy_mults": xy["mults"], "xy_divs": xy["divs"], "nfev": self.nfev,
-                "size": len(self.model.speeds)}
+                "size": len(self.model.model.free)}
 
 
 def main(argv=None) -> int:
@@ -141,16 +141,19 @@ def main(argv=None) -> int:
             case.round()
     for _ in range(2 * args.repeats):  # the noisiest figure: twice as many samples
         for case in cases.values():
-            case.times["derive_s"].append(_derive_fresh(case.names))
+            derive_s, codegen_s = _derive_fresh(case.scene)
+            case.times["derive_s"].append(derive_s)
+            case.times["codegen_s"].append(codegen_s)
     rows = {name: case.row() for name, case in cases.items()}
     base = rows["base"]
     keys = ("derive_s", "xy_operations", "rhs_us", "run_s", "run_cpu_s")
     for row in rows.values():
         row["ratio"] = {k: row[k] / base[k] for k in keys}
     print(f"base scene: derivation {base['derive_s']:.3f} s (+ code generation "
-          f"{base['codegen_s']:.3f} s), X and Y {base['xy_operations']} operations, one RHS "
+          f"{base['codegen_s']:.3f} s), the right-hand side {base['xy_operations']} "
+          "operations, one RHS "
           f"{base['rhs_us']:.1f} µs, 100 s run {base['run_s']:.3f} s ({base['nfev']} RHS)")
-    print(f"{'scene':16} {'X':>5} {'derive':>7} {'ops X,Y':>8} {'RHS':>6} {'run 100 s':>10} "
+    print(f"{'scene':16} {'X':>5} {'derive':>7} {'ops rhs':>8} {'RHS':>6} {'run 100 s':>10} "
           f"{'(cpu)':>6} {'nfev':>7}   (ratios to the base scene)")
     for name, row in rows.items():
         rr = row["ratio"]
@@ -167,8 +170,7 @@ def main(argv=None) -> int:
         "scipy": scipy.__version__, "cpus": os.cpu_count(), "platform": platform.platform(),
         "load_average": list(os.getloadavg()), "git_sha": sha}}
     path = Path(__file__).resolve().parent / "results" / "scene_cost.json"
-    path.parent.mkdir(exist_ok=True)
-    path.write_text(json.dumps(out, indent=2) + "\n")
+    write_atomic(path, json.dumps(out, indent=2) + "\n", parents=True)
     print(f"wrote {path}")
     return 0
 

@@ -8,12 +8,23 @@
     formac emit FILE.formac --lang f77|f77d|pli|plid|c|numpy|latex [--cse]
                 [--name NAME] [-o OUT]  the PUNCH_F'd values as one routine
     formac repl [--print 2d|linear|latex] [--width N] [--trace]
+    formac simulate SCRIPT.formac [--set NAME=VALUE ...] [--params FILE.toml]
+                [--effect FILE ...] [--scene FILE.toml] [--t-end T] [--method M]
+                [--rtol R] [--atol A] [--step H] [--output-step DT]
+                [--json F] [--csv F] [--plot F.png] [--no-cache]
+    formac accuracy SCRIPT.formac [the model options] [--methods M,...] [--error OUTPUT]
+                [--repeats N] [--quick] [--json F] [--plot DIR]
     formac --version
 
 ``run`` and ``emit`` end the run as :func:`formac.lang.interp.run_script`
 does (:meth:`~formac.lang.interp.Interpreter.finish`): a script with model
 statements (``DYNAMICS``, ...) is resolved as a model, so its model errors
 are errors of the command.
+``simulate`` and ``accuracy`` derive a model script (docs/model.md) or read
+it from the cache, and simulate it (:mod:`formac.numeric.command`; numpy is
+imported only by them).  Their errors are one line each, ``FILE:LINE:COLUMN:
+message`` where there is a place (a script's statement, a key of a TOML file),
+with exit status 2; a run that stops with a failure status exits with 1.
 ``--debug`` (before or after the command) shows Python tracebacks.  Every
 error is ``FILE:LINE:COLUMN: message`` on stderr, then the source line with a
 caret under the column (and, for an error inside an F_PROCEDURE, each call
@@ -35,7 +46,8 @@ import traceback
 from formac.errors import FormacError
 from formac.numeric.files import write_atomic as write_atomically
 
-__all__ = ["main", "routine_name", "write_atomically"]
+__all__ = ["file_options", "main", "model_command", "model_options", "routine_name",
+           "run_options", "write_atomically"]
 
 EXIT_OK = 0
 EXIT_ERROR = 2
@@ -113,7 +125,91 @@ def _parser() -> argparse.ArgumentParser:
     e.add_argument("--name", help="the routine's name (default: the script's file name, "
                                   "rotor for rotor.formac)")
     e.add_argument("-o", "--output", metavar="OUT", help="write to OUT instead of stdout")
+
+    m = sub.add_parser("simulate", parents=[debug],
+                       help="derive a model script (or read the cache) and simulate it")
+    m.add_argument("script", nargs="?", metavar="SCRIPT.formac",
+                   help="the model's script, or a model folder (optional with --scene)")
+    m.add_argument("--scene", metavar="FILE.toml", help="a scene: the model, its effects, "
+                   "parameters, initial state, integrator and outputs (docs/model.md)")
+    model_options(m)
+    run_options(m)
+    file_options(m)
+
+    a = sub.add_parser("accuracy", parents=[debug],
+                       help="what accuracy costs: every integrator over a ladder of "
+                            "tolerances or steps on the model's standard case")
+    a.add_argument("script", metavar="SCRIPT.formac")
+    model_options(a)
+    a.add_argument("--t-end", type=float, help="the run's end time (default the model's)")
+    a.add_argument("--output-step", type=float, help="the grid of the error (default 0.5)")
+    a.add_argument("--methods", help="comma-separated integrators (default all)")
+    a.add_argument("--error", metavar="OUTPUT",
+                   help="measure the error on this output (default: on the whole state)")
+    a.add_argument("--repeats", type=int, default=3, help="runs per point, the median "
+                                                          "time is reported (default 3)")
+    a.add_argument("--quick", action="store_true", help="every other setting, one run each")
+    a.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    a.add_argument("--json", metavar="F", help="write the results as JSON")
+    a.add_argument("--plot", metavar="DIR", help="write PNG plots into DIR (needs matplotlib)")
     return p
+
+
+def model_options(p: argparse.ArgumentParser) -> None:
+    """The options that say which model, with which values (simulate, accuracy)."""
+    p.add_argument("--set", action="append", metavar="NAME=VALUE",
+                   help="a PL/I variable the script assigns (N=6: an outside constant of the "
+                        "derivation), or a parameter (MB=450, BETA=110,100,90: its value "
+                        "for the run); may be repeated")
+    p.add_argument("--params", metavar="FILE.toml",
+                   help="parameter values: NAME = number, BASE = [numbers] for a family, or "
+                        "a schedule table, as a scene's [parameters]")
+    p.add_argument("--effect", action="append", metavar="FILE",
+                   help="an effect file composed into the script (may be repeated)")
+    p.add_argument("--no-cache", action="store_true", help="derive again, do not use the cache")
+
+
+def run_options(p: argparse.ArgumentParser, defaults: str = "the model's") -> None:
+    """The options of one run."""
+    p.add_argument("--t-end", type=float, help=f"end time (default {defaults})")
+    p.add_argument("--method", help="the integrator (default DOP853; an unknown name lists "
+                                    "the known ones)")
+    p.add_argument("--rtol", type=float, help="relative tolerance (default 1e-10)")
+    p.add_argument("--atol", type=float, help="absolute tolerance (default 1e-12)")
+    p.add_argument("--step", type=float, help="the step of the fixed-step methods")
+    p.add_argument("--output-step", type=float, metavar="DT",
+                   help="output times k*DT, exactly (default 1)")
+
+
+def file_options(p: argparse.ArgumentParser) -> None:
+    """The result's files."""
+    p.add_argument("--json", metavar="F", help="write t, every coordinate, speed and output, "
+                                               "status and message as JSON")
+    p.add_argument("--csv", metavar="F", help="write the same columns as CSV")
+    p.add_argument("--plot", metavar="F.png", help="plot the outputs against t (PNG; needs "
+                                                   "matplotlib)")
+
+
+def model_command(run, args) -> int:
+    """``run(args)`` of a model command, with its errors as one line each on
+    stderr and exit status 2 (a traceback only with ``--debug``)."""
+    from formac.numeric.model import ModelFolderError
+
+    try:
+        return run(args)
+    except BrokenPipeError:  # the reader (| head) went away: stop quietly
+        return _broken_pipe()
+    except (FormacError, ModelFolderError, ValueError, OSError) as e:
+        if getattr(args, "debug", False):
+            traceback.print_exception(e)
+        if isinstance(e, FormacError) and e.line is None:
+            text = f"{e.source or getattr(args, 'script', None) or 'formac'}:1:1: {e.msg}"
+        elif isinstance(e, FormacError | ValueError):
+            text = str(e)
+        else:
+            text = f"{getattr(e, 'filename', None) or 'formac'}: {e.strerror or e}"
+        print(text, file=sys.stderr)
+        return EXIT_ERROR
 
 
 def _languages() -> tuple:
@@ -175,6 +271,13 @@ def _report(err: BaseException, path: str, debug: bool) -> int:
     return EXIT_ERROR
 
 
+def _broken_pipe() -> int:
+    """Standard output to /dev/null (the reader went away), status 1."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
+    return 1
+
+
 def _cmd_check(args) -> int:
     from formac.lang.parser import parse_program
 
@@ -220,9 +323,7 @@ def _cmd_run(args) -> int:
         print(f"{args.file}: interrupted", file=sys.stderr)
         status = 130
     except BrokenPipeError:  # the reader (| head) went away: stop quietly
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
-        return 1
+        return _broken_pipe()
     except Exception as e:
         status = _report(e, args.file, args.debug)
     finally:
@@ -296,6 +397,12 @@ def main(argv=None) -> int:
             return _cmd_check(args)
         if args.command == "emit":
             return _cmd_emit(args)
+        if args.command in ("simulate", "accuracy"):
+            from formac.numeric import command
+
+            run = command.simulate_command if args.command == "simulate" else \
+                command.accuracy_command
+            return model_command(run, args)
         return _cmd_repl(args)
     except KeyboardInterrupt:
         print("formac: interrupted", file=sys.stderr)

@@ -37,7 +37,7 @@ import math
 import numpy as np
 from scipy import special
 
-from rotor_example import kinematics
+from formac.numeric.quaternion import quat_mul
 
 __all__ = [
     "INERTIA",
@@ -144,7 +144,8 @@ def momentum(inertia, w) -> np.ndarray:
 
 
 def momentum_n(inertia, w, eps) -> np.ndarray:
-    """N-frame components ``C(eps) I w`` of the angular momentum, shape (3, m).
+    """N-frame components of the angular momentum ``I w``, shape (3, m): the
+    b-frame vector rotated by ``eps``, ``eps (x) (I w, 0) (x) conj(eps)``.
 
     Constant for the exact motion, so its drift measures the attitude error
     as well as the rate error.  ``eps`` of shape (4, m) is normalized first.
@@ -152,9 +153,10 @@ def momentum_n(inertia, w, eps) -> np.ndarray:
     w = np.atleast_2d(np.asarray(w, dtype=float).T).T
     eps = np.atleast_2d(np.asarray(eps, dtype=float).T).T
     eps = eps / np.linalg.norm(eps, axis=0)
-    C = kinematics.direction_cosines(eps.T)  # (m, 3, 3)
     h_b = np.asarray(inertia, dtype=float)[:, None] * w
-    return np.einsum("mij,jm->im", C, h_b)
+    conj = (-eps[0], -eps[1], -eps[2], eps[3])
+    rotated = quat_mul(quat_mul(tuple(eps), (*h_b, np.zeros_like(h_b[0]))), conj)
+    return np.array(rotated[:3])
 
 
 def _reduce(inertia, omega0):

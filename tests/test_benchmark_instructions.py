@@ -30,7 +30,7 @@ def test_workload_runs(name, monkeypatch):
     _, _, code = MOD.WORKLOADS[name]
     monkeypatch.setitem(os.environ, "FORMAC_REPS", "1")
     namespace: dict = {}
-    exec(compile(MOD._SETUP + code, f"<{name}>", "exec"), namespace)
+    exec(compile(MOD.setup() + code, f"<{name}>", "exec"), namespace)
     if "src" in namespace:  # the Appendix A workloads read the script
         assert "ROTOR1" in namespace["src"]
     else:  # the kernel workloads keep their input (and the steps a result)

@@ -71,7 +71,8 @@ from formac.lang.workfile import WorkFile
 from formac.ops.deriv import ChainRules
 from formac.printing.linear import linear
 
-__all__ = ["MAX_CALL_DEPTH", "MAX_SUBSCRIPT", "PRINTERS", "Interpreter", "run_script"]
+__all__ = ["MAX_CALL_DEPTH", "MAX_SUBSCRIPT", "PRINTERS", "Interpreter", "plain_assigned",
+           "run_script"]
 
 PRINTERS = ("2d", "linear", "latex")  # the PRINT_OUT styles
 MAX_SUBSCRIPT = 32767  # PL/I FIXED BINARY(15): the largest subscript
@@ -143,6 +144,20 @@ def _static_info(body) -> tuple[set, set, list, bool]:
             model = True
     procs.sort(key=lambda p: p.pos)
     return arrays, loops, procs, model
+
+
+def plain_assigned(program: ast.Program) -> list[str]:
+    """The PL/I variables a program assigns plainly (``N = 4;``), in order of
+    appearance: the names a run may be given from outside as constants."""
+    found: dict[str, int] = {}
+    stack = list(program.body)
+    while stack:
+        st = stack.pop()
+        if isinstance(st, ast.PliAssign):
+            found.setdefault(st.name, st.pos)
+        elif isinstance(st, ast.Do | ast.FProcedure | ast.MainProcedure | ast.Effect):
+            stack.extend(st.body)
+    return sorted(found, key=found.get)
 
 
 class _Values(dict):

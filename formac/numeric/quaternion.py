@@ -66,7 +66,8 @@ class Blocks:
             except (TypeError, ValueError):
                 raise ValueError(f"`quaternions`: a block is four state positions, got {b!r}") \
                     from None
-            if len(idx) != 4 or any(isinstance(i, bool) for i in b) or len(set(idx)) != 4:
+            if len(idx) != 4 or any(isinstance(i, bool) or i != int(i) for i in b) or \
+                    len(set(idx)) != 4:
                 raise ValueError(f"`quaternions`: a block is four distinct state positions, "
                                  f"got {b!r}")
             if size is not None and not all(0 <= i < size for i in idx):

@@ -20,7 +20,7 @@ import numpy as np
 from formac.numeric.labels import Names
 from formac.numeric.status import STATUS
 
-__all__ = ["FIELDS", "Result", "drift_series", "relative_drift"]
+__all__ = ["FIELDS", "Result", "csv_text", "drift_series", "relative_drift"]
 
 #: The fields every result has, beside the model's labels.
 FIELDS = ("t", "y", "status", "message", "nfev", "success", "method", "seconds", "cond",
@@ -123,12 +123,18 @@ class Result(dict):
     def csv_text(self, labels=None) -> str:
         """A header ``t,<labels>`` and one row per time (``repr`` of the floats)."""
         cols = self.selected(labels)
-        buf = io.StringIO()
-        buf.write(",".join(["t", *cols]) + "\n")
-        data = [np.asarray(self["t"])] + [np.asarray(self[c]) for c in cols]
-        for row in zip(*data, strict=True):
-            buf.write(",".join(repr(float(v)) for v in row) + "\n")
-        return buf.getvalue()
+        return csv_text(["t", *cols], [np.asarray(self["t"])] + [np.asarray(self[c])
+                                                                 for c in cols])
+
+
+def csv_text(headers, columns, fmt=repr) -> str:
+    """A header line and one row per entry of the ``columns`` (of equal
+    lengths), each number written by ``fmt``."""
+    buf = io.StringIO()
+    buf.write(",".join(headers) + "\n")
+    for row in zip(*columns, strict=True):
+        buf.write(",".join(fmt(float(v)) for v in row) + "\n")
+    return buf.getvalue()
 
 
 def drift_series(v) -> np.ndarray:

@@ -42,7 +42,8 @@ from formac.numeric.schedule import Schedule
 from formac.numeric.tomlpos import positions
 
 __all__ = ["GENERAL", "INVALID", "REQUIRED", "Checker", "Field", "Free", "Issue", "Scene",
-           "SceneError", "kind_of", "load_scene", "parse_scene", "read_document"]
+           "SceneError", "kind_of", "load_scene", "parameters_file", "parse_scene",
+           "read_document", "read_text"]
 
 REQUIRED = object()
 INVALID = object()  # the value of a field that failed its check
@@ -371,18 +372,20 @@ def read_document(text: str, source: str):
     return doc, Checker(source, positions(text))
 
 
-def _read(path) -> tuple[str, str]:
+def read_text(path, what: str = "the scene") -> tuple[str, str]:
+    """``(text, source)`` of a TOML file; a :class:`SceneError` if it cannot be
+    read or is not UTF-8."""
     p = Path(path)
     try:
         data = p.read_bytes()
     except OSError as e:
-        raise SceneError([Issue(0, 0, f"cannot read the scene: {e.strerror or e}",
+        raise SceneError([Issue(0, 0, f"cannot read {what}: {e.strerror or e}",
                                 str(path))]) from None
     try:
         return data.decode("utf-8"), str(path)
     except UnicodeDecodeError as e:
         line = data[: e.start].count(b"\n") + 1
-        raise SceneError([Issue(line, 1, "the scene is not UTF-8 text", str(path))]) from None
+        raise SceneError([Issue(line, 1, f"{what} is not UTF-8 text", str(path))]) from None
 
 
 @dataclass
@@ -549,5 +552,33 @@ def parse_scene(text: str, source: str = "<scene>", base=None) -> Scene:
 
 def load_scene(path) -> Scene:
     """Read and check a scene file (paths in it are relative to its folder)."""
-    text, source = _read(path)
+    text, source = read_text(path)
     return parse_scene(text, source, Path(path).parent)
+
+
+class _Within:
+    """The positions of a document read as the table ``name`` of a scene."""
+
+    def __init__(self, pos, name: str) -> None:
+        self.pos, self.name = pos, name
+
+    def key(self, path):
+        return self.pos.key(path[1:]) if path[1:] else (1, 1)
+
+    def value(self, path):
+        return self.pos.value(path[1:]) if path[1:] else (1, 1)
+
+
+def parameters_file(path) -> Scene:
+    """A file of parameter values (``formac simulate --params FILE.toml``): its
+    keys are those of a scene's ``[parameters]`` table (``MB = 450``, ``BETA =
+    [110, 100, 90]``, a schedule), checked like them; :meth:`Scene.check` it
+    against the model."""
+    text, source = read_text(path, "the parameters file")
+    doc, c = read_document(text, source)
+    c.pos = _Within(c.pos, "parameters")
+    t = c.document({"parameters": doc}, {"parameters": GENERAL["parameters"]})
+    c.raise_errors()
+    integrator = {f.name: f.default for f in GENERAL["integrator"]}
+    return Scene(source, "", "", Path(source), (), None, None, {}, t["parameters"], {},
+                 integrator, None, c)

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import os
-
 import pytest
 
 from formac.numeric.model import Model
@@ -23,23 +21,3 @@ def system(tmp_path_factory):
         return made[key]
 
     return make
-
-
-@pytest.fixture(scope="session")
-def rotor(tmp_path_factory):
-    """The paper's rotor as a model folder (:mod:`rotor_folder`) and today's
-    rotor_example model it was made from, derived into a temporary cache."""
-    from rotor_example import load_model
-    from tests.numeric.rotor_folder import write_rotor_folder
-
-    old = os.environ.get("FORMAC_CACHE")
-    os.environ["FORMAC_CACHE"] = str(tmp_path_factory.mktemp("formac-cache"))
-    try:
-        legacy = load_model()
-        folder = write_rotor_folder(tmp_path_factory.mktemp("rotor"), legacy)
-        yield Model.load(folder), legacy
-    finally:
-        if old is None:
-            os.environ.pop("FORMAC_CACHE", None)
-        else:
-            os.environ["FORMAC_CACHE"] = old

@@ -37,10 +37,12 @@ def test_exponential_decay(method):
     np.testing.assert_allclose(r.y_last, r.y[:, -1], rtol=1e-12)  # the sample: dense output
 
 
-def test_every_step_is_recorded_without_t_eval():
-    r = integrate(_oscillator, (0.0, 10.0), [1.0, 0.0], "DOP853")
+@pytest.mark.parametrize(("method", "tol"), [("DOP853", 1e-8), *((m, 1e-7) for m in (
+    "RK45", "LSODA", "Radau", "BDF", "RK4"))])
+def test_every_step_is_recorded_without_t_eval(method, tol):
+    r = integrate(_oscillator, (0.0, 10.0), [1.0, 0.0], method, **_options(method))
     assert r.t[0] == 0.0 and r.t[-1] == 10.0 and np.all(np.diff(r.t) > 0) and r.t.size > 10
-    np.testing.assert_allclose(r.y, np.vstack([np.cos(r.t), -np.sin(r.t)]), atol=1e-8)
+    np.testing.assert_allclose(r.y, np.vstack([np.cos(r.t), -np.sin(r.t)]), atol=tol)
 
 
 def test_rk4_order_is_four():
@@ -75,8 +77,11 @@ def _overflows_after_one(t, y):
 
 
 @pytest.mark.parametrize("method", ADAPTIVE)
-def test_an_overflow_in_the_rhs_is_a_status(method):
-    r = integrate(_overflows_after_one, (0.0, 3.0), [1.0], method, rtol=1e-8, atol=1e-10)
+@pytest.mark.parametrize("hooks", [False, True])
+def test_an_overflow_in_the_rhs_is_a_status(method, hooks):
+    options = {"progress": lambda t: None} if hooks else {}
+    r = integrate(_overflows_after_one, (0.0, 3.0), [1.0], method, rtol=1e-8, atol=1e-10,
+                  **options)
     assert r.status == NON_FINITE and "overflowed (OverflowError)" in r.message
     t_over = float(r.message.split("t = ")[1].rstrip("."))
     assert 1.0 < t_over < 3.0 and 0.5 < r.t[-1] <= t_over
@@ -94,6 +99,24 @@ def test_progress_after_every_step(method):
     r = integrate(_oscillator, (0.0, 5.0), [1.0, 0.0], method, progress=seen.append,
                   **({"step": 0.01} if method == "RK4" else {}))
     assert seen[-1] == 5.0 and np.all(np.diff(seen) > 0) and r.t[1:].tolist() == seen
+
+
+@pytest.mark.parametrize("method", ADAPTIVE)
+def test_the_driver_is_solve_ivp_step_for_step(method):
+    """The one driver steps SciPy's solvers as solve_ivp does: the same samples,
+    with or without progress reports."""
+    from scipy.integrate import solve_ivp
+
+    t_eval = np.linspace(0.0, 5.0, 9)
+    plain = solve_ivp(_oscillator, (0.0, 5.0), [1.0, 0.0], method=method, rtol=1e-8,
+                      atol=1e-10, t_eval=t_eval)
+    seen = []
+    for progress in (None, seen.append):
+        driven = integrate(_oscillator, (0.0, 5.0), [1.0, 0.0], method, rtol=1e-8,
+                           atol=1e-10, t_eval=t_eval, progress=progress)
+        np.testing.assert_array_equal(driven.t, plain.t)
+        np.testing.assert_array_equal(driven.y, plain.y)
+    assert seen[-1] == 5.0 and np.all(np.diff(seen) > 0)
 
 
 def _rotation(t, y):

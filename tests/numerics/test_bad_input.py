@@ -2,8 +2,9 @@
 
 NaN or inf in the parameters or the initial state, negative masses, inertia
 that no rigid body has (a non-positive moment, or one larger than the sum of
-the other two), t_end <= 0, rtol <= 0 and the like: ``numerics.simulate`` (and
-the model's own ``simulate``) raise ``ValueError`` whose message names the
+the other two), t_end <= 0, rtol <= 0 and the like: the rotor model's
+``simulate`` (every option of the general one, in the rotor's names) raises
+``ValueError`` whose message names the
 argument in backticks, and the right-hand side is never evaluated.
 """
 
@@ -12,34 +13,25 @@ import re
 
 import pytest
 
-from rotor_example import numerics
 from rotor_example.params import PAPER_PARAMS
 
 NAN, INF = math.nan, math.inf
 
 
-class Spy:
-    """Delegates to the model, counting evaluations of X, Y and the rhs."""
+@pytest.fixture
+def calls(model, monkeypatch):
+    """Counts the evaluations of the model's generated code."""
+    seen = []
+    code = model.model.code
+    for name in ("rhs", "outputs", "batch_rhs", "batch_outputs", "function"):
+        real = getattr(code, name)
 
-    def __init__(self, model):
-        self._model = model
-        self.calls = 0
+        def counted(*args, _real=real, _name=name, **kwargs):
+            seen.append(_name)
+            return _real(*args, **kwargs)
 
-    def __getattr__(self, name):
-        return getattr(self._model, name)
-
-    def xy(self, *args, **kwargs):
-        self.calls += 1
-        return self._model.xy(*args, **kwargs)
-
-    def rhs_function(self, *args, **kwargs):
-        f = self._model.rhs_function(*args, **kwargs)
-
-        def counted(t, y):
-            self.calls += 1
-            return f(t, y)
-
-        return counted
+        monkeypatch.setattr(code, name, counted)
+    return seen
 
 
 PARAM_CASES = [
@@ -99,33 +91,36 @@ def _simulate(model, change):
     kwargs = {"t_end": 100.0}
     for k, v in change.items():
         (params if k in PAPER_PARAMS else kwargs)[k] = v
-    return numerics.simulate(model, params, **kwargs)
+    return model.simulate(params, **kwargs)
 
 
 @pytest.mark.parametrize(("change", "name"), PARAM_CASES + STATE_CASES + RUN_CASES)
-def test_numerics_simulate_names_the_argument_before_integrating(model, change, name):
-    spy = Spy(model)
+def test_simulate_names_the_argument_before_integrating(model, calls, change, name):
     with pytest.raises(ValueError, match=re.escape(f"`{name}`")):
-        _simulate(spy, change)
-    assert spy.calls == 0
+        _simulate(model, change)
+    assert calls == []
 
 
 @pytest.mark.parametrize(("change", "name"), PARAM_CASES[:10] + STATE_CASES[:4]
                          + [({"t_end": -1.0}, "t_end"), ({"rtol": 0.0}, "rtol"),
                             ({"rtol": -1.0}, "rtol")])
-def test_model_simulate_names_the_argument_before_integrating(model, change, name, monkeypatch):
-    calls = []
-    real = model.rhs_function
-
-    def spy(*args, **kwargs):
-        f = real(*args, **kwargs)
-        return lambda t, y: (calls.append(t), f(t, y))[1]
-
-    monkeypatch.setattr(model, "rhs_function", spy)
+def test_model_simulate_names_the_argument_before_integrating(model, calls, change, name):
     params = dict(PAPER_PARAMS)
     kwargs = {}
     for k, v in change.items():
         (params if k in PAPER_PARAMS else kwargs)[k] = v
     with pytest.raises(ValueError, match=re.escape(name)):
         model.simulate(params, **{"t_end": 1.0, **kwargs})
+    assert calls == []
+
+
+def test_the_general_model_names_the_argument_before_integrating(model, calls):
+    """The same checks through the general API, by the script's names."""
+    m = model.model
+    for kwargs, name in [({"params": {"MB": -500.0}}, "MB"), ({"params": {"BETA": (1, 1, 5)}},
+                         "BETA"), ({"params": {"RHO(1)": math.nan}}, "RHO(1)"),
+                         ({"initial": {"U": (0, 0, math.inf, 1, 0, 0, 0)}}, "U"),
+                         ({"t_end": 0.0}, "t_end"), ({"method": "EULER"}, "method")]:
+        with pytest.raises(ValueError, match=re.escape(f"`{name}`")):
+            m.simulate(**kwargs)
     assert calls == []

@@ -15,7 +15,8 @@ import math
 import numpy as np
 import pytest
 
-from rotor_example import numerics
+from formac.numeric.solve import MAX_COND, solve_udot
+from formac.numeric.status import SINGULAR, SUCCESS
 from rotor_example.params import PAPER_PARAMS
 from tests.rotor_example.newton_euler import xy_newton_euler
 
@@ -39,9 +40,9 @@ def backward_error(X, udot, Y):
 def test_solve_succeeds_with_small_residual_or_names_the_failure(model, r):
     for s in MASSES:
         p = params(r, s)
-        sol = numerics.solve_udot(*model.xy(Q, U, p))
+        sol = solve_udot(*model.xy(Q, U, p))
         X, Y = xy_newton_euler(Q, U, p)
-        assert sol.status in (numerics.SUCCESS, numerics.SINGULAR), (r, s)
+        assert sol.status in (SUCCESS, SINGULAR), (r, s)
         assert not np.any(np.isnan(sol.udot))
         if sol.success:
             assert math.isfinite(sol.cond) and sol.cond == pytest.approx(np.linalg.cond(X),
@@ -60,8 +61,8 @@ def test_solve_succeeds_with_small_residual_or_names_the_failure(model, r):
 def test_simulation_at_the_corners_reports_the_condition_number(model, r, s):
     p = params(r, s)
     u0 = (0.3, -0.2, 0.5, 2.0, 0.1, -0.4, 0.2)
-    run = numerics.simulate(model, p, 1.0, q0=Q, u0=u0, rtol=1e-10, atol=1e-12)
-    assert run.status in (numerics.SUCCESS, numerics.SINGULAR)
+    run = model.simulate(p, 1.0, q0=Q, u0=u0, rtol=1e-10, atol=1e-12)
+    assert run.status in (SUCCESS, SINGULAR)
     assert run.cond.size and np.all(np.isfinite(run.cond))
     X, _ = xy_newton_euler(Q, U, p)
     assert run.cond[0] == pytest.approx(np.linalg.cond(X), rel=1e-6)
@@ -73,22 +74,22 @@ def test_simulation_at_the_corners_reports_the_condition_number(model, r, s):
 def test_beyond_the_range_the_solve_stops_with_a_named_status(model):
     p = params(1e-16, 1e-16)
     X, Y = model.xy(Q, U, p)
-    assert np.linalg.cond(xy_newton_euler(Q, U, p)[0]) > numerics.MAX_COND
-    sol = numerics.solve_udot(X, Y)
-    assert sol.status == numerics.SINGULAR and "ill-conditioned" in sol.message
-    assert sol.cond > numerics.MAX_COND and not np.any(np.isnan(sol.udot))
-    run = numerics.simulate(model, p, 1.0, q0=Q, u0=tuple(U))
-    assert run.status == numerics.SINGULAR and "ill-conditioned" in run.message
+    assert np.linalg.cond(xy_newton_euler(Q, U, p)[0]) > MAX_COND
+    sol = solve_udot(X, Y)
+    assert sol.status == SINGULAR and "ill-conditioned" in sol.message
+    assert sol.cond > MAX_COND and not np.any(np.isnan(sol.udot))
+    run = model.simulate(p, 1.0, q0=Q, u0=tuple(U))
+    assert run.status == SINGULAR and "ill-conditioned" in run.message
     assert run.t.size == 0
 
 
 def test_zero_mass_and_inertia_rotor_is_a_clear_error(model):
     p = dict(PAPER_PARAMS, MR=0.0, RHO=(0.0, 0.0, 0.0))
-    sol = numerics.solve_udot(*model.xy(Q, U, p))
-    assert sol.status == numerics.SINGULAR and "singular" in sol.message
+    sol = solve_udot(*model.xy(Q, U, p))
+    assert sol.status == SINGULAR and "singular" in sol.message
     assert sol.cond == math.inf and not np.any(np.isnan(sol.udot))
-    run = numerics.simulate(model, p, 1.0)
-    assert run.status == numerics.SINGULAR and "singular" in run.message
+    run = model.simulate(p, 1.0)
+    assert run.status == SINGULAR and "singular" in run.message
     assert run.t.size == 0 and not np.any(np.isnan(run.y))
     # the model's own simulate agrees: a status and a message, no NaNs
     res = model.simulate(p, t_end=1.0)

@@ -30,7 +30,7 @@ import pytest
 from scipy.interpolate import CubicSpline
 from scipy.special import ellipk
 
-from rotor_example import numerics
+from formac.numeric.solve import condition
 
 BETA = (0.3, 0.35, 0.4)
 W0 = (0.1, 15.0, 0.1)
@@ -56,8 +56,8 @@ def flip_run(model):
     half = elliptic_half_period(BETA, W0)
     t_end = 3.6 * half  # four flips
     t = np.linspace(0.0, t_end, round(t_end / 1e-3) + 1)
-    run = numerics.simulate(model, PARAMS, t_end, u0=U0, method="DOP853", rtol=1e-12,
-                            atol=1e-12, t_eval=t)
+    run = model.simulate(PARAMS, t_end, u0=U0, method="DOP853", rtol=1e-12, atol=1e-12,
+                         t_eval=t)
     assert run.success, run.message
     return run, half
 
@@ -74,7 +74,7 @@ def _crossings(t, w2):
 
 
 def test_the_rotor_is_negligible_and_x_well_conditioned(model):
-    cond = model.condition(0.0, U0, PARAMS)
+    cond = condition(model.xy(0.0, U0, PARAMS)[0])
     assert 1e5 < cond < 1e7
 
 

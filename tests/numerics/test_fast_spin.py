@@ -20,8 +20,9 @@ import math
 import numpy as np
 import pytest
 
-from rotor_example import numerics
-from rotor_example.integrate import NON_FINITE, integrate
+from formac.numeric.driver import integrate
+from formac.numeric.stability import rk4_growth, stability_limit
+from formac.numeric.status import INVARIANT_DRIFT, NON_FINITE, UNSTABLE_STEP
 from rotor_example.params import PAPER_PARAMS
 
 pytestmark = pytest.mark.slow  # seconds per test: left out of the fast selection
@@ -33,8 +34,8 @@ T_END = 10.0
 
 @pytest.fixture(scope="module")
 def adaptive(model):
-    run = numerics.simulate(model, PARAMS, T_END, u0=U0, method="DOP853", rtol=1e-11,
-                            atol=1e-13, t_eval=np.linspace(0.0, T_END, 201))
+    run = model.simulate(PARAMS, T_END, u0=U0, method="DOP853", rtol=1e-11, atol=1e-13,
+                         t_eval=np.linspace(0.0, T_END, 201))
     assert run.success, run.message
     return run
 
@@ -42,8 +43,8 @@ def adaptive(model):
 @pytest.fixture(scope="module")
 def step_limit(model, adaptive):
     """2 sqrt(2) / max |eigenvalue| of a central-difference Jacobian along the
-    adaptive run (computed here, independently of numerics.stability_limit)."""
-    f = model.rhs_function(PARAMS)
+    adaptive run (computed here, independently of formac.numeric.stability)."""
+    f = model.model.rhs(PARAMS)
     rho = 0.0
     for t, y in zip(adaptive.t[::2], adaptive.y[:, ::2].T, strict=True):
         J = np.empty((15, 15))
@@ -62,23 +63,24 @@ def test_adaptive_method_conserves_k_and_h(adaptive):
     assert np.abs(adaptive.H / adaptive.H[0] - 1).max() <= 1e-8
 
 
+def _y0(model):
+    return model.model.state(model.initial(u0=U0))
+
+
 def test_stability_limit_at_t0_is_the_imaginary_axis_bound(model):
-    y0 = model.initial_state(0.0, U0, (0, 0, 0, 1), (0, 0, 0))
-    stab = numerics.stability_limit(model.rhs_function(PARAMS), 0.0, y0)
+    stab = stability_limit(model.model.rhs(PARAMS), 0.0, _y0(model))
     lam = stab.eigenvalues[np.argmax(np.abs(stab.eigenvalues))]
     assert abs(lam.real) < 1e-2 * abs(lam)  # the nutation: a nearly imaginary pair
     assert stab.limit == pytest.approx(2 * math.sqrt(2) / abs(lam), rel=2e-2)
     assert not stab.stable(1.01 * stab.limit) and stab.stable(0.99 * stab.limit)
-    assert numerics.rk4_growth(1.01 * stab.limit * lam) > 1 > numerics.rk4_growth(
-        0.99 * stab.limit * lam)
+    assert rk4_growth(1.01 * stab.limit * lam) > 1 > rk4_growth(0.99 * stab.limit * lam)
 
 
 @pytest.mark.parametrize("method", ["RK4", "LieRK4"])
 @pytest.mark.parametrize("factor", [1.5, 3.0, 10.0])
 def test_step_beyond_the_limit_is_a_status(model, step_limit, method, factor):
-    run = numerics.simulate(model, PARAMS, T_END, u0=U0, method=method,
-                            step=factor * step_limit)
-    assert run.status == numerics.UNSTABLE_STEP
+    run = model.simulate(PARAMS, T_END, u0=U0, method=method, step=factor * step_limit)
+    assert run.status == UNSTABLE_STEP
     assert "stability limit" in run.message
     assert run.t.size == 0 or run.t[-1] < 1.0  # stopped at once
     for a in (run.t, run.y, run.K, run.H, run.theta):
@@ -91,9 +93,8 @@ def test_step_beyond_the_limit_is_a_status(model, step_limit, method, factor):
 def test_unguarded_blow_up_is_a_status_not_an_exception(model, step_limit, method):
     # without the guard the state overflows inside the generated code (Python
     # floats raise OverflowError there): integrate reports it as status -2
-    y0 = model.initial_state(0.0, U0, (0, 0, 0, 1), (0, 0, 0))
-    extra = {"quaternion": 8} if method == "LieRK4" else {}
-    r = integrate(model.rhs_function(PARAMS), (0.0, T_END), y0, method, 1e-6, 1e-9,
+    extra = {"quaternions": model.model.quaternions} if method == "LieRK4" else {}
+    r = integrate(model.model.rhs(PARAMS), (0.0, T_END), _y0(model), method,
                   step=10 * step_limit, **extra)
     assert r.status == NON_FINITE and "non-finite" in r.message
     assert np.all(np.isfinite(r.y)) and r.t[-1] < T_END
@@ -101,8 +102,8 @@ def test_unguarded_blow_up_is_a_status_not_an_exception(model, step_limit, metho
 
 @pytest.mark.parametrize("method", ["RK4", "LieRK4"])
 def test_step_well_within_the_limit_conserves(model, step_limit, method):
-    run = numerics.simulate(model, PARAMS, T_END, u0=U0, method=method,
-                            step=0.05 * step_limit, max_drift=1e-4)
+    run = model.simulate(PARAMS, T_END, u0=U0, method=method, step=0.05 * step_limit,
+                         max_drift=1e-4)
     assert run.success, run.message
     assert np.abs(run.K / run.K[0] - 1).max() <= 1e-4
     assert np.abs(run.H / run.H[0] - 1).max() <= 1e-4
@@ -111,7 +112,7 @@ def test_step_well_within_the_limit_conserves(model, step_limit, method):
 def test_stable_but_dissipative_step_is_caught_by_the_drift_guard(model, step_limit):
     # at half the limit RK4 is stable but damps the nutation by ~5 % per step:
     # K falls by ~2.5 % within a second, which the drift guard reports
-    run = numerics.simulate(model, PARAMS, T_END, u0=U0, method="RK4",
-                            step=0.5 * step_limit, max_drift=1e-3, stability_every=50)
-    assert run.status == numerics.INVARIANT_DRIFT
+    run = model.simulate(PARAMS, T_END, u0=U0, method="RK4", step=0.5 * step_limit,
+                         max_drift=1e-3, stability_every=50)
+    assert run.status == INVARIANT_DRIFT
     assert "drifted" in run.message and run.t[-1] < T_END

@@ -21,8 +21,8 @@ import numpy as np
 import pytest
 from scipy.integrate import cumulative_simpson
 
-from rotor_example import kinematics, numerics
 from rotor_example.params import PAPER_PARAMS
+from tests.rotor_example import kinematics
 
 F = (3.0, -2.0, 1.0)
 T = (2.0, 1.0, -4.0)
@@ -53,22 +53,27 @@ def h_n(run):
 
 def test_pointwise_rates_equal_power_and_moment(model):
     p = dict(PAPER_PARAMS, F=F, T=T)
-    f = model.rhs_function(p)
+    m = model.model
+    f = m.rhs(p)
+    labels = m.state_labels
+    iq, iu = labels.index("Q"), [labels.index(f"U({k})") for k in range(1, 8)]
+    ie = [labels.index(f"EPS({k})") for k in range(1, 5)]
     rng = np.random.default_rng(7)
     for _ in range(5):
         eps = rng.normal(size=4)
-        y = model.initial_state(rng.uniform(-3, 3), rng.normal(size=7), eps / np.linalg.norm(eps),
-                                rng.normal(size=3))
+        y = m.state({"Q": rng.uniform(-3, 3), "U": rng.normal(size=7).tolist(),
+                     "EPS": (eps / np.linalg.norm(eps)).tolist(),
+                     "XB": rng.normal(size=3).tolist()})
         ydot = f(0.0, y)
         d = 1e-6
 
         def k_and_h(z):
-            K, H = model.invariants(z[0], z[1:8], p)
-            return float(K), kinematics.direction_cosines(z[8:12]) @ np.asarray(H)
+            K, H = model.invariants(z[iq], z[iu], p)
+            return float(K), kinematics.direction_cosines(z[ie]) @ np.asarray(H)
 
         (kp, hp), (km, hm) = k_and_h(y + d * ydot), k_and_h(y - d * ydot)
-        u, q = y[1:8], y[0]
-        run = type("S", (), {"u": u[:, None], "q": [q], "quat": y[8:12, None]})
+        u, q = y[iu], y[iq]
+        run = type("S", (), {"u": u[:, None], "q": [q], "quat": y[ie, None]})
         P = float(power(run, p)[0])
         M = moment_n(run, p)[:, 0]
         assert (kp - km) / (2 * d) == pytest.approx(P, rel=1e-6, abs=1e-6 * abs(P) + 1e-8)
@@ -94,7 +99,7 @@ def _balance(run, p_segments, edges):
 def test_constant_loads_work_and_angular_impulse(model):
     p = dict(PAPER_PARAMS, F=F, T=T)
     t = np.linspace(0.0, 10.0, 2001)
-    run = numerics.simulate(model, p, 10.0, u0=U0, rtol=1e-12, atol=1e-13, t_eval=t)
+    run = model.simulate(p, 10.0, u0=U0, rtol=1e-12, atol=1e-13, t_eval=t)
     assert run.success, run.message
     ek, eh, w, j = _balance(run, [p], [(0.0, 10.0)])
     assert w > 1.0 and j > 1.0  # the loads do change K and H_N
@@ -105,13 +110,13 @@ def test_torque_switched_on_at_5_s(model):
     p0 = dict(PAPER_PARAMS, F=F)  # T = 0 before the switch
     p1 = dict(p0, T=T)
     t = np.linspace(0.0, 10.0, 2001)  # contains t = 5 exactly
-    run = numerics.simulate(model, p0, 10.0, u0=U0, rtol=1e-12, atol=1e-13, t_eval=t,
-                            switches=[(5.0, {"T": T})])
+    run = model.simulate(p0, 10.0, u0=U0, rtol=1e-12, atol=1e-13, t_eval=t,
+                         switches=[(5.0, {"T": T})])
     assert run.success, run.message
     assert run.segments == [(0.0, 5.0), (5.0, 10.0)]
     ek, eh, _, _ = _balance(run, [p0, p1], [(0.0, 5.0), (5.0, 10.0)])
     assert ek <= 1e-9 and eh <= 1e-9
     # a single segment with T on all along gives a different, wrong K(10)
-    whole = numerics.simulate(model, p1, 10.0, u0=U0, rtol=1e-12, atol=1e-13, t_eval=t)
+    whole = model.simulate(p1, 10.0, u0=U0, rtol=1e-12, atol=1e-13, t_eval=t)
     assert abs(whole.K[-1] - run.K[-1]) > 1e3 * ek * np.abs(run.K).max()
 

@@ -1,6 +1,6 @@
 """Euler-parameter drift over 10^4 s of the paper's case.
 
-How the norm is kept (see rotor_example.numerics): the adaptive methods and
+How the norm is kept (see formac.numeric.driver): the adaptive methods and
 RK4 project the Euler parameters back to unit norm between accepted steps
 (the dynamics of q and u do not depend on them, so this changes no q, u
 trajectory); LieRK4 moves them by exact rotations and needs no projection.
@@ -13,8 +13,8 @@ import math
 import numpy as np
 import pytest
 
-from rotor_example import kinematics, numerics
 from rotor_example.params import PAPER_PARAMS
+from tests.rotor_example import kinematics
 
 pytestmark = pytest.mark.slow  # seconds per test: left out of the fast selection
 
@@ -37,8 +37,7 @@ def test_projection_keeps_the_norm_over_1e4_s(model):
 
 @pytest.mark.parametrize(("method", "step"), [("LieRK4", 0.5), ("RK4", 0.5)])
 def test_fixed_step_methods_keep_the_norm_over_1e4_s(model, method, step):
-    run = numerics.simulate(model, PAPER_PARAMS, T_END, method=method, step=step,
-                            t_eval=T_EVAL)
+    run = model.simulate(PAPER_PARAMS, T_END, method=method, step=step, t_eval=T_EVAL)
     assert run.success, run.message
     _check(run.t, run.quat, run.theta)
     # (at h = 0.5 RK4 bleeds ~24 % of K over 10^4 s: the norm is kept anyway)

@@ -3,21 +3,23 @@
 * ``rigid_body.closed_form`` (Jacobi elliptic functions) against a DOP853 run
   at rtol 1e-13, for the GNI body, the Dzhanibekov body and random bodies on
   both sides of the separatrix (M^2 > 2 E I2 and < 2 E I2);
-* ``LieRK4`` (geometric.lie_rk4): fourth order (log-log slope 4 +- 0.2), the
-  Euler parameters at unit norm to rounding without projection, and the
-  q, u trajectory of the rotor model identical to classical RK4's (the
-  method is RK4 on the vector-space part);
-* ``Midpoint`` (implicit midpoint, momentum form): second order, energy and
-  |H| conserved to 1e-13 relative over 100 s.
+* ``LieRK4`` (formac.numeric.integrators): fourth order (log-log slope 4 +-
+  0.2), the Euler parameters at unit norm to rounding without projection,
+  and the q, u trajectory of the rotor model identical to classical RK4's
+  (the method is RK4 on the vector-space part);
+* ``Midpoint`` (implicit midpoint): second order, energy and |H| (quadratic
+  invariants) conserved to 1e-13 relative over 100 s, without projection.
 """
 
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from rotor_example import geometric, rigid_body
-from rotor_example.integrate import integrate
+from formac.numeric.driver import integrate
+from rotor_example import rigid_body
 from rotor_example.params import PAPER_PARAMS
+
+BLOCK = [(3, 4, 5, 6)]  # the Euler parameters of the body's state (w, eps)
 
 
 def _tight(inertia, y0, t):
@@ -65,11 +67,8 @@ def _attitude_errors(method, steps, inertia, y0, t_end):
     ref = _tight(inertia, y0, np.array([0.0, t_end]))[:, -1]
     errors = []
     for h in steps:
-        if method == "Midpoint":
-            r = geometric.midpoint_rigid_body(inertia, y0, (0.0, t_end), h)
-        else:
-            r = integrate(rigid_body.rhs(inertia), (0.0, t_end), y0, "LieRK4", 1e-6, 1e-9,
-                          step=h, quaternion=3)
+        r = integrate(rigid_body.rhs(inertia), (0.0, t_end), y0, method, step=h,
+                      quaternions=BLOCK, project=False)
         assert r.status == 0
         errors.append(np.abs(r.y[:, -1] - ref).max())
     return np.array(errors), r
@@ -86,18 +85,18 @@ def test_convergence_order(method, order):
 
 def test_lie_rk4_keeps_the_quaternion_on_the_sphere_without_projection():
     y0 = rigid_body.initial_state(rigid_body.OMEGA0)
-    r = integrate(rigid_body.rhs(), (0.0, 100.0), y0, "LieRK4", 1e-6, 1e-9, step=0.05,
-                  quaternion=3)
+    r = integrate(rigid_body.rhs(), (0.0, 100.0), y0, "LieRK4", step=0.05, quaternions=BLOCK,
+                  project=False)
     assert np.abs(np.linalg.norm(r.y[3:], axis=0) - 1).max() <= 1e-14
     # classical RK4 without projection drifts off the sphere
-    rk = integrate(rigid_body.rhs(), (0.0, 100.0), y0, "RK4", 1e-6, 1e-9, step=0.05)
+    rk = integrate(rigid_body.rhs(), (0.0, 100.0), y0, "RK4", step=0.05)
     assert np.abs(np.linalg.norm(rk.y[3:], axis=0) - 1).max() > 1e-10
 
 
 def test_midpoint_conserves_energy_and_momentum_exactly():
     inertia = rigid_body.INERTIA
     y0 = rigid_body.initial_state(rigid_body.OMEGA0)
-    r = geometric.midpoint_rigid_body(inertia, y0, (0.0, 100.0), 0.1)
+    r = integrate(rigid_body.rhs(inertia), (0.0, 100.0), y0, "Midpoint", step=0.1)
     e = rigid_body.energy(inertia, r.y[:3])
     m = rigid_body.momentum(inertia, r.y[:3])
     assert np.abs(e / e[0] - 1).max() <= 1e-13
@@ -106,33 +105,34 @@ def test_midpoint_conserves_energy_and_momentum_exactly():
 
 
 def test_lie_rk4_on_the_rotor_is_rk4_for_q_and_u(model):
-    f = model.rhs_function(PAPER_PARAMS)
-    y0 = model.initial_state(0.0, (0.1, 0.2, 0.3, 1.0, 0.0, 0.0, 0.0), (0, 0, 0, 1), (0, 0, 0))
-    lie = integrate(f, (0.0, 5.0), y0, "LieRK4", 1e-6, 1e-9, step=0.05, quaternion=8)
-    rk4 = integrate(f, (0.0, 5.0), y0, "RK4", 1e-6, 1e-9, step=0.05)
-    assert np.abs(lie.y[:8] - rk4.y[:8]).max() <= 1e-12
-    assert np.abs(np.linalg.norm(lie.y[8:12], axis=0) - 1).max() <= 1e-14
+    m = model.model
+    f = m.rhs(PAPER_PARAMS)
+    y0 = m.state(model.initial(u0=(0.1, 0.2, 0.3, 1.0, 0.0, 0.0, 0.0)))
+    lie = integrate(f, (0.0, 5.0), y0, "LieRK4", step=0.05, quaternions=m.quaternions,
+                    project=False)
+    rk4 = integrate(f, (0.0, 5.0), y0, "RK4", step=0.05, project=False)
+    qu = [m.state_labels.index(x) for x in ("Q", *(f"U({k})" for k in range(1, 8)))]
+    assert np.abs(lie.y[qu] - rk4.y[qu]).max() <= 1e-12
+    assert np.abs(np.linalg.norm(lie.y[list(m.quaternions[0])], axis=0) - 1).max() <= 1e-14
     assert lie.nfev == rk4.nfev == 1 + 4 * 100
 
 
 @pytest.mark.parametrize(
     ("kwargs", "name"),
     [
-        ({"method": "LieRK4"}, "quaternion"),
-        ({"method": "LieRK4", "quaternion": 3}, "step"),
-        ({"method": "LieRK4", "quaternion": 3, "step": -1.0}, "step"),
-        ({"method": "LieRK4", "quaternion": 5, "step": 0.1}, "quaternion"),
-        ({"method": "LieRK4", "quaternion": 2.5, "step": 0.1}, "quaternion"),
-        ({"method": "LieRK4", "quaternion": 3, "step": 0.1,
-          "renormalize": lambda y: y}, "renormalize"),
-        ({"method": "RK45", "quaternion": 3}, "quaternion"),
+        ({"method": "LieRK4", "step": 0.1}, "quaternions"),
+        ({"method": "LieRK4", "quaternions": BLOCK}, "step"),
+        ({"method": "LieRK4", "quaternions": BLOCK, "step": -1.0}, "step"),
+        ({"method": "LieRK4", "quaternions": [(5, 6, 7, 8)], "step": 0.1}, "quaternions"),
+        ({"method": "LieRK4", "quaternions": [(2.5, 3, 4, 5)], "step": 0.1}, "quaternions"),
+        ({"method": "LieRK4", "quaternions": BLOCK, "step": 0.1, "project": "yes"}, "project"),
+        ({"method": "RK45", "quaternions": [(3, 4, 5)]}, "quaternions"),
         ({"method": "RK45", "check_stability": True}, "check_stability"),
     ],
 )
 def test_geometric_arguments_are_named(kwargs, name):
-    args = {"rtol": 1e-6, "atol": 1e-9, **kwargs}
     with pytest.raises(ValueError, match=f"`{name}`"):
-        integrate(rigid_body.rhs(), (0.0, 1.0), rigid_body.initial_state(), **args)
+        integrate(rigid_body.rhs(), (0.0, 1.0), rigid_body.initial_state(), **kwargs)
     with pytest.raises(ValueError, match="`step`"):
-        geometric.midpoint_rigid_body(rigid_body.INERTIA, rigid_body.initial_state(),
-                                      (0.0, 1.0), 0.0)
+        integrate(rigid_body.rhs(), (0.0, 1.0), rigid_body.initial_state(), "Midpoint",
+                  step=0.0)

@@ -1,9 +1,15 @@
-"""Tests of rotor_example.kinematics (Eqs. 27-43 of the paper)."""
+"""Tests of the independent kinematics reference (Eqs. 27-43 of the paper), and the
+script's kinematical equations against it."""
 
 import numpy as np
 import pytest
 
-from rotor_example.kinematics import direction_cosines, euler_param_rates, position_rates, theta
+from tests.rotor_example.kinematics import (
+    direction_cosines,
+    euler_param_rates,
+    position_rates,
+    theta,
+)
 
 
 def _unit_eps(rng, shape=()):
@@ -90,3 +96,59 @@ def test_theta_is_clipped_into_the_arccos_domain():
     assert not np.any(np.isnan(angles))
     np.testing.assert_allclose(angles, [0.0, np.pi, np.pi / 3])
     assert isinstance(theta(c[0]), float)
+
+
+# -- the script's kinematical equations and THETA against this reference ---------------------
+@pytest.fixture(scope="module")
+def rotor(tmp_path_factory):
+    import os
+
+    os.environ["FORMAC_CACHE"] = str(tmp_path_factory.mktemp("cache"))
+    from rotor_example import load_model
+
+    return load_model().model
+
+
+def _state(model, q, u, eps, x):
+    values = {"Q": q, "U": list(u), "EPS": list(eps), "XB": list(x)}
+    return model.state(values)
+
+
+def test_the_scripts_rates_are_eqs_27_to_33(rotor):
+    rng = np.random.default_rng(21)
+    f = rotor.rhs()
+    coords = rotor.coordinates
+    for _ in range(10):
+        eps, u = _unit_eps(rng), rng.normal(size=7)
+        y = _state(rotor, rng.uniform(-3, 3), u, eps, rng.normal(size=3))
+        rates = f(0.0, y)
+        c = direction_cosines(eps)
+        assert rates[coords.index("Q")] == u[3]  # Eq. 5
+        got = rates[[coords.index(f"EPS({k})") for k in (1, 2, 3, 4)]]
+        np.testing.assert_allclose(got, euler_param_rates(u[:3], eps), rtol=0, atol=1e-15)
+        got = rates[[coords.index(f"XB({k})") for k in (1, 2, 3)]]
+        np.testing.assert_allclose(got, position_rates(u[4:7], c), rtol=0, atol=1e-14)
+
+
+def test_the_scripts_theta_is_eq_43_written_with_atan2(rotor):
+    """THETA = ATAN2(SQRT(C21**2 + C31**2), C11): the arccos of C11 where that is
+    accurate (they agree to 1e-12 at random attitudes), exact near 0 where the
+    arccos of a rounded C11 is not, and never NaN."""
+    rng = np.random.default_rng(22)
+    eps = _unit_eps(rng, (200,))
+    y = np.array([_state(rotor, 0.0, np.zeros(7), e, np.zeros(3)) for e in eps]).T
+    got = rotor.outputs(0.0, y)["THETA"]
+    ref = theta(direction_cosines(eps))
+    assert np.abs(got - ref).max() <= 1e-12
+    # a turn of 1e-8 rad about b3: cos(1e-8) rounds to 1, so the arccos of C11 is 0
+    phi = 1e-8
+    e = [0.0, 0.0, np.sin(phi / 2), np.cos(phi / 2)]
+    small = rotor.outputs(0.0, _state(rotor, 0.0, np.zeros(7), e, np.zeros(3))[:, None])
+    assert small["THETA"][0] == pytest.approx(phi, rel=1e-12)
+    assert theta(direction_cosines(e)) == 0.0  # (the reference loses the whole angle)
+    # Euler parameters a hair longer than 1 make C11 < -1: still pi, not NaN
+    e = [0.0, 1.0 + 1e-15, 0.0, 0.0]
+    assert direction_cosines(e)[0, 0] < -1
+    y = np.zeros(len(rotor.state_labels))
+    y[[rotor.state_labels.index(f"EPS({k})") for k in (1, 2, 3, 4)]] = e
+    assert rotor.outputs(0.0, y[:, None])["THETA"][0] == np.pi

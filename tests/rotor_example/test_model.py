@@ -109,7 +109,7 @@ def test_loads_change_k_and_h_as_work_and_moment(model):
     assert r.success
     F, T = np.array(p["F"]), np.array(p["T"])
     power, moment_n, h_n = [], [], []
-    from rotor_example.kinematics import direction_cosines
+    from tests.rotor_example.kinematics import direction_cosines
 
     for i in range(len(t)):
         q, u = r.q[i], r.u[:, i]

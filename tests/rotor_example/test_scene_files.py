@@ -14,9 +14,9 @@ from pathlib import Path
 
 import pytest
 
+from formac.numeric.tomlpos import positions
 from rotor_example.cli import main
 from rotor_example.scene import SceneError, load_scene, parse_scene
-from rotor_example.tomlpos import positions
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -145,11 +145,15 @@ def test_derive_scene_writes_only_its_effects(tmp_path, capsys):
     assert main(["derive", "--scene", "damped_rotor.toml", "-o", str(out)]) == 0
     printed = capsys.readouterr().out
     assert "effects hinge_friction" in printed
-    assert "EFFECT hinge_friction" in (out / "program.formac").read_text()
-    summary = json.loads((out / "summary.json").read_text())
-    assert summary["effects"] == ["hinge_friction"]
-    assert "CH" in summary["inputs"]["xy"] and "F" not in summary["inputs"]["xy"]
-    assert "POWC = -CH*U(4)**2" in (out / "outputs.txt").read_text()
+    from rotor_example.model import SCRIPT
+
+    assert (out / "program.formac").read_text() == SCRIPT.read_text()  # composed, not edited
+    assert "ACTIVE_FORCES: EFFECT" in (out / "effects" / "hinge_friction.formac").read_text()
+    meta = json.loads((out / "model.json").read_text())
+    assert [Path(e).name for e in meta["effects"]] == ["hinge_friction.formac"]
+    labels = [label for label, _ in meta["parameters"]]
+    assert "CH" in labels and "F(1)" not in labels and meta["constants"]["F(1)"] == 0
+    assert "RATE(WC) = -CH*U(4)**2" in (out / "outputs.txt").read_text()
 
 
 def test_simulate_scene_writes_the_requested_outputs(tmp_path, capsys):
@@ -199,6 +203,6 @@ def test_the_deck_of_every_effect_compiles(tmp_path):
     for effects in (every, ("rotor_locked", "gravity_gradient")):
         m = load_model(effects, scene=True)
         out = tmp_path / f"{len(effects)}.o"
-        proc = subprocess.run([gfortran, "-c", "-std=legacy", str(m.folder / "rotor.f"), "-o",
+        proc = subprocess.run([gfortran, "-c", "-std=legacy", str(m.folder / "deck.f"), "-o",
                                str(out)], capture_output=True, text=True, timeout=120)
         assert proc.returncode == 0, proc.stderr

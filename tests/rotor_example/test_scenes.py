@@ -3,8 +3,10 @@
 Every check is a law of mechanics computed independently of the generated
 code (closed forms, the work-energy and momentum theorems, the Jacobi
 integral, the rigid-body mass matrix and Euler's equations; K, H and the
-partial velocities from tests/rotor_example/newton_euler.py), never the code's
-own earlier output.  Scene-file errors and the CLI are in test_scene_files.py.
+partial velocities from tests/rotor_example/newton_euler.py, the direction
+cosines from tests/rotor_example/kinematics.py, the orbit and the motor's
+law written out here), never the code's own earlier output.  Scene-file
+errors and the CLI are in test_scene_files.py.
 """
 
 import math
@@ -16,11 +18,11 @@ from scipy.integrate import cumulative_simpson, simpson, solve_ivp
 
 import formac
 from rotor_example import effects as fx
-from rotor_example.kinematics import direction_cosines
 from rotor_example.model import load_model
 from rotor_example.params import PAPER_PARAMS
-from rotor_example.scene import load_scene, parse_scene
+from rotor_example.scene import SCENES, load_scene, parse_scene
 from tests.conftest import appendix_b_statements
+from tests.rotor_example.kinematics import direction_cosines
 from tests.rotor_example.newton_euler import (
     central_angular_momentum,
     kinetic_energy,
@@ -31,6 +33,11 @@ from tests.rotor_example.newton_euler import (
 
 TERM_EFFECTS = ("external_force", "external_torque", "hinge_motor", "hinge_friction",
                 "hinge_spring", "gravity_gradient")
+#: The names each effect brings into the derivation (none of them is in a model without it;
+#: the loads are the subscripted F(K), T(K), not the time T of the gravity gradient's orbit).
+SYMBOLS = {"external_force": ("F(",), "external_torque": ("T(",), "hinge_motor": ("TM",),
+           "hinge_friction": ("CH",), "hinge_spring": ("KS", "Q0"),
+           "gravity_gradient": ("N2", "O"), "rotor_locked": ()}
 #: Settings that switch each effect on in a scene file.
 SETTINGS = {
     "external_force": "value = [1.0, -2.0, 0.5]",
@@ -68,7 +75,8 @@ def scene(effects: dict, extra: str = "") -> object:
 
 
 def symbol_pattern(sym: str) -> re.Pattern:
-    return re.compile(rf"(?<![A-Z0-9_]){sym}(?![A-Z0-9_])")
+    end = r"(?![A-Z0-9_])" if sym[-1].isalnum() else ""
+    return re.compile(rf"(?<![A-Z0-9_]){re.escape(sym)}{end}")
 
 
 def derived_text(m) -> str:
@@ -76,14 +84,25 @@ def derived_text(m) -> str:
 
 
 def xy_ops(m) -> int:
-    return m.summary["operations"]["xy"]["operations"]
+    return m.summary["operations"]["rhs"]["cse"]["operations"]
+
+
+def parameters(m) -> set:
+    """The base names of the model's parameters (``BETA`` for ``BETA(1)``)."""
+    return {label.split("(")[0] for label in m.model.parameters}
+
+
+def values(m, p: dict) -> dict:
+    """The entries of ``p`` that are parameters of the model ``m``."""
+    return {k: v for k, v in p.items() if k in parameters(m)}
 
 
 # -- what is derived ------------------------------------------------------------------------
 def test_the_paper_scene_is_the_paper_program_and_derives_appendix_b():
-    assert fx.program(fx.PAPER_EFFECTS) == fx.SCRIPT.read_text()
+    assert fx.derivation(fx.PAPER_EFFECTS) == ([], {})  # rotor.formac as it is
     sc = load_scene("paper.toml")
     assert sc.effect_names == ("external_force", "external_torque")
+    assert sc.general().effects == () and sc.general().constants == {}
     outs = sc.model().outputs()
     for lhs, rhs in appendix_b_statements():
         assert outs[lhs] is formac.parse(rhs), lhs
@@ -94,14 +113,13 @@ def test_a_scene_without_an_effect_has_none_of_its_terms(effect):
     base = model()
     others = model(*(e for e in TERM_EFFECTS if e != effect))
     on = model(effect)
-    syms = fx.EFFECTS[effect].symbols
+    syms = SYMBOLS[effect]
     for m in (base, others):
         text = derived_text(m)
         for s in syms:
             assert not symbol_pattern(s).search(text), (effect, s)
-            for fname, args in m.summary["inputs"].items():
-                assert s not in args, (effect, s, fname)
-        assert effect not in m.working_effects()
+            assert s.rstrip("(") not in parameters(m), (effect, s)
+        assert effect not in m.effects
     for s in syms:  # switched on, every one of its atoms is there
         assert symbol_pattern(s).search(derived_text(on)), (effect, s)
     assert xy_ops(on) > xy_ops(base)
@@ -130,8 +148,13 @@ def test_effect_terms_are_the_generalized_active_forces():
         q, u = rng.uniform(-3, 3), rng.normal(size=7)
         o = rng.normal(size=3)
         o /= np.linalg.norm(o)
+        eps = rng.normal(size=4)
+        eps /= np.linalg.norm(eps)
+        # at t = 0 the orbit's radial direction is RAD: its b-frame components are o
         leaves = {"F": rng.normal(size=3), "T": rng.normal(size=3), "TM": 1.7, "CH": 0.4,
-                  "KS": 3.0, "Q0": 0.2, "N2": 0.01, "O": o}
+                  "KS": 3.0, "Q0": 0.2, "MU": 0.01, "RADIUS": 1.0,
+                  "RAD": direction_cosines(eps) @ o}
+        state = {"Q": q, "U": u, "EPS": eps}
         pw_b, pw_r, pv_b, pv_r = partial_velocities(q, p)
         axes = rotor_axes(q)
         i_r = axes @ np.diag(p["RHO"]) @ axes.T
@@ -150,14 +173,16 @@ def test_effect_terms_are_the_generalized_active_forces():
                                  + pw_r @ (0.03 * np.cross(o, i_r @ o))
                                  + (pv_r - pv_b) @ tidal),
         }
-        _, y0 = base.xy(q, u, p)
+        _, y0 = base.model.xy(state, values(base, p))
         for effect, f_r in expected.items():
             m = model(effect)
-            _, y = m.xy(q, u, p, leaves={**leaves, "QA": q})
+            given = values(m, {**p, **leaves})
+            _, y = m.model.xy(state, given)
             assert np.abs((y - y0) + f_r).max() <= 1e-11 * max(1.0, np.abs(y0).max()), effect
             if effect in ("hinge_motor", "hinge_friction", "hinge_spring"):
                 assert np.count_nonzero(y - y0) <= 1  # the u4 equation only
-            power = m.power(q, u, p, leaves={**leaves, "QA": q})[effect]
+            f = m.model.rhs(given, integrals=[fx.EFFECTS[effect].work])
+            power = f(0.0, np.r_[m.model.state(state), 0.0])[-1]  # the work's integrand
             assert power == pytest.approx(f_r @ u, rel=1e-11, abs=1e-12)
 
 
@@ -180,9 +205,9 @@ def skew(v):
 
 def test_locked_rotor_derives_the_rigid_body_mass_matrix():
     m = model("rotor_locked")
-    outs = m.outputs()
-    assert "X(6,6)" in outs and "X(7,7)" not in outs and "Y(7)" not in outs
-    assert not any("U(4)" in formac.linear(v) for v in outs.values())
+    # U(4) is locked: its row and column leave the solve, six speeds are free
+    assert m.model.locked == (3,) and m.model.free == (0, 1, 2, 4, 5, 6)
+    assert m.model.initial["U(4)"] == 0.0
     rng = np.random.default_rng(8)
     for _ in range(5):
         p = dict(PAPER_PARAMS, B=tuple(rng.uniform(-4, 4, 3)), R=tuple(rng.uniform(-4, 4, 3)))
@@ -283,7 +308,7 @@ def test_pd_motor_holds_the_rotor_rate():
 
 
 def test_motor_in_the_paper_configuration_keeps_h_and_works():
-    text = fx.SCRIPT.with_name("scenes").joinpath("spin_up.toml").read_text()
+    text = SCENES.joinpath("spin_up.toml").read_text()
     text = text.replace("kd = 2000.0", "kd = 200.0").replace("kp = 1000.0", "kp = 50.0")
     sc = parse_scene(text)  # softer gains: a transient that Simpson's rule resolves
     sc.t_end, sc.output_step = 20.0, 0.01
@@ -294,8 +319,8 @@ def test_motor_in_the_paper_configuration_keeps_h_and_works():
     scale = sc.params["RHO"][0] * np.abs(r.u[0] + r.u[3]).max()  # the rotor's own momentum
     assert np.abs(h).max() <= 1e-9 * scale  # it starts at rest: H stays 0
     k = np.array([kinetic_energy(r.q[i], r.u[:, i], sc.params) for i in range(len(r.t))])
-    d = sc.drivers()
-    tm = np.array([d.value("TM", r.t[i], np.r_[r.q[i], r.u[:, i]]) for i in range(len(r.t))])
+    s = sc.effects["hinge_motor"]  # the PD law, from the rotor angle that turns at the rate
+    tm = s["kd"] * (s["rate"] - r.u[3]) + s["kp"] * (0.0 + s["rate"] * r.t - r.q)
     work = cumulative_simpson(tm * r.u[3], x=r.t, initial=0.0)
     assert k[-1] > 10.0
     assert np.abs(k - work).max() <= 1e-6 * k[-1]
@@ -409,19 +434,27 @@ quantities = ["q", "u", "quaternion"]
 """), n
 
 
+def radial_n(sc, t):
+    """The orbit's radial unit vector in N at t: it turns about the normal at the
+    mean motion n = sqrt(mu / radius**3), from `radial` at t = 0."""
+    g = sc.effects["gravity_gradient"]
+    n = math.sqrt(g["mu"] / g["radius"] ** 3)
+    normal, radial = np.array(g["normal"]), np.array(g["radial"])
+    return math.cos(n * t) * radial + math.sin(n * t) * np.cross(normal, radial)
+
+
 def test_gravity_gradient_conserves_the_jacobi_integral():
     sc, n = _gg_scene()
     r = sc.run()
     assert r.success
     p = sc.params
-    orbit = sc.drivers().orbit
     normal = np.array([0.0, 0.6, 0.8])
     mu = p["MB"] * p["MR"] / (p["MB"] + p["MR"])
     jac, k_minus_l = [], []
     for i in range(len(r.t)):
         q, u = r.q[i], r.u[:, i]
         C = direction_cosines(r.quat[:, i])
-        o = C.T @ orbit.radial_n(r.t[i])  # b-frame radial direction
+        o = C.T @ radial_n(sc, r.t[i])  # b-frame radial direction
         axes = rotor_axes(q)
         i_r = axes @ np.diag(p["RHO"]) @ axes.T
         pos = np.array(p["B"]) - axes @ np.array(p["R"])
@@ -441,10 +474,9 @@ def test_gravity_gradient_on_the_locked_body_is_the_rigid_body_torque():
     r = sc.run()
     assert r.success
     _, _, _, i_cm = composite(sc.params, 0.4)
-    orbit = sc.drivers().orbit
 
     def torque(t, e):
-        o = direction_cosines(e / np.linalg.norm(e)).T @ orbit.radial_n(t)
+        o = direction_cosines(e / np.linalg.norm(e)).T @ radial_n(sc, t)
         return 3 * n**2 * np.cross(o, i_cm @ o)
 
     w = _euler_rigid_body(i_cm, r.u[:3, 0], np.array([0, 0, 0, 1.0]), r.t, torque)
@@ -466,7 +498,7 @@ def test_paper_scene_reproduces_the_paper_and_plain_simulate():
     assert math.degrees(np.abs(r.theta - plain.theta).max()) < 1e-10
 
 
-def test_only_the_requested_outputs_are_computed(monkeypatch):
+def test_only_the_requested_outputs_are_computed():
     sc = scene({"hinge_friction": "c = 0.5"}, """
 [scene]
 t_end = 2.0
@@ -474,24 +506,20 @@ t_end = 2.0
 quantities = ["q"]
 """)
     m = sc.model()
-
-    def forbidden(*a, **k):
-        raise AssertionError("K and H were not asked for")
-
-    monkeypatch.setattr(m, "invariants", forbidden)
-    monkeypatch.setattr(m, "power", forbidden)
     r = sc.run(m)
     assert r.success and r.outputs == ("q",)
     assert r.K.size == r.H.size == r.theta.size == 0 and r.work == {}
-    f = m.rhs_function(sc.params, fixed={"CH": 0.5})
-    y = m.initial_state(0.0, (0, 0, 0, 1, 0, 0, 0), (0, 0, 0, 1), (0, 0, 0))
+    assert r.y.shape[0] == 15  # the work of the friction is not integrated
+    given = values(m, {**sc.params, "CH": 0.5})
+    f = m.model.rhs(given)
+    y = m.model.state()
     assert f(0.0, y).shape == (15,)
-    g = m.rhs_function(sc.params, fixed={"CH": 0.5}, work=True)
+    g = m.model.rhs(given, integrals=["WC"])
     assert g(0.0, np.r_[y, 0.0])[15] == pytest.approx(-0.5)  # -c u4^2 with u4 = 1
 
 
 def test_shipped_scenes_are_valid():
-    names = sorted(p.name for p in fx.SCRIPT.with_name("scenes").glob("*.toml"))
+    names = sorted(p.name for p in SCENES.glob("*.toml"))
     assert names == ["damped_rotor.toml", "gravity_gradient.toml", "paper.toml", "spin_up.toml"]
     effects = {n: load_scene(n).effect_names for n in names}
     assert effects["spin_up.toml"] == ("hinge_motor",)
