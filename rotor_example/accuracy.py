@@ -37,9 +37,8 @@ from pathlib import Path
 import numpy as np
 
 from formac.numeric import precision
-from formac.numeric.driver import integrate
 from formac.numeric.files import write_atomic
-from formac.numeric.quaternion import quat_mul
+from formac.numeric.quaternion import Blocks, quat_mul
 from formac.numeric.validate import exact_times
 from rotor_example import rigid_body
 
@@ -68,15 +67,15 @@ def _rigid_problem(t_end: float = 100.0, dt: float = 0.5) -> precision.Problem:
     t_eval = exact_times(dt, t_end)
     blocks = ((3, 4, 5, 6),)
     exact = rigid_body.closed_form(inertia, rigid_body.OMEGA0, t_eval)
-    ref = integrate(rhs, (0.0, t_end), y0, "DOP853", rtol=1e-13, atol=1e-15, t_eval=t_eval,
-                    quaternions=blocks)
+    ref = precision.integrate(rhs, (0.0, t_end), y0, "DOP853", rtol=1e-13, atol=1e-15,
+                              t_eval=t_eval, quaternions=blocks)
     e0 = rigid_body.energy(inertia, y0[:3])
     m0 = rigid_body.momentum(inertia, y0[:3])
     h0 = rigid_body.momentum_n(inertia, y0[:3], y0[3:])[:, 0]
 
     def score(y):
         err = float(np.abs(y[:3] - exact).max())
-        q_ref, q = ref.y[3:, -1], y[3:, -1] / np.linalg.norm(y[3:, -1])
+        q_ref, q = ref.y[3:, -1], Blocks([range(4)]).normalize(y[3:, -1])
         rel = quat_mul((-q_ref[0], -q_ref[1], -q_ref[2], q_ref[3]), tuple(q))
         angle = 2.0 * math.asin(min(1.0, math.sqrt(sum(c * c for c in rel[:3]))))
         hn = rigid_body.momentum_n(inertia, y[:3], y[3:])

@@ -37,7 +37,7 @@ import math
 import numpy as np
 from scipy import special
 
-from formac.numeric.quaternion import quat_mul
+from formac.numeric.quaternion import Blocks, quat_mul
 
 __all__ = [
     "INERTIA",
@@ -152,7 +152,7 @@ def momentum_n(inertia, w, eps) -> np.ndarray:
     """
     w = np.atleast_2d(np.asarray(w, dtype=float).T).T
     eps = np.atleast_2d(np.asarray(eps, dtype=float).T).T
-    eps = eps / np.linalg.norm(eps, axis=0)
+    eps = Blocks([range(4)]).normalize(eps)
     h_b = np.asarray(inertia, dtype=float)[:, None] * w
     conj = (-eps[0], -eps[1], -eps[2], eps[3])
     rotated = quat_mul(quat_mul(tuple(eps), (*h_b, np.zeros_like(h_b[0]))), conj)

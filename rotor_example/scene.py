@@ -36,8 +36,8 @@ from pathlib import Path
 
 import numpy as np
 
+from formac.numeric import METHODS
 from formac.numeric import scene as general
-from formac.numeric.integrators import METHODS
 from formac.numeric.scene import INVALID, Field, SceneError
 from formac.numeric.schedule import Schedule
 from rotor_example import effects as fx
@@ -213,19 +213,7 @@ def _effects(c, table) -> dict:
 def _effect(c, path, name, s: dict, given: dict) -> None:
     """The rules that tie an effect's keys together."""
     if name in fx.LOADS:
-        if (s["value"] is None) == (s["times"] is None):
-            c.fail(path, f"{name} needs either `value` or `times` and `values`", key=True)
-        if (s["times"] is None) != (s["values"] is None):
-            c.fail((*path, "times" if s["times"] is not None else "values"),
-                   "`times` and `values` go together", key=True)
-        if s["times"] is not None:
-            ts = s["times"]
-            for i in range(1, len(ts)):
-                if ts[i] <= ts[i - 1]:
-                    c.fail((*path, "times", i), "`times` must increase strictly")
-            if len(s["values"]) != len(ts):
-                c.fail((*path, "values"), f"`values` must have one entry per time "
-                       f"({len(ts)}), got {len(s['values'])}")
+        c.schedule_keys(path, s, name)
     elif name == "hinge_motor":
         need = ("torque",) if s["mode"] == "constant" else ("rate", "kd")
         unused = ("rate", "kp", "kd") if s["mode"] == "constant" else ("torque", "on")

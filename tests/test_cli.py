@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import stat
 import subprocess
 import sys
 import types
@@ -300,28 +299,12 @@ def test_emit_writes_a_routine_for_the_punched_values(tmp_path):
     assert r.returncode == 2 and "e.formac:1:1: the script punches nothing" in r.stderr
 
 
-def test_write_atomically_text_bytes_permissions_and_failure(tmp_path, monkeypatch):
+def test_the_command_line_writes_through_the_one_atomic_writer():
+    """Its text, bytes, permissions and failures: tests/numeric/test_files.py."""
     from formac.cli import write_atomically
+    from formac.numeric.files import write_atomic
 
-    path = tmp_path / "out.txt"
-    old = os.umask(0o027)
-    try:
-        write_atomically(path, "A+B\n")
-    finally:
-        os.umask(old)
-    assert path.read_text() == "A+B\n"
-    assert stat.S_IMODE(path.stat().st_mode) == 0o640  # what open() would give, not 0o600
-    write_atomically(path, b"\x89PNG\r\n", mode=0o604)
-    assert path.read_bytes() == b"\x89PNG\r\n" and stat.S_IMODE(path.stat().st_mode) == 0o604
-
-    def fail(*args):
-        raise OSError("disk full")
-
-    monkeypatch.setattr(os, "replace", fail)
-    with pytest.raises(OSError, match="disk full"):
-        write_atomically(path, "new text\n")
-    assert path.read_bytes() == b"\x89PNG\r\n"  # the old file, whole
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.txt"]  # no temporary left
+    assert write_atomically is write_atomic
 
 
 def test_a_model_error_of_the_end_of_the_run_fails_run_and_emit(tmp_path, capsys):

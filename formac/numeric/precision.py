@@ -13,8 +13,9 @@ A :class:`Problem` is a right-hand side, an initial state, output times and a
 :class:`~formac.numeric.model.Model` (error of an output or of the state
 against a tight DOP853 reference; drift of the conserved outputs and of the
 quaternion norms), and a client can build its own with its own score (a
-closed form, say).  Every run goes through the one driver,
-:func:`formac.numeric.driver.integrate`; the quaternion blocks are projected
+closed form, say; its reference runs through :func:`integrate`).  Every run
+goes through the one driver, :func:`formac.numeric.driver.integrate`
+(``integrate`` here); the quaternion blocks are projected
 between steps unless ``project=False`` (LSODA's output is normalised, LieRK4
 needs nothing).  "RHS calls" counts every call of the right-hand side,
 including finite-difference Jacobians and the re-evaluation after each
@@ -40,8 +41,9 @@ from formac.numeric.result import drift_series, relative_drift
 from formac.numeric.validate import exact_times
 
 __all__ = ["ATOL_FACTOR", "DEFAULT_LEVELS", "Point", "Problem", "default_ladders",
-           "format_table", "format_winners", "jsonable", "machine", "model_problem",
-           "plot_problem", "report", "run_point", "run_problem", "thin", "winners"]
+           "format_table", "format_winners", "integrate", "jsonable", "machine",
+           "model_problem", "plot_problem", "report", "run_point", "run_problem", "thin",
+           "winners"]
 
 ATOL_FACTOR = 1e-2  # atol = rtol * ATOL_FACTOR
 DEFAULT_LEVELS = tuple(10.0**-k for k in range(2, 11))

@@ -242,9 +242,18 @@ class Checker:
         s = self.table(path, value, _SCHEDULE)
         if INVALID in s.values():
             raise _Invalid
+        self.schedule_keys(path, s, f"the schedule of {path[-1]}")
+        try:
+            return Schedule(s["value"], s["times"], s["values"], s["interpolation"], s["on"])
+        except ValueError as e:
+            self.fail(path, str(e), key=True)
+
+    def schedule_keys(self, path, s: dict, what: str) -> None:
+        """The rules that tie a schedule's keys together (``s`` read by
+        :meth:`table`): ``value`` or ``times`` with ``values``, the times
+        increasing, one value per time; ``what`` names the schedule."""
         if (s["value"] is None) == (s["times"] is None):
-            self.fail(path, f"the schedule of {path[-1]} needs either `value` or `times` and "
-                      "`values`", key=True)
+            self.fail(path, f"{what} needs either `value` or `times` and `values`", key=True)
         if (s["times"] is None) != (s["values"] is None):
             self.fail((*path, "times" if s["times"] is not None else "values"),
                       "`times` and `values` go together", key=True)
@@ -256,10 +265,6 @@ class Checker:
             if len(s["values"]) != len(ts):
                 self.fail((*path, "values"), f"`values` must have one entry per time "
                           f"({len(ts)}), got {len(s['values'])}")
-        try:
-            return Schedule(s["value"], s["times"], s["values"], s["interpolation"], s["on"])
-        except ValueError as e:
-            self.fail(path, str(e), key=True)
 
     # -- values --------------------------------------------------------------------------
     def check(self, path, v, f: Field):

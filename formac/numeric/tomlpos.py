@@ -143,12 +143,7 @@ class _Scanner:
                 self.i += 2 if double else 1
                 self.pos.keys.setdefault(table, start)
                 continue
-            path = table + self.key_path()
-            self.pos.keys[path] = start
-            self.skip_ws()
-            self.i += 1  # "="
-            self.skip_ws()
-            self.value(path)
+            self.pair(table)
 
     def _header(self, raw: tuple, double: bool) -> tuple:
         """The path of a table header: an array of tables contributes the index
@@ -163,6 +158,16 @@ class _Scanner:
             elif here in self.aot:
                 out.append(self.aot[here])
         return tuple(out)
+
+    def pair(self, table: tuple) -> None:
+        """``key = value`` in ``table``: the key's and the value's places."""
+        start = self.i
+        path = table + self.key_path()
+        self.pos.keys[path] = start
+        self.skip_ws()
+        self.i += 1  # "="
+        self.skip_ws()
+        self.value(path)
 
     def value(self, path: tuple) -> None:
         self.pos.values[path] = self.i
@@ -189,13 +194,7 @@ class _Scanner:
                 if self.peek() == "}":
                     self.i += 1
                     return
-                start = self.i
-                sub = path + self.key_path()
-                self.pos.keys[sub] = start
-                self.skip_ws()
-                self.i += 1  # "="
-                self.skip_ws()
-                self.value(sub)
+                self.pair(path)
                 self.skip_ws()
                 if self.peek() == ",":
                     self.i += 1

@@ -32,22 +32,35 @@ def test_reference_is_tight(problem, body):
     assert np.abs(r.y[4:] - exact).max() <= 1e-10
 
 
-def test_rk4_error_falls_as_h4(problem):
+def rk4_error_falls_as_h4(problem, t_end: float) -> None:
+    """RK4's error falls as h^4 (slope 4 +- 0.3), at 4 right-hand sides a step."""
     steps = [0.1, 0.05, 0.025]
     pts = precision.run_problem(problem, {"RK4": steps}, repeats=1)
     slope = np.polyfit(np.log(steps), np.log([p.error for p in pts]), 1)[0]
     assert slope == pytest.approx(4.0, abs=0.3)
-    assert [p.rhs_calls for p in pts] == [1 + 4 * round(20 / h) for h in steps]
+    assert [p.rhs_calls for p in pts] == [1 + 4 * round(t_end / h) for h in steps]
 
 
-def test_dop853_and_midpoint(problem):
-    pts = precision.run_problem(problem, {"DOP853": [1e-6, 1e-9, 1e-12], "Midpoint": [0.05]},
-                                repeats=1)
+def dop853_and_midpoint(problem, midpoint_step: float, conserved) -> precision.Point:
+    """DOP853's error falls with its tolerance (to 1e-9 at 1e-12); the implicit
+    midpoint keeps the ``conserved`` quadratic invariants to rounding; returns
+    the midpoint's point."""
+    pts = precision.run_problem(
+        problem, {"DOP853": [1e-6, 1e-9, 1e-12], "Midpoint": [midpoint_step]}, repeats=1)
     dop = [p for p in pts if p.method == "DOP853"]
     assert dop[0].error > dop[1].error > dop[2].error and dop[2].error <= 1e-9
     assert all(p.rhs_calls >= p.nfev > 0 for p in dop)
     (mid,) = [p for p in pts if p.method == "Midpoint"]
-    assert mid.drift["KE"] <= 1e-13 and mid.drift["HABS"] <= 1e-13
+    assert all(mid.drift[name] <= 1e-13 for name in conserved)
+    return mid
+
+
+def test_rk4_error_falls_as_h4(problem):
+    rk4_error_falls_as_h4(problem, 20.0)
+
+
+def test_dop853_and_midpoint(problem):
+    mid = dop853_and_midpoint(problem, 0.05, ("KE", "HABS"))
     assert mid.error > 1e-5 and mid.drift["quat_norm"] <= 1e-14
 
 

@@ -9,10 +9,10 @@ tolerance, the implicit midpoint's energy drift is at rounding level, and
 import json
 import math
 
-import numpy as np
 import pytest
 
 from rotor_example import accuracy
+from tests.numeric.test_precision import dop853_and_midpoint, rk4_error_falls_as_h4
 
 
 @pytest.fixture(scope="module")
@@ -26,22 +26,11 @@ def test_reference_is_the_closed_form(rigid):
 
 
 def test_rk4_error_falls_as_h4(rigid):
-    steps = [0.1, 0.05, 0.025]
-    pts = accuracy.run_problem(rigid, {"RK4": steps}, repeats=1)
-    errors = [p.error for p in pts]
-    slope = np.polyfit(np.log(steps), np.log(errors), 1)[0]
-    assert slope == pytest.approx(4.0, abs=0.3)
-    assert [p.rhs_calls for p in pts] == [1 + 4 * round(100 / h) for h in steps]
+    rk4_error_falls_as_h4(rigid, 100.0)
 
 
 def test_dop853_and_midpoint(rigid):
-    pts = accuracy.run_problem(rigid, {"DOP853": [1e-6, 1e-9, 1e-12], "Midpoint": [0.1]},
-                               repeats=1)
-    dop = [p for p in pts if p.method == "DOP853"]
-    assert dop[0].error > dop[1].error > dop[2].error
-    assert dop[2].error <= 1e-9 and all(p.rhs_calls >= p.nfev > 0 for p in dop)
-    (mid,) = [p for p in pts if p.method == "Midpoint"]
-    assert mid.drift["K"] <= 1e-13 and mid.drift["H"] <= 1e-13
+    mid = dop853_and_midpoint(rigid, 0.1, ("K", "H"))
     assert mid.error > 1e-4  # second order: far less accurate than DOP853
 
 

@@ -49,14 +49,6 @@ THETA = np.array(GOLDEN["paper"]["theta_every_10s"])
 SCRIPT = Path(__file__).resolve().parents[2] / "rotor_example" / "rotor.formac"
 
 
-@pytest.fixture(scope="module", autouse=True)
-def cache(tmp_path_factory):
-    mp = pytest.MonkeyPatch()
-    mp.setenv("FORMAC_CACHE", str(tmp_path_factory.mktemp("golden-cache")))
-    yield
-    mp.undo()
-
-
 def test_formac_simulate_runs_the_papers_case(tmp_path, capsys):
     out = tmp_path / "run.json"
     assert formac_main(["simulate", str(SCRIPT), "--output-step", "10", "--json",
@@ -69,6 +61,26 @@ def test_formac_simulate_runs_the_papers_case(tmp_path, capsys):
     assert np.abs(np.array(data["THETA"]) - THETA).max() <= 1e-9
     for label in ("Q", "EPS(4)", "XB(3)", "U(4)", "H(1)", "WF"):  # every name of the script
         assert len(data[label]) == 11
+
+
+def test_the_general_model_takes_the_same_steps_as_before():
+    """Without the work integrals (two more states, which change the error
+    norm) the script's model takes rotor_example's steps before it: the same
+    right-hand sides, theta to rounding, the same drift of K and |H|, the same
+    Euler parameters and position every 10 s."""
+    from formac.numeric import load_model
+
+    g = GOLDEN["paper"]
+    r = load_model(str(SCRIPT)).simulate(t_end=100.0, output_step=0.1,
+                                         outputs=["THETA", "KE", "HABS"])
+    assert r.success and r.nfev == g["nfev"]
+    assert np.abs(r.THETA[::100] - THETA).max() <= 1e-12
+    assert r.drift["KE"] <= 1e-9 and r.drift["HABS"] <= 1e-9
+    assert r.drift["KE"] == pytest.approx(g["K_drift"], rel=1e-2)
+    assert r.drift["HABS"] == pytest.approx(g["H_drift"], rel=1e-2)
+    assert np.abs(r.U[:, -1] - g["u_end"]).max() <= 1e-10
+    assert np.abs(r.EPS[:, ::100].T - g["quat_every_10s"]).max() <= 1e-9
+    assert np.abs(r.XB[:, ::100].T - g["x_every_10s"]).max() <= 1e-7
 
 
 def test_the_rotor_command_line_runs_the_papers_case(tmp_path, capsys):

@@ -100,10 +100,7 @@ def test_theta_is_clipped_into_the_arccos_domain():
 
 # -- the script's kinematical equations and THETA against this reference ---------------------
 @pytest.fixture(scope="module")
-def rotor(tmp_path_factory):
-    import os
-
-    os.environ["FORMAC_CACHE"] = str(tmp_path_factory.mktemp("cache"))
+def rotor():
     from rotor_example import load_model
 
     return load_model().model

@@ -20,10 +20,7 @@ from tests.rotor_example.newton_euler import (
 
 
 @pytest.fixture(scope="module")
-def model(tmp_path_factory):
-    import os
-
-    os.environ["FORMAC_CACHE"] = str(tmp_path_factory.mktemp("cache"))
+def model():
     return load_model()
 
 

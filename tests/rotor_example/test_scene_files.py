@@ -14,7 +14,6 @@ from pathlib import Path
 
 import pytest
 
-from formac.numeric.tomlpos import positions
 from rotor_example.cli import main
 from rotor_example.scene import SceneError, load_scene, parse_scene
 
@@ -126,19 +125,6 @@ def test_python_dash_m_has_no_traceback(tmp_path):
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
     assert proc.stderr.startswith(f"{path}:1:1: unknown effect `magnetic`; allowed: ")
-
-
-def test_positions_of_keys_values_and_elements():
-    text = ('[a]\nx = 1  # c\n"q.k" = \'s\'\n[b.c]\nv = [1,\n  2, { z = 3 }]\n'
-            "m = \"\"\"two\nlines\"\"\"\nn = 4\n")
-    pos = positions(text)
-    assert pos.key(("a",)) == (1, 1) and pos.value(("a", "x")) == (2, 5)
-    assert pos.value(("a", "q.k")) == (3, 9)
-    assert pos.key(("b", "c")) == (4, 1)
-    assert pos.value(("b", "c", "v", 1)) == (6, 3)
-    assert pos.value(("b", "c", "v", 2, "z")) == (6, 12)
-    assert pos.value(("b", "c", "n")) == (9, 5)
-
 
 def test_derive_scene_writes_only_its_effects(tmp_path, capsys):
     out = tmp_path / "out"

@@ -50,14 +50,6 @@ SETTINGS = {
 }
 
 
-@pytest.fixture(scope="module", autouse=True)
-def cache(tmp_path_factory):
-    mp = pytest.MonkeyPatch()
-    mp.setenv("FORMAC_CACHE", str(tmp_path_factory.mktemp("scene-cache")))
-    yield
-    mp.undo()
-
-
 _MODELS: dict = {}
 
 

@@ -1,12 +1,14 @@
 """Record the rotor's numbers of a checkout of formac before the general
-numeric layer (commit 02c0d88), for the tests of the general path.
+numeric layer (main at 2037f3b; commit 02c0d88 writes the same numbers), for
+the tests of the general path.
 
 Run with that checkout first on ``sys.path`` (``PYTHONPATH=BASE``) and a
 scratch derivation cache; it writes ``golden.json`` next to this file:
 
 * ``paper``: the paper's 100 s case as ``python -m rotor_example simulate``
-  ran it (DOP853, rtol 1e-10, atol 1e-12, outputs every 0.1 s): theta every
-  10 s (rad), K(0), |H|(0), their largest relative drift;
+  ran it (DOP853, rtol 1e-10, atol 1e-12, outputs every 0.1 s): theta, the
+  Euler parameters and the position every 10 s, K(0), |H|(0), their largest
+  relative drift, the right-hand sides;
 * ``scenes``: each shipped scene as ``--scene`` ran it: theta where the
   report printed it, K and |H| at the start and the end, the effect's work
   at the end, the speeds at the end;
@@ -15,7 +17,12 @@ scratch derivation cache; it writes ``golden.json`` next to this file:
   the final error, the right-hand sides and the status (times are left out:
   they are the machine's, not the program's).
 
-    PYTHONPATH=/path/to/02c0d88 FORMAC_CACHE=/tmp/c python tests/data/rotor_golden/record.py
+    git archive 2037f3b | tar -x -C /tmp/base
+    cp tests/data/rotor_golden/record.py /tmp/rec/
+    PYTHONPATH=/tmp/base FORMAC_CACHE=/tmp/c python /tmp/rec/record.py 2037f3b
+
+(the copy keeps this checkout's rotor_example off ``sys.path``; the argument
+names the recorded tree in the file).
 """
 
 from __future__ import annotations
@@ -67,11 +74,14 @@ def main() -> int:
         points[problem.name] = [{"method": p.method, "setting": p.setting, "error": p.error,
                                  "final_error": p.final_error, "rhs_calls": p.rhs_calls,
                                  "status": p.status} for p in pts]
-    commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
-                            cwd=Path(accuracy.__file__).parent).stdout.strip() or None
-    out = {"recorded_from": commit or "02c0d88 (an exported tree)",
-           "paper": run_summary(paper) | {"theta_every_10s": [
-               float(paper.theta[i]) for i in range(0, 1001, 100)]},
+    commit = sys.argv[1] if len(sys.argv) > 1 else subprocess.run(
+        ["git", "rev-parse", "HEAD"], capture_output=True, text=True,
+        cwd=Path(accuracy.__file__).parent).stdout.strip()
+    out = {"recorded_from": commit or "an exported tree",
+           "paper": run_summary(paper) | {
+               "theta_every_10s": [float(paper.theta[i]) for i in range(0, 1001, 100)],
+               "quat_every_10s": paper.quat[:, ::100].T.tolist(),
+               "x_every_10s": paper.x[:, ::100].T.tolist()},
            "scenes": scenes, "work_precision": points}
     path = Path(__file__).with_name("golden.json")
     path.write_text(json.dumps(out, indent=1) + "\n")
