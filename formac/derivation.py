@@ -41,7 +41,7 @@ from formac.lang.model import ModelSpec, label
 __all__ = ["CODEGEN_VERSION", "cache_dir", "derive_model", "model_code", "model_key",
            "write_model"]
 
-CODEGEN_VERSION = "1"  # change it when the files of a model folder change
+CODEGEN_VERSION = "2"  # change it when the files of a model folder change
 FILES = ("model.py", "outputs.txt", "deck.f", "program.formac", "summary.json", "model.json")
 
 

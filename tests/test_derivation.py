@@ -81,8 +81,8 @@ def test_model_py_computes_the_spring(cache):
     exec((folder / "model.py").read_text(), ns)
     # y = (Q, U, WORK), p = (M, K, C)
     x, y, rates, integrands = ns["rhs"](0.0, [0.5, 2.0, 0.0], [2.0, 8.0, 0.1])
-    assert x.tolist() == [[-2.0]] and y.tolist() == [8.0 * 0.5 + 0.1 * 2.0]
-    assert rates.tolist() == [2.0] and integrands.tolist() == [pytest.approx(-0.1 * 4.0)]
+    assert x.tolist() == [[-2.0]] and y == [8.0 * 0.5 + 0.1 * 2.0]
+    assert rates == [2.0] and integrands == [pytest.approx(-0.1 * 4.0)]
     ke, pe, h = ns["outputs"](0.0, [0.5, 2.0, 0.0], [2.0, 8.0, 0.1])
     assert (ke, pe) == (4.0, 1.0) and h == 5.0
 

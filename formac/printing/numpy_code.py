@@ -33,7 +33,8 @@ computed from the leaves (``computed``: definitions, intermediates) are
 assigned, each once, in every function that needs them, before what uses
 them.  Each function returns a tuple of :class:`Result` values, built by
 ``_pack``: for one state (the function's ``batch`` expression, such as
-``y[0]``, is a float) arrays of the result's shape and Python floats; for a
+``y[0]``, is a float) Python floats, lists of floats for vectors (their
+constant entries are written as floats) and arrays for matrices; for a
 batch, arrays of the result's shape followed by the batch shape (that of the
 ``batch`` expression), constant entries included.  The source does not
 import numpy as ``np``: it uses ``np`` from the namespace it runs in when
@@ -286,11 +287,14 @@ except NameError:
 
 def _pack(dims, values, like):
     """The value of shape dims from its entries: for one state (like is a
-    float) an array, or a float when dims is (); for a batch an array of
-    shape dims + the shape of like, every entry broadcast to it."""
+    float) a float when dims is (), the list of floats itself when dims has
+    one entry, else an array; for a batch an array of shape dims + the shape
+    of like, every entry broadcast to it."""
     if isinstance(like, float):
         if not dims:
             return float(values[0])
+        if len(dims) == 1:
+            return values
         return _numpy.array(values, dtype=float).reshape(dims)
     batch = _numpy.shape(like)
     a = _numpy.empty((len(values),) + batch)
@@ -437,7 +441,12 @@ def _returned(res: Result, direct: dict, d: Dialect, batch: str) -> list[str]:
     entries = []
     for idx in _indices(res.dims):
         t = direct.get(idx)
-        entries.append("0.0" if t is None or (t.head is NUM and t.args[0] == 0) else text(t))
+        if t is None or (t.head is NUM and t.args[0] == 0):
+            entries.append("0.0")
+        elif t.head is NUM and isinstance(t.args[0], int):
+            entries.append(repr(float(t.args[0])))  # (a float, as every other entry is)
+        else:
+            entries.append(text(t))
     shape = "(" + ", ".join(map(str, res.dims)) + ("," if len(res.dims) == 1 else "") + ")"
     return [f"_pack({shape}, [", *_commas(entries), f"], {batch})"]
 

@@ -36,8 +36,8 @@ def test_leaves_are_bound_by_position_and_time_is_not_the_torque():
     mod = simple()
     assert "    T = t\n" in mod.source and "    T_1 = p[1]\n" in mod.source
     (z,) = run(mod, "f", 2.0, [3.0, 5.0], [7.0, 11.0])
-    # Z(1) = T*Q + T(1) = 2*3 + 11, Z(2) = M*U = 7*5
-    assert z.tolist() == [17.0, 35.0]
+    # Z(1) = T*Q + T(1) = 2*3 + 11, Z(2) = M*U = 7*5; a vector of one state is a list
+    assert z == [17.0, 35.0] and all(type(v) is float for v in z)
 
 
 def test_a_batch_has_the_batch_axes_constant_entries_too():
@@ -46,7 +46,7 @@ def test_a_batch_has_the_batch_axes_constant_entries_too():
     assert z.shape == (3, 3)
     assert z.tolist() == [[4.0, 10.0, 18.0], [7.0, 7.0, 7.0], [2.0, 2.0, 2.0]]
     (z,) = run(mod, "f", 0.0, [1.0, 4.0], [7.0, 0.0])
-    assert z.tolist() == [4.0, 7.0, 2.0]
+    assert z == [4.0, 7.0, 2.0] and type(z[2]) is float  # the constant 2 written as 2.0
 
 
 def test_computed_quantities_come_once_and_only_where_needed():
