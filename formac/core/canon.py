@@ -260,24 +260,67 @@ def content(s: Term) -> tuple:
 
 def _normalize_factors(coeff, d: dict):
     """The passes a product with sums or symbolic powers among its factors needs
-    (``d`` is changed in place); returns the new coefficient."""
-    # a sum that is a factor of a product is made primitive, its content going to
-    # the coefficient: (2*A+2*B)*C is 2*C*(A+B) however it was built, and
-    # (A+B)*(-A-B) is -(A+B)**2 (but a number times one sum is distributed below)
-    if len(d) > 1 or (len(d) == 1 and next(iter(d.values())) != 1):
-        for b, e in [(b, e) for b, e in d.items() if b.head is ADD and type(e) is int]:
-            k, prim = content(b)
-            if k != 1 and e != 0:
+    (``d`` is changed in place, until no pass changes it); returns the new
+    coefficient."""
+    while True:
+        changed = False
+        # a sum that is a factor of a product is made primitive, its content going to
+        # the coefficient: (2*A+2*B)*C is 2*C*(A+B) however it was built, and
+        # (A+B)*(-A-B) is -(A+B)**2 (but a number times one sum is distributed below)
+        if len(d) > 1 or (len(d) == 1 and next(iter(d.values())) != 1):
+            for b, e in [(b, e) for b, e in d.items() if b.head is ADD and type(e) is int]:
+                k, prim = content(b)
+                if k != 1 and e != 0:
+                    del d[b]
+                    coeff = coeff * numbers.power(k, e)
+                    d[prim] = d.get(prim, 0) + e
+                    changed = True
+        # (A**N)**2 is A**(2*N): a symbolic power never stands in a product raised to
+        # another integer, so x*x and x**2 give the same term
+        folded = [(b, e) for b, e in d.items() if b.head is POW and type(e) is int and e != 1
+                  and e != 0]
+        for b, e in folded:
+            del d[b]
+            coeff = mul_into(coeff, d, power(b.args[0], mul(b.args[1], num(e))))
+            changed = True
+        # like bases: X**A*X**(4*A) is X**(5*A) and X*X**A is X**(A+1); a number's
+        # own numeric powers stay apart (2**(1/2)*2**X is not 2**(X+1/2))
+        like: dict = {}
+        for b, e in d.items():
+            if b.head is POW and e == 1 and type(e) is int:
+                like.setdefault(b.args[0], []).append(b)
+        for base, pows in like.items():
+            own = d.get(base, 0) if base.head is not NUM else 0
+            if len(pows) == 1 and own == 0:
+                continue
+            for b in pows:
                 del d[b]
-                coeff = coeff * numbers.power(k, e)
-                d[prim] = d.get(prim, 0) + e
-    # (A**N)**2 is A**(2*N): a symbolic power never stands in a product raised to
-    # another integer, so x*x and x**2 give the same term
-    folded = [(b, e) for b, e in d.items() if b.head is POW and type(e) is int and e != 1
-              and e != 0]
-    for b, e in folded:
-        del d[b]
-        coeff = mul_into(coeff, d, power(b.args[0], mul(b.args[1], num(e))))
+            if own != 0:
+                del d[base]
+            total = add_seq([num(own), *(b.args[1] for b in pows)])
+            coeff = mul_into(coeff, d, power(base, total))
+            changed = True
+        if not changed:
+            return coeff
+
+
+def _radicals(coeff, d: dict, pairs: list):
+    """Put the radicals ``d`` (number -> non-integer Fraction exponent) in
+    canonical form (:func:`numbers.radical`): their prime (and -1) factors,
+    each with an exponent strictly between 0 and 1, go to ``pairs``, the rest
+    to the coefficient, which is returned."""
+    acc: dict = {}
+    for v, e in d.items():
+        c, parts = numbers.radical(v, e)
+        coeff = coeff * c
+        for p, f in parts:
+            acc[p] = acc.get(p, 0) + f
+    for p, e in acc.items():
+        whole = e.numerator // e.denominator
+        if whole:
+            coeff = coeff * numbers.power(p, whole)
+        if e != whole:
+            pairs.append((num(p), e - whole))
     return coeff
 
 
@@ -289,6 +332,7 @@ def _build_mul(coeff, d: dict) -> Term:
             coeff = _normalize_factors(coeff, d)
             break
     pairs = []
+    radicals = None
     for b, e in d.items():
         if e == 0:
             continue
@@ -296,16 +340,19 @@ def _build_mul(coeff, d: dict) -> Term:
         if te is not int:
             e = _int_exp(e)
         if b.head is NUM:
-            # a numeric base left symbolic by power(): 2**(1/2), (-3)**(1/3)
+            # a number to a power: exact, or a radical (2**(1/2), (-3)**(1/3))
             v = numbers.power(b.args[0], e)
             if v is not None:
                 coeff = coeff * v
                 continue
-            if type(e) is Fraction and abs(e) > 1:
-                whole = e.numerator // e.denominator
-                coeff = coeff * numbers.power(b.args[0], whole)
-                e = e - whole
+            if type(e) is Fraction and type(b.args[0]) is not float:
+                if radicals is None:
+                    radicals = {}
+                radicals[b.args[0]] = e  # (distinct numbers: the keys of d are)
+                continue
         pairs.append((b, e))
+    if radicals is not None:
+        coeff = _radicals(coeff, radicals, pairs)
     if type(coeff) is not int:
         coeff = _norm(coeff)
     if not pairs:
@@ -473,12 +520,16 @@ def is_negative(t: Term) -> bool:
 
 
 def fn(name: str, *args) -> Term:
-    """A function reference ``NAME(args)`` with the registry's simplifications."""
+    """A function reference ``NAME(args)`` with the registry's simplifications;
+    a function that is a power of its argument is that power (``SQRT(X)`` is
+    ``X**(1/2)``)."""
     sp = spec(name)
     args = tuple(as_term(a) for a in args)
     if len(args) != sp.nargs:
         raise FormacEvalError(f"{name} takes {sp.nargs} argument(s), got {len(args)}")
     a = args[0]
+    if sp.power is not None:
+        return power(a, num(sp.power))
     if a.head is NUM:
         v = a.args[0]
         if type(v) is float:
@@ -486,8 +537,9 @@ def fn(name: str, *args) -> Term:
                 return num(float(sp.fl(v)))
             except (OverflowError, ValueError) as e:
                 raise FormacEvalError(f"{name}({v!r}): {e}") from None
-        if v in sp.exact:
-            return num(sp.exact[v])
+        r = sp.exact(v)
+        if r is not None:
+            return num(r)
     if sp.parity is not None and is_negative(a):
         inner = make(FN, (name, neg(a)))
         return neg(inner) if sp.parity == "odd" else inner

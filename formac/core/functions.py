@@ -1,8 +1,10 @@
 """The registry of elementary functions the kernel knows.
 
 One entry per function: its arity, its parity (so ``SIN(-X)`` becomes
-``-SIN(X)``), its exact values at exact points (``SIN(0) = 0``), and its
-floating-point implementation (used to fold float arguments and by EVAL).
+``-SIN(X)``), its exact values at exact points (``SIN(0) = 0``, ``ABS(-3) =
+3``), and its floating-point implementation (used to fold float arguments and
+by EVAL); or, for ``SQRT``, the power of its argument it is (``SQRT(X)`` is
+the term ``X**(1/2)``, so it needs no other entry).
 Derivative rules live in :mod:`formac.ops.deriv`, printer names in the
 printers; each is one table row keyed by the same name.
 """
@@ -10,7 +12,8 @@ printers; each is one table row keyed by the same name.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from fractions import Fraction
 
 from formac.errors import FormacEvalError, UnknownFunctionError
 
@@ -20,21 +23,20 @@ class FunctionSpec:
     name: str
     nargs: int
     parity: str | None  # "odd", "even" or None
-    exact: dict = field(default_factory=dict)  # exact argument -> exact value
+    exact: object = None  # exact argument -> exact value, or None where it is irrational
     fl: object = None  # float implementation
-    domain: object = None  # predicate on float args; False -> domain error
+    power: Fraction | None = None  # the function is its argument to this power
+
+
+def _at(values: dict):
+    """The exact values of a function known at a few exact points."""
+    return values.get
 
 
 def _log(x: float) -> float:
     if x <= 0:
         raise FormacEvalError(f"LOG of a non-positive number ({x!r})")
     return math.log(x)
-
-
-def _sqrt(x: float) -> float:
-    if x < 0:
-        raise FormacEvalError(f"SQRT of a negative number ({x!r})")
-    return math.sqrt(x)
 
 
 def _asin(x: float) -> float:
@@ -49,22 +51,25 @@ def _acos(x: float) -> float:
     return math.acos(x)
 
 
+# The exact values are all there are at exact (rational) points: SIN, COS, TAN,
+# EXP, ATAN, ASIN and their hyperbolic kin are transcendental at every nonzero
+# rational (Lindemann-Weierstrass), LOG at every rational but 1, ACOS but at 1.
 FUNCTIONS: dict[str, FunctionSpec] = {
     spec.name: spec
     for spec in (
-        FunctionSpec("SIN", 1, "odd", {0: 0}, math.sin),
-        FunctionSpec("COS", 1, "even", {0: 1}, math.cos),
-        FunctionSpec("TAN", 1, "odd", {0: 0}, math.tan),
-        FunctionSpec("EXP", 1, None, {0: 1}, math.exp),
-        FunctionSpec("LOG", 1, None, {1: 0}, _log),
-        FunctionSpec("SQRT", 1, None, {0: 0, 1: 1}, _sqrt),
-        FunctionSpec("ATAN", 1, "odd", {0: 0}, math.atan),
-        FunctionSpec("ASIN", 1, "odd", {0: 0}, _asin),
-        FunctionSpec("ACOS", 1, None, {1: 0}, _acos),
-        FunctionSpec("SINH", 1, "odd", {0: 0}, math.sinh),
-        FunctionSpec("COSH", 1, "even", {0: 1}, math.cosh),
-        FunctionSpec("TANH", 1, "odd", {0: 0}, math.tanh),
-        FunctionSpec("ABS", 1, "even", {0: 0}, abs),
+        FunctionSpec("SIN", 1, "odd", _at({0: 0}), math.sin),
+        FunctionSpec("COS", 1, "even", _at({0: 1}), math.cos),
+        FunctionSpec("TAN", 1, "odd", _at({0: 0}), math.tan),
+        FunctionSpec("EXP", 1, None, _at({0: 1}), math.exp),
+        FunctionSpec("LOG", 1, None, _at({1: 0}), _log),
+        FunctionSpec("SQRT", 1, None, power=Fraction(1, 2)),  # X**(1/2): never a function
+        FunctionSpec("ATAN", 1, "odd", _at({0: 0}), math.atan),
+        FunctionSpec("ASIN", 1, "odd", _at({0: 0}), _asin),
+        FunctionSpec("ACOS", 1, None, _at({1: 0}), _acos),
+        FunctionSpec("SINH", 1, "odd", _at({0: 0}), math.sinh),
+        FunctionSpec("COSH", 1, "even", _at({0: 1}), math.cosh),
+        FunctionSpec("TANH", 1, "odd", _at({0: 0}), math.tanh),
+        FunctionSpec("ABS", 1, "even", abs, abs),
     )
 }
 

@@ -55,7 +55,6 @@ DERIVATIVES = {
     "TAN": lambda a: canon.add(ONE, power(fn("TAN", a), num(2))),
     "EXP": lambda a: fn("EXP", a),
     "LOG": lambda a: power(a, num(-1)),
-    "SQRT": lambda a: mul_seq([num(HALF), power(fn("SQRT", a), num(-1))]),
     "ATAN": lambda a: power(canon.add(ONE, power(a, num(2))), num(-1)),
     "ASIN": lambda a: power(canon.sub(ONE, power(a, num(2))), num(-HALF)),
     "ACOS": lambda a: canon.neg(power(canon.sub(ONE, power(a, num(2))), num(-HALF))),

@@ -12,12 +12,15 @@ back into a canonical :class:`~formac.core.term.Term`, once, at the end.
 from __future__ import annotations
 
 from bisect import bisect_left
+from fractions import Fraction
 from itertools import pairwise
 
-from formac.core import canon
+from formac.core import canon, numbers
+from formac.core.canon import content
 from formac.core.graph import postorder
 from formac.core.numbers import normalize as _norm
 from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, make, term_cache
+from formac.errors import FormacZeroDivisionError
 
 __all__ = ["PolyContext", "poly_add_into", "poly_mul", "poly_pow"]
 
@@ -257,13 +260,14 @@ _expanded = term_cache(REMEMBER_MAX)
 
 
 def _used_kernels(entry: list) -> tuple:
-    """(sorted ids, their kernels) that a remembered polynomial uses (found
-    when first asked for, and kept in the entry)."""
+    """(sorted ids, their kernels, whether an exponent is not an int) of a
+    remembered polynomial (found when first asked for, and kept in the entry)."""
     used = entry[2]
     if used is None:
         ks = entry[1]
         ids = sorted({i for m in entry[0] for i, _ in m})
-        used = entry[2] = (ids, [ks[i] for i in ids])
+        fractional = any(type(e) is not int for m in entry[0] for _, e in m)
+        used = entry[2] = (ids, [ks[i] for i in ids], fractional)
     return used
 
 
@@ -275,6 +279,11 @@ class PolyContext:
         self.index: dict[Term, int] = {}
         self.has_num_kernel = False
         self.in_order = True  # ids so far were given in fid order
+        # the ids of the kernels whose powers interact (numbers, sums, symbolic
+        # powers), and whether a non-integer exponent has been seen: then
+        # products are settled (see _settle)
+        self.special: set[int] = set()
+        self.fractional = False
 
     def kid(self, k: Term) -> int:
         i = self.index.get(k)
@@ -284,23 +293,39 @@ class PolyContext:
                 self.in_order = False
             self.kernels.append(k)
             self.index[k] = i
-            if k.head is NUM:
-                self.has_num_kernel = True
+            h = k.head
+            if h is NUM or h is ADD or h is POW:
+                self.special.add(i)
+                if h is NUM:
+                    self.has_num_kernel = True
         return i
 
     def kernel_poly(self, k: Term) -> dict:
         return {((self.kid(k), 1),): 1}
 
     def term_poly(self, t: Term) -> dict:
-        """Polynomial of a term that is already a monomial (no sums inside)."""
+        """The expanded polynomial of a term whose sums are expanded already
+        (a canonical result of expanded parts: sums that are factors to
+        positive integer powers are multiplied out here)."""
         h = t.head
         if h is NUM:
             return {(): t.args[0]} if t.args[0] != 0 else {}
         if h is MUL:
-            ok = all(b.head is not ADD or type(e) is not int or e < 0 for b, e in t.args[1])
-            if ok:
-                m = tuple(sorted((self.kid(b), e) for b, e in t.args[1]))
-                return {m: t.args[0]}
+            mono = []
+            sums = []
+            for b, e in t.args[1]:
+                if type(e) is not int:
+                    self.fractional = True
+                elif b.head is ADD and e > 0:
+                    sums.append(poly_pow(self.term_poly(b), e))
+                    continue
+                mono.append((self.kid(b), e))
+            acc = {tuple(sorted(mono)): t.args[0]}
+            if not sums:
+                return acc
+            for factor in sums:
+                acc = poly_mul(acc, factor)
+            return self._settle(acc)
         if h is ADD:
             p: dict = {}
             if t.args[0] != 0:
@@ -309,6 +334,58 @@ class PolyContext:
                 poly_add_into(p, self.term_poly(x), c)
             return p
         return self.kernel_poly(t)
+
+    def _settle(self, p: dict) -> dict:
+        """``p`` with every monomial in canonical form, as a product of its
+        kernels would be: a sum (kept as a kernel under a fractional or
+        negative power) whose exponents add up to a positive integer is
+        multiplied out, a number's exponent is brought into (0, 1), like
+        symbolic powers are merged, an exponent ``Fraction(1, 1)`` is the int 1.
+        Only products can need this (exponents add up there), and only when
+        such kernels or non-integer exponents are about."""
+        if not self.special and not self.fractional:
+            return p
+        bad = [m for m in p if not self._settled(m)]
+        if not bad:
+            return p
+        out = dict(p)
+        for m in bad:
+            del out[m]
+        for m in bad:
+            poly_add_into(out, self.term_poly(self._monomial_term(m, p[m])))
+        return out
+
+    def _settled(self, m: tuple) -> bool:
+        """Whether the monomial ``m`` is in canonical form (see _settle)."""
+        special = self.special
+        for k, e in m:
+            te = type(e)
+            if te is not int and (e == int(e) if te is Fraction or te is float else True):
+                return False  # Fraction(1, 1), 1.0
+            if k in special:
+                kern = self.kernels[k]
+                h = kern.head
+                if h is NUM:
+                    if te is not Fraction or not 0 < e < 1:
+                        return False
+                elif h is ADD:
+                    if te is int and (e > 0 or content(kern)[0] != 1):
+                        return False
+                elif te is int:  # POW: only itself, once, and not with its base
+                    if e != 1:
+                        return False
+                    base = kern.args[0]
+                    for j, _ in m:
+                        other = self.kernels[j]
+                        if other is base or (j != k and other.head is POW
+                                             and other.args[0] is base):
+                            return False
+        return True
+
+    def _monomial_term(self, m: tuple, c) -> Term:
+        """The canonical term ``c * prod(kernel**e)`` of a monomial."""
+        ks = self.kernels
+        return canon.mul_seq([canon.num(c)] + [canon.power(ks[i], canon.num(e)) for i, e in m])
 
     # ---- Term -> polynomial, expanding everything ------------------------------
 
@@ -351,7 +428,9 @@ class PolyContext:
         """A remembered polynomial in this context's ids (the caller has
         numbered its kernels already)."""
         p = entry[0]
-        ids, kernels = _used_kernels(entry)
+        ids, kernels, fractional = _used_kernels(entry)
+        if fractional:
+            self.fractional = True
         index = self.index
         new = [index[k] for k in kernels]
         if new == ids:
@@ -393,13 +472,16 @@ class PolyContext:
             pb = memo[b]
             if len(pb) == 1:
                 (m, c), = pb.items()
-                if c != 1:
-                    cv = canon.power(canon.num(c), canon.num(e))
-                    if cv.head is not NUM:  # an irrational power of a number
-                        sums.append(self.term_poly(cv))
-                        c = 1
-                    else:
-                        coeff = coeff * cv.args[0]
+                if type(e) is not int:
+                    self.fractional = True
+                    if c != 1 or type(c) is not int or len(m) != 1 or m[0][1] != 1:
+                        # a non-integer power of anything but a kernel stays whole,
+                        # as power() keeps it: (X**2)**(1/2) is not X
+                        sums.append(self.term_poly(canon.power(self.to_term(pb),
+                                                               canon.num(e))))
+                        continue
+                elif c != 1:
+                    coeff = coeff * numbers.power(c, e)
                 for k, ke in m:
                     v = mono.get(k, 0) + ke * e
                     if v == 0:
@@ -407,21 +489,25 @@ class PolyContext:
                     else:
                         mono[k] = v if type(v) is int else _norm(v)
             elif not pb:
+                if e < 0:
+                    raise FormacZeroDivisionError("division by zero (a factor expands to 0)")
                 return {}
             elif type(e) is int and e >= 0:
                 sums.append(poly_pow(pb, e))
             else:
+                if type(e) is not int:
+                    self.fractional = True
                 kern = self.to_term(pb)  # an expanded sum, kept as a kernel base
                 k = self.kid(kern)
                 mono[k] = _norm(mono.get(k, 0) + e)
         if not mono and coeff == 1 and type(coeff) is int and len(sums) == 1:
-            return sums[0]  # a power of a sum alone (fresh: nobody else holds it)
+            return self._settle(sums[0])  # a power of a sum alone (fresh: nobody else holds it)
         acc: dict = {tuple(sorted(mono.items())): coeff if type(coeff) is int else _norm(coeff)}
         for factor in sums:
             acc = poly_mul(acc, factor)
             if not acc:
                 return acc
-        return acc
+        return self._settle(acc)
 
     # ---- polynomial -> Term -----------------------------------------------------
 
@@ -467,10 +553,8 @@ class PolyContext:
                 continue
             if len(m) == 1 and m[0][1] == 1:
                 t = ranked[m[0][0]]
-            else:
+            else:  # (settled monomials: canonical products)
                 t = make(MUL, (1, tuple([(ranked[r], e) for r, e in m])))
-            if t.head is ADD:  # ((A+B)**(1/2))**2: let the canonicaliser decide
-                return self._to_term_slow(p)
             pairs.append((t, c if type(c) is int else _norm(c)))
         if type(const) is not int:
             const = _norm(const)
