@@ -63,6 +63,7 @@ __all__ = [
     "neg",
     "num",
     "power",
+    "product_of",
     "sub",
     "sym",
 ]
@@ -114,16 +115,23 @@ def coeff_rest(t: Term) -> tuple:
     if cr is not None:
         return (1, t) if cr == 1 else cr  # 1: coefficient-free (no self-reference cycle)
     if t.head is MUL and (t.args[0] != 1 or type(t.args[0]) is float):
-        pairs = t.args[1]
-        if len(pairs) == 1 and pairs[0][1] == 1:
-            rest = pairs[0][0]
-        else:
-            rest = make(MUL, (1, pairs))
-        cr = (t.args[0], rest)
+        cr = (t.args[0], product_of(t.args[1]))
         set_coeff_rest(t, cr)
         return cr
     set_coeff_rest(t, 1)
     return (1, t)
+
+
+def product_of(pairs: tuple) -> Term:
+    """The product, coefficient 1, of some of a canonical product's factors
+    (``(base, exponent)`` pairs, in their order): canonical as it stands, since
+    leaving factors out breaks none of the rules.  No pair is 1, one base to
+    the power 1 is that base."""
+    if not pairs:
+        return ONE
+    if len(pairs) == 1 and pairs[0][1] == 1:
+        return pairs[0][0]
+    return make(MUL, (1, pairs))
 
 
 def _scaled(c, t: Term) -> Term:

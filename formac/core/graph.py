@@ -89,7 +89,9 @@ def rebuild_mapped(t: Term, get) -> Term:
 
     A sum or product whose changed children are still kernels (or, in a sum,
     coefficient-free products; in a product, primitive sums) and still
-    distinct is the same node re-sorted, and is built directly.  In a sum, a
+    distinct, in a product without symbolic powers, is the same node
+    re-sorted, and is built directly: what the canonicalising constructors
+    would build.  In a sum, a
     summand that became a number joins the constant and one that became
     ``c*x`` adds ``c`` to its coefficient; a product with a factor that
     became 0 is 0.  Anything else (and anything with a float coefficient) is
@@ -136,6 +138,10 @@ def rebuild_mapped(t: Term, get) -> Term:
         fresh.append((y, p[1]))
     if kept is None:
         return t
+    if h is MUL and any(p[0].head is POW for p in kept):
+        # a new factor may be the base of a symbolic power (X**A*Y with Y -> X is
+        # X**(1+A)): the canonicaliser merges them
+        return _recollected(t, [get(c, c) for c, _ in pairs])
     # the changed pairs go in their places (the others are in order already);
     # one that meets an equal key meets the same term: two children became one
     key = canon._fid if h is MUL else canon._okey

@@ -53,6 +53,7 @@ from __future__ import annotations
 import functools
 import gc
 import math
+import os
 import struct
 import sys
 from fractions import Fraction
@@ -208,8 +209,44 @@ def _finite(v) -> bool:
     return type(v) is not float or math.isfinite(v)
 
 
+def _exact(v):
+    """A coefficient or exponent as a term stores it: a Fraction with
+    denominator 1 is an int, a bool an int (floats and other Fractions as
+    they are)."""
+    t = type(v)
+    if t is int or t is float:
+        return v
+    if t is Fraction:
+        return v.numerator if v.denominator == 1 else v
+    if t is bool:
+        return int(v)
+    raise TypeError(f"a term holds int, Fraction or float numbers, not {v!r}")
+
+
+def _normal(args: tuple) -> bool:
+    """Whether every number of a product's or sum's ``args`` is stored as
+    :func:`_exact` would store it (so that equal keys mean equal structures:
+    ``Fraction(1, 1) == 1`` and they hash alike)."""
+    c = args[0]
+    if type(c) is not int and (type(c) is not Fraction or c.denominator == 1) and (
+            type(c) is not float):
+        return False
+    for _, c in args[1]:
+        if type(c) is not int and (type(c) is not Fraction or c.denominator == 1) and (
+                type(c) is not float):
+            return False
+    return True
+
+
 def make(head: str, args: tuple) -> Term:
-    """Intern ``Term(head, args)`` without any simplification (raw constructor)."""
+    """Intern ``Term(head, args)`` without any simplification (raw constructor).
+
+    The one thing it does is store numbers one way: a Fraction with
+    denominator 1 becomes an int and -0.0 becomes 0.0 (a new term only: a
+    key equal to an existing term's finds that term), so two different
+    structures never share an intern key.  A float coefficient gets a key of
+    its own as soon as a float number term exists (``_floats_seen``); floats
+    enter the kernel only through number terms, so one always does first."""
     # Terms hash and compare by identity (in C), so (head, args) is a cheap key.
     global _floats_seen
     key = (head, args)
@@ -223,17 +260,22 @@ def make(head: str, args: tuple) -> Term:
             if not all(map(_finite, (args[0], *(c for _, c in pairs)))):
                 raise FormacEvalError("a float coefficient is not finite (overflow?)")
     elif head is NUM:
-        key = (head, type(args[0]), args[0])
-        if type(args[0]) is float:
+        v = args[0]
+        key = (head, type(v), v)
+        if type(v) is float:
             _floats_seen = True
-            if not math.isfinite(args[0]):
-                raise FormacEvalError(f"{args[0]} is not a finite number (a float overflowed?)")
+            if not math.isfinite(v):
+                raise FormacEvalError(f"{v} is not a finite number (a float overflowed?)")
+            if v == 0:  # -0.0 == 0.0 and they hash alike: one zero, 0.0
+                args = (0.0,)
+        elif type(v) is not int and (type(v) is not Fraction or v.denominator == 1):
+            args = (_exact(v),)
+            key = (head, type(args[0]), args[0])
     t = _table.get(key)
     if t is not None:
         return t
     t = _new(_Slots)
     t.head = head
-    t.args = args
     t._okey = None
     t._cr = None
     t._ct = None
@@ -244,10 +286,15 @@ def make(head: str, args: tuple) -> Term:
         ds = []  # one loop, not two list comprehensions (a call each in 3.11)
         cs = []
         mask = 0
+        odd = type(args[0]) is not int  # a number that may need storing another way
         for x, c in pairs:
             ds.append(x.digest)
+            if type(c) is not int:
+                odd = True
             cs.append(c if c != -1 else _MINUS_ONE)
             mask |= x.mask
+        if odd and not _normal(args):
+            args = (_exact(args[0]), tuple([(x, _exact(c)) for x, c in pairs]))
         rank = 5 if head is MUL else 6
         c = args[0]
         d = hash((rank, tuple(ds), c if c != -1 else _MINUS_ONE, tuple(cs), floats))
@@ -277,6 +324,7 @@ def make(head: str, args: tuple) -> Term:
         d = hash((4, args[0].digest, args[1].digest))
         fid = (4, "", (), d)
         mask = args[0].mask | args[1].mask
+    t.args = args
     t.mask = mask
     t.digest = d
     t.fid = fid
@@ -324,6 +372,7 @@ def promote_survivors() -> None:
 # Caches of pure results keyed by terms (made by term_cache()): sweep() empties
 # them first, so what they hold is freed with everything else nothing holds.
 _caches: list[dict] = []
+_sweeps = 0  # how many sweeps have run
 
 
 class SizedCache(dict):
@@ -365,7 +414,8 @@ def sweep() -> int:
     how many were freed.  Runs by itself as the table grows; call it to free
     dropped terms at once (terms never form reference cycles, so no garbage
     collection is needed).  Empties the :func:`term_cache` dicts first."""
-    global _sweep_at
+    global _sweep_at, _sweeps
+    _sweeps += 1
     for cache in _caches:
         cache.clear()
     table = _table
@@ -413,3 +463,40 @@ def intern_table_size() -> int:
     while sweep():
         pass
     return len(_table)
+
+
+def _checking(raw_make, raw_mark_expanded):
+    """The raw constructor and :func:`mark_expanded` with the canonical-form
+    check (:mod:`formac.core.check`) on every new term and every expanded
+    mark: what ``FORMAC_CHECK_CANONICAL=1`` installs."""
+
+    def make(head: str, args: tuple) -> Term:
+        n = len(_table)
+        sweeps = _sweeps
+        t = raw_make(head, args)
+        if len(_table) != n or _sweeps != sweeps:  # a new term (or perhaps one)
+            from formac.core.check import check_canonical
+
+            try:
+                check_canonical(t)
+            except AssertionError:
+                for k, v in list(_table.items()):  # not handed out again
+                    if v is t:
+                        del _table[k]
+                raise
+        return t
+
+    def mark_expanded(t: Term) -> None:
+        from formac.core.check import check_expanded
+
+        raw_mark_expanded(check_expanded(t))
+
+    make.__doc__ = raw_make.__doc__
+    mark_expanded.__doc__ = raw_mark_expanded.__doc__
+    return make, mark_expanded
+
+
+# The debug switch, read once, here: before any other module imports make.
+CHECKING = os.environ.get("FORMAC_CHECK_CANONICAL", "") not in ("", "0")
+if CHECKING:
+    make, mark_expanded = _checking(make, mark_expanded)

@@ -16,8 +16,8 @@ Anything else (a number, a sum, a product of two kernels) raises
 
 from __future__ import annotations
 
-from formac.core.canon import ONE, build_add, coeff_rest
-from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, make, mark_expanded
+from formac.core.canon import ONE, build_add, coeff_rest, num, product_of
+from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, mark_expanded
 from formac.errors import NotAKernelError
 from formac.ops.poly import PolyContext
 
@@ -32,13 +32,21 @@ def kernel_and_power(k: Term, n=None, what: str = "COEFF") -> tuple[Term, object
         return k, (1 if n is None else n)
     if k.head is MUL and k.args[0] == 1 and len(k.args[1]) == 1:
         base, e = k.args[1][0]
-        if base.head in KERNEL_HEADS and n is None:
-            return base, e
+        if base.head in KERNEL_HEADS:
+            if n is None:
+                return base, e
+            raise NotAKernelError(
+                f"{what}: the second argument {k} is a power of the kernel {base}, and an "
+                f"exponent {n} is given as well: give the kernel and one exponent, "
+                f"{what}(E, {base}, {num(e * n)})")
     if k.head is NUM and k.args[0] == 1 and n is None:
         raise NotAKernelError(
             f"{what}: the second argument is the number 1, not a kernel (K**0 is 1 before "
             "COEFF sees it: write COEFF(E, K, 0) for the part free of K)")
-    kind = {NUM: "a number", ADD: "a sum", MUL: "a product"}.get(k.head, k.head)
+    if k.head is MUL:
+        kind = "a product" if len(k.args[1]) > 1 else "a multiple of a kernel power"
+    else:
+        kind = {NUM: "a number", ADD: "a sum"}.get(k.head, k.head)
     raise NotAKernelError(
         f"{what} needs a kernel or a kernel power as its second argument, got {kind}: {k} "
         "(a kernel is an atom, a subscripted name, a function reference or an implicit "
@@ -93,10 +101,7 @@ def _split(x: Term, kern: Term):
         pairs = x.args[1]
         for j, (b, be) in enumerate(pairs):
             if b is kern:
-                rest = pairs[:j] + pairs[j + 1 :]
-                if len(rest) == 1 and rest[0][1] == 1:
-                    return be, rest[0][0]
-                return be, make(MUL, (1, rest)) if rest else ONE
+                return be, product_of(pairs[:j] + pairs[j + 1 :])
     return 0, x
 
 

@@ -16,7 +16,6 @@ import pytest
 
 import formac
 from formac import NoRuleError, num, parse, sym
-from formac.core.term import FN, make
 from formac.errors import FormacEvalError
 from formac.printing import fortran
 from tests.printing.helpers import long_sum, rotor_assignments
@@ -195,10 +194,9 @@ def test_names(leaf, name):
     assert fortran.expression(parse(leaf)) == name
 
 
-def test_name_errors():
-    bad = make(FN, ("FOO", sym("A")))  # a function the printer has no rule for
-    with pytest.raises(NoRuleError, match="FOO"):
-        fortran.statement_cards("Z", bad)
+def test_name_errors(unknown_function):
+    with pytest.raises(NoRuleError, match="FOO"):  # a function the printer has no rule for
+        fortran.statement_cards("Z", unknown_function)
     with pytest.raises(NoRuleError, match="atoms"):
         fortran.expression(parse("Q.(T**2)"))
     with pytest.raises(NoRuleError, match="legal"):

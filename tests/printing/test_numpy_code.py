@@ -118,11 +118,9 @@ def test_source_is_plain_numpy():
     compile(src, "<test>", "exec")
 
 
-def test_unknown_function_is_an_error():
-    from formac.core.term import FN, make
-
+def test_unknown_function_is_an_error(unknown_function):
     with pytest.raises(NoRuleError, match="FOO"):
-        numpy_code.function_source([("Z", make(FN, ("FOO", sym("A"))))])
+        numpy_code.function_source([("Z", unknown_function)])
 
 
 def test_python_names():
