@@ -17,6 +17,16 @@ turns ``A`` into ``C``).  What "occurrence" means depends on the target:
   contains the target (a fixpoint), at most ``max_count`` passes.  SymPy's
   ``subs`` leaves ``CQ**3`` alone; REDUCE's ``LET`` and Maxima's ``letsimp``
   behave like this rule.
+
+  Rational exponents follow the same rule, with exponents of the same sign
+  only: with the target ``X**(1/2)`` and the value ``L``, ``X**(1/2)`` is
+  ``L``, ``X**(3/2)`` is ``L**3``, ``X**(7/4)`` is ``L**3*X**(1/4)``, a bare
+  ``X`` (``X**1``, in a sum or a function's argument) is ``L**2``, while
+  ``X**(1/3)``, ``X**(-1/2)`` and ``X**A`` hold no whole ``X**(1/2)`` and
+  stay.  A power is matched as a whole, before anything inside it: the ``X``
+  of ``X**(3/2)`` is not rewritten on its own first (that gave
+  ``(L**2)**(3/2)``, which is not ``L**3`` when ``L`` is negative, and the
+  value may be any expression: ``SIN(Q)``).
 * a **sum** (``A+B``): literal sub-sums.  In every sum whose terms include all
   of the target's terms with one common ratio ``r`` (``2*A+2*B+C`` contains
   ``A+B`` with ``r = 2``), those terms are replaced by ``r*B1``.  A sum that
@@ -42,7 +52,8 @@ MAX_COUNT = 100
 
 
 def _substitute(root: Term, f, bits: int, old: Term | None = None,
-                new: Term | None = None, memo: dict | None = None) -> Term:
+                new: Term | None = None, memo: dict | None = None,
+                keep: frozenset = frozenset()) -> Term:
     """Rebuild ``root`` bottom-up, where ``f(node, rebuilt)`` may return a
     replacement for a node (``rebuilt`` is the node with new children); with
     ``f`` None, the node ``old`` is replaced by ``new`` (a kernel target).
@@ -50,12 +61,20 @@ def _substitute(root: Term, f, bits: int, old: Term | None = None,
     neither entered nor offered to ``f``.  (Not ``graph.postorder``: the walk
     is fused with the rebuild and prunes on *all* of ``bits``, which REPLACE's
     many passes feel: about 2 % of Appendix A.)  ``memo`` may hold the
-    results of earlier calls with the same ``f``, ``old`` and ``new``."""
+    results of earlier calls with the same ``f``, ``old`` and ``new``.
+
+    A term in ``keep`` that is a factor of a product or the base of a power
+    is part of that power, not an occurrence of its own: it is neither entered
+    nor rewritten there (``X`` in ``X**(3/2)``, with the target ``X**(1/2)``:
+    the power as a whole is offered to ``f``)."""
     if root.mask & bits != bits:
         return root
     if memo is None:
         memo = {}
     get = memo.get
+    if keep:
+        def kept_get(c, d):
+            return c if c in keep else get(c, d)
     stack: list = [root]  # a node to enter, or (node,) once its children are pushed
     push = stack.append
     pop = stack.pop
@@ -63,7 +82,8 @@ def _substitute(root: Term, f, bits: int, old: Term | None = None,
         t = pop()
         if type(t) is tuple:
             t = t[0]
-            rebuilt = rebuild_mapped(t, get)
+            powered = keep and (t.head is MUL or t.head is POW)
+            rebuilt = rebuild_mapped(t, kept_get if powered else get)
         else:
             if t in memo:
                 continue
@@ -75,11 +95,13 @@ def _substitute(root: Term, f, bits: int, old: Term | None = None,
                 push((t,))
                 if h is ADD or h is MUL:
                     for c, _ in t.args[1]:
-                        if c.mask & bits == bits and c not in memo:
+                        if c.mask & bits == bits and c not in memo and (
+                                h is ADD or c not in keep):
                             push(c)
                 else:
-                    for c in children(t):
-                        if c.mask & bits == bits and c not in memo:
+                    for i, c in enumerate(children(t)):
+                        if c.mask & bits == bits and c not in memo and (
+                                i or h is not POW or c not in keep):
                             push(c)
                 continue
             rebuilt = t
@@ -113,11 +135,12 @@ def _times(have, want) -> int:
 
 def _replace_monomial(t: Term, old: Term, new: Term) -> Term:
     target = list(old.args[1])
+    bases = frozenset(b for b, _ in target)
 
     def f(node, rebuilt):
         if rebuilt.head is MUL:
             fac = dict(rebuilt.args[1])
-        elif rebuilt.head in (SYM, FN, IMPL, POW):
+        elif rebuilt.head in (SYM, FN, IMPL, POW) or rebuilt in bases:
             fac = {rebuilt: 1}
         else:
             return None
@@ -137,7 +160,7 @@ def _replace_monomial(t: Term, old: Term, new: Term) -> Term:
         r = _replace_power_in_sum(t, target[0], f)
         if r is not None:
             return r
-    return _substitute(t, f, old.mask)
+    return _substitute(t, f, old.mask, keep=bases)
 
 
 def _replace_power_in_sum(t: Term, target: tuple, f) -> Term | None:
