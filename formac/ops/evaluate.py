@@ -1,8 +1,10 @@
 """EVAL: the numeric value of a term, given values for its names.
 
-Exact when it can be: with ``int``/``Fraction`` values and no function
-references the result is an exact ``int`` or ``Fraction``.  Functions, floats
-and irrational powers give a ``float``.  The walk visits each distinct subterm
+Exact wherever the value is exact: with ``int``/``Fraction`` values the
+result is an exact ``int`` or ``Fraction`` unless a function has an
+irrational value there (``COS(X)`` at ``X = 0`` is 1, at ``X = 1`` a float) or
+a power is irrational (``X**(1/2)`` at 4 is 2, at 2 a float).  Floats in the
+term or the values give a ``float``.  The walk visits each distinct subterm
 once (the DAG), so deep and heavily shared terms are cheap.
 """
 
@@ -69,7 +71,11 @@ def evaluate(t: Term, values=None, exact: bool = True):
         elif h is POW:
             v = _pow(memo[a[0]], memo[a[1]])
         elif h is FN:
-            v = spec(a[0]).fl(float(memo[a[1]]))
+            sp = spec(a[0])
+            x = memo[a[1]]
+            v = sp.exact(x) if type(x) is not float else None  # COS(0) is 1, not 1.0
+            if v is None:
+                v = sp.fl(float(x))
         else:  # pragma: no cover
             raise AssertionError(h)
         if not exact and type(v) is not float:
