@@ -265,14 +265,14 @@ def check_tree(t: Term) -> Term:
 
 def check_expanded(t: Term) -> Term:
     """Check what EXPAND's form promises: no sum anywhere in ``t`` is a
-    factor to a positive integer power (``X*(X+Y)`` is not expanded, even
-    inside a function's argument); return ``t``."""
+    factor to a power of 1 or more (``X*(X+Y)`` and ``(X+Y)**(3/2)`` are not
+    expanded, even inside a function's argument); return ``t``."""
     from formac.core.graph import postorder
 
     for node in postorder(t):
         if node.head is MUL:
             for b, e in node.args[1]:
-                if b.head is ADD and type(e) is int and e > 0:
+                if b.head is ADD and e >= 1:
                     raise NotCanonicalError(
                         f"marked as expanded, but a sum is a factor to the power {e}: "
                         f"{node.head} {node.args!r}")

@@ -127,7 +127,7 @@ _MR_BASES = _SMALL_PRIMES[:13]
 #: 0.1 s): a composite without a prime factor below about 10**8 may be kept whole.
 RHO_STEPS = 1 << 14
 #: ... and is not tried on a cofactor of more bits than this (its steps would be slow).
-RHO_BITS = 128
+RHO_BITS = 256
 
 
 def _is_prime(n: int) -> bool:

@@ -5,7 +5,10 @@ Products of sums and non-negative integer powers of sums are multiplied out
 implicit-function arguments are expanded too: ``SIN(A*(B+C))`` becomes
 ``SIN(A*B+A*C)``.  Negative and fractional powers of sums are not expanded:
 the expanded sum becomes a kernel (``(A+B)**-1`` stays a factor), which is
-numerator-level expansion as in FORMAC.
+numerator-level expansion as in FORMAC; only the whole part of a fractional
+power of 1 or more is multiplied out (``(A+B)**(3/2)`` is
+``A*(A+B)**(1/2)+B*(A+B)**(1/2)``), and powers of one sum kernel that meet
+in a product add up (``(A+B)**(1/2)`` squared is ``A+B``).
 """
 
 from __future__ import annotations

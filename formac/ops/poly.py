@@ -316,9 +316,12 @@ class PolyContext:
             for b, e in t.args[1]:
                 if type(e) is not int:
                     self.fractional = True
-                elif b.head is ADD and e > 0:
-                    sums.append(poly_pow(self.term_poly(b), e))
-                    continue
+                if b.head is ADD and e >= 1:  # (A+B)**(5/2) = (A+B)**2 * (A+B)**(1/2)
+                    whole = int(e)
+                    sums.append(poly_pow(self.term_poly(b), whole))
+                    if e == whole:
+                        continue
+                    e -= whole
                 mono.append((self.kid(b), e))
             acc = {tuple(sorted(mono)): t.args[0]}
             if not sums:
@@ -338,8 +341,9 @@ class PolyContext:
     def _settle(self, p: dict) -> dict:
         """``p`` with every monomial in canonical form, as a product of its
         kernels would be: a sum (kept as a kernel under a fractional or
-        negative power) whose exponents add up to a positive integer is
-        multiplied out, a number's exponent is brought into (0, 1), like
+        negative power) whose exponents add up to 1 or more has the whole part
+        multiplied out (``s**(1/2)*s**(1/2)`` is ``s``, ``s**(5/2)`` is
+        ``s**2*s**(1/2)``), a number's exponent is brought into (0, 1), like
         symbolic powers are merged, an exponent ``Fraction(1, 1)`` is the int 1.
         Only products can need this (exponents add up there), and only when
         such kernels or non-integer exponents are about."""
@@ -369,7 +373,7 @@ class PolyContext:
                     if te is not Fraction or not 0 < e < 1:
                         return False
                 elif h is ADD:
-                    if te is int and (e > 0 or content(kern)[0] != 1):
+                    if e >= 1 or (te is int and content(kern)[0] != 1):
                         return False
                 elif te is int:  # POW: only itself, once, and not with its base
                     if e != 1:

@@ -129,3 +129,79 @@ def test_numbers_minus_one_and_minus_two_give_different_digests(texts):
     assert a.digest != b.digest
     assert mul_seq([a, b]) is mul_seq([b, a])
     assert mul_seq([a, b, c]) is mul_seq([c, b, a])
+
+
+# ---- numeric powers: one canonical form ----------------------------------------------
+
+@pytest.mark.parametrize(("text", "expected"), [
+    # an integer under a rational exponent: its prime factors, each to an exponent
+    # in (0, 1), the rest in the coefficient.  8 = 2**3: 8**(1/2) = 2**(3/2) = 2*2**(1/2)
+    ("8**(1/2)", "2*2**(1/2)"),
+    ("(2**(1/2))**3", "2*2**(1/2)"),  # (2**(1/2))**3 = 2**(3/2), the same term
+    ("4**(1/4)", "2**(1/2)"),  # 4**(1/4) = (2**2)**(1/4) = 2**(1/2)
+    ("27**(1/2)/3**(1/2)", "3"),  # 27**(1/2) = 3*3**(1/2); over 3**(1/2): 3
+    # 24 = 4*6: 24**(1/2) = 2*6**(1/2), plus 6**(1/2) is 3*6**(1/2)
+    ("6**(1/2)+24**(1/2)", "3*6**(1/2)"),
+    ("6**(1/2)", "2**(1/2)*3**(1/2)"),  # the primes are the bases: 6 is 2*3
+    ("12**(1/2)*3**(1/2)", "6"),  # 2*3**(1/2) * 3**(1/2) = 2*3
+    ("2**(-1/2)", "2**(1/2)/2"),  # exponents in (0, 1): denominators are rationalised
+    ("2**(-3/2)*2", "2**(1/2)/2"),
+    ("(2/3)**(1/2)", "6**(1/2)/3"),  # 2**(1/2)*3**(-1/2) = 2**(1/2)*3**(1/2)/3
+    ("72**(5/6)", "12*2**(1/2)*3**(2/3)"),  # 2**(15/6)*3**(10/6) = 4*2**(1/2)*3*3**(2/3)
+    ("(-4)**(1/2)", "2*(-1)**(1/2)"),  # principal values: (-4)**(1/2) = 2*(-1)**(1/2)
+    ("(-1)**(1/2)*(-1)**(1/2)", "-1"),  # = (-1)**1
+    ("(-1)**(3/2)", "-(-1)**(1/2)"),
+    ("(10**400)**(1/2)", "10**200"),  # (no float holds 10**400: exact integer roots)
+    # SQRT is the power 1/2, so it folds as powers do and derives as they do
+    ("SQRT(64)", "8"),
+    ("SQRT(2)*SQRT(2)", "2"),
+    ("SQRT(8)", "2*2**(1/2)"),
+    ("SQRT(X)", "X**(1/2)"),
+    ("SQRT(X)**2", "X"),
+    # functions of exact arguments fold where the value is exact
+    ("ABS(-3)", "3"),
+    ("ABS(-2/3)", "2/3"),
+    ("ACOS(1)", "0"),
+    # like bases with symbolic exponents: the exponents are added
+    ("X**A*X**(4*A)", "X**(5*A)"),
+    ("2**X*2**(2*X)", "2**(3*X)"),
+    ("X*X**A", "X**(1+A)"),
+    ("X**A/X", "X**(A-1)"),
+    ("X**A*X**(-A)", "1"),
+    ("X**(1/2)*X**A", "X**(A+1/2)"),
+    ("(A+B)**N*(A+B)**M", "(A+B)**(M+N)"),
+    ("(A*B)**N*(A*B)**(1-N)", "A*B"),  # the exponents add up to 1: (A*B)**1
+])
+def test_numeric_power_rule(text, expected):
+    assert parse(text) is parse(expected)
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    # deliberately not done (see docs/canonical_forms.md): each pair is equal in
+    # value, but two different terms
+    ("4**X", "2**(2*X)"),  # a number under a symbolic exponent is not factorised
+    ("2*2**X", "2**(X+1)"),  # the coefficient never joins a power
+    ("2**(1/2)*2**X", "2**(X+1/2)"),  # nor do a number's own numeric powers
+    ("(X**2)**(1/2)", "X"),  # |X|, not X: a power of a product stays whole
+    ("(A*B)**(1/2)", "A**(1/2)*B**(1/2)"),  # not so for A, B < 0
+    ("(4*X)**(1/2)", "2*X**(1/2)"),  # (true, but a power of a product stays whole)
+    ("(X**A)**B", "X**(A*B)"),
+    ("(-8)**(1/3)", "-2"),  # the principal value is 2*(-1)**(1/3), not the real root
+])
+def test_what_is_not_merged(text, expected):
+    assert parse(text) is not parse(expected)
+
+
+def test_radicals_are_the_numbers_they_stand_for():
+    # independent check of the forms above: floats of the printed pieces
+    import cmath
+
+    from formac import evaluate
+
+    for text, value in [("8**(1/2)", 8**0.5), ("72**(5/6)", 72 ** (5 / 6)),
+                        ("6**(1/2)+24**(1/2)", 6**0.5 + 24**0.5), ("(2/3)**(1/2)", (2 / 3)**0.5)]:
+        assert evaluate(parse(text)) == pytest.approx(value, rel=1e-14)
+    t = parse("(-4)**(1/2)")  # 2*(-1)**(1/2): the principal square root of -4 is 2i
+    c, ((b, e),) = t.args
+    assert c * cmath.exp(1j * cmath.pi * e) == pytest.approx(cmath.sqrt(-4))
+    assert b is num(-1)

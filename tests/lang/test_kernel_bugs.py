@@ -51,3 +51,48 @@ def test_product_of_equal_powers_is_canonical():
     assert x * x is x**2
     z = formac.parse("(A*B)**(1/2)")
     assert formac.parse(formac.linear(z * z)) is z * z
+
+
+SESSION = """\
+LET(E = EXPAND(X*(X+Y)**(1/2)*(1+(X+Y)**(1/2))));
+LET(C = COEFF(X*(X+Y), X, 2));
+LET(H = HIGHPOW(X*(X+Y), X));
+LET(F = EXPAND(X*(X+Y)));
+LET(R = REPLACE(X**(3/2), X**(1/2), L));
+LET(S = SQRT(64) + SQRT(2)*SQRT(2) + 8**(1/2));
+LET(V = EVAL(COS(0) + SQRT(4)));
+PRINT_OUT(E); PRINT_OUT(C); PRINT_OUT(H); PRINT_OUT(F); PRINT_OUT(R); PRINT_OUT(S);
+PRINT_OUT(V);
+"""
+
+
+def _run_fresh(tmp_path, text: str) -> dict:
+    """Run a script in a fresh process (its own intern table) and read back the
+    ``NAME = value`` lines it prints."""
+    script = tmp_path / "session.formac"
+    script.write_text(text)
+    out = subprocess.run([sys.executable, "-m", "formac", "run", str(script), "--print",
+                          "linear"], capture_output=True, text=True, check=True).stdout
+    return dict(line.split(" = ", 1) for line in out.splitlines())
+
+
+def test_one_session_expand_then_coeff(tmp_path):
+    # One process: EXPAND first builds X*(X+Y) (from (X+Y)**(1/2) squared), then
+    # the same product is asked about.  It used to be the broken term EXPAND made
+    # (X*(X+Y)**(1/1), marked as expanded): COEFF gave 0, HIGHPOW 1, EXPAND itself.
+    got = _run_fresh(tmp_path, SESSION)
+    by_hand = {
+        # X*s*(1+s) = X*s + X*s**2 with s**2 = X+Y: three terms
+        "E": "X**2+X*Y+X*(X+Y)**(1/2)",
+        "C": "1",  # X*(X+Y) = X**2 + X*Y
+        "H": "2",
+        "F": "X**2+X*Y",
+        "R": "L**3",  # X**(3/2) holds X**(1/2) three times
+        "S": "10+2*2**(1/2)",  # 8 + 2 + 2*2**(1/2)
+        "V": "3",  # COS(0) + SQRT(4) = 1 + 2, exactly
+    }
+    assert set(got) == set(by_hand)
+    for name, text in by_hand.items():
+        assert formac.parse(got[name]) is formac.parse(text), name
+    # and COEFF alone in a fresh process says the same
+    assert _run_fresh(tmp_path, "LET(C = COEFF(X*(X+Y), X, 2)); PRINT_OUT(C);") == {"C": "1"}

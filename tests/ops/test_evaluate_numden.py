@@ -39,3 +39,20 @@ def test_num_den():
     assert numerator(e) is parse("3*B + 2*A")
     assert denominator(parse("A+B")) is parse("1")
     assert denominator(parse("1/(A+B)**2 + C")) is parse("(A+B)**2")
+
+
+def test_exact_wherever_the_value_is_exact():
+    # a function at an exact point with an exact value gives that value, exactly
+    assert evaluate(parse("COS(0)")) == 1 and type(evaluate(parse("COS(0)"))) is int
+    assert evaluate(parse("COS(X)+SIN(X)+EXP(X)"), {"X": 0}) == 2
+    assert type(evaluate(parse("COS(X)"), {"X": 0})) is int
+    assert evaluate(parse("ABS(X)"), {"X": Fraction(-2, 3)}) == Fraction(2, 3)
+    assert evaluate(parse("LOG(X)+ACOS(X)"), {"X": 1}) == 0
+    # SQRT is the power 1/2: exact at perfect squares, a float elsewhere
+    assert evaluate(parse("SQRT(4)")) == 2 and type(evaluate(parse("SQRT(4)"))) is int
+    assert evaluate(parse("SQRT(X)"), {"X": Fraction(9, 4)}) == Fraction(3, 2)
+    assert evaluate(parse("SQRT(X)"), {"X": 2}) == pytest.approx(math.sqrt(2))
+    # where the value is irrational: a float; exact=False: floats throughout
+    assert type(evaluate(parse("COS(X)"), {"X": 1})) is float
+    assert evaluate(parse("COS(X)"), {"X": 0}, exact=False) == 1.0
+    assert type(evaluate(parse("COS(X)"), {"X": 0}, exact=False)) is float

@@ -1,6 +1,7 @@
 """The paper's own FORMAC examples ("Elements of the FORMAC Language"), worked
 by hand, and the Appendix A operations on small inputs."""
 
+import re
 from fractions import Fraction
 
 import pytest
@@ -62,9 +63,22 @@ def test_coeff_expands_first_never_silent_zero():
 
 def test_coeff_of_a_non_kernel_is_an_error():
     x2 = expand(parse("C*(A+B)**3"))
-    for bad in ("A+B", "2", "A*B", "2*A"):
-        with pytest.raises(NotAKernelError):
+    for bad, kind in [("A+B", "a sum"), ("2", "a number"), ("A*B", "a product"),
+                      ("2*A", "a multiple of a kernel power")]:
+        with pytest.raises(NotAKernelError, match=f"got {kind}: {re.escape(bad)} "):
             coeff(x2, parse(bad))
+
+
+def test_coeff_of_a_kernel_power_and_an_exponent_says_so():
+    # COEFF(E, A**2, 0): A**2 is a kernel power, not "a product"; the message
+    # names the kernel and the one exponent meant, (A**2)**0 = A**0
+    x2 = expand(parse("C*(A+B)**3"))
+    with pytest.raises(NotAKernelError, match=re.escape(
+            "the second argument A**2 is a power of the kernel A, and an exponent 0 is given "
+            "as well: give the kernel and one exponent, COEFF(E, A, 0)")):
+        coeff(x2, parse("A**2"), 0)
+    with pytest.raises(NotAKernelError, match=re.escape("COEFF(E, A, 3)")):
+        coeff(x2, parse("A**(1/2)"), 6)
 
 
 def test_x5_deriv_of_implicit_function():

@@ -127,3 +127,84 @@ def test_a_sweep_during_an_expansion_that_reuses_remembered_polynomials(text):
         term_module._sweep_at = term_module.SWEEP_MIN
     sweep()
     assert got is expand(e)
+
+
+# ---- EXPAND where kernel powers interact: fractional, symbolic and numeric ----------
+
+def _same_value(a, b, point: dict) -> None:
+    # float values at a point where every base under a fractional power is positive
+    from formac import evaluate
+
+    assert evaluate(a, point, exact=False) == pytest.approx(
+        evaluate(b, point, exact=False), rel=1e-12)
+
+
+POINT = {"X": Fraction(3, 7), "Y": Fraction(5, 3), "Z": Fraction(2, 9), "A": Fraction(1, 3),
+         "B": Fraction(4, 5), "C": Fraction(7, 2), "D": Fraction(1, 6)}
+
+
+@pytest.mark.parametrize(("text", "want"), [
+    # (X+Y)**(1/2)*(1+(X+Y)**(1/2)) = (X+Y)**(1/2) + (X+Y): the second term is a
+    # sum again, multiplied out by X
+    ("X*(X+Y)**(1/2)*(1+(X+Y)**(1/2))", "X**2+X*Y+X*(X+Y)**(1/2)"),
+    # (1+s)**2 = 1 + 2s + s**2 with s**2 = A+B
+    ("(1+(A+B)**(1/2))**2", "1+A+B+2*(A+B)**(1/2)"),
+    # (s+1)**3 * s with s**3 = X+Y: s**4 + 3s**3 + 3s**2 + s, s**4 = (X+Y)*s
+    ("((X+Y)**(1/3)+1)**3*(X+Y)**(1/3)",
+     "X*(X+Y)**(1/3)+Y*(X+Y)**(1/3)+3*X+3*Y+3*(X+Y)**(2/3)+(X+Y)**(1/3)"),
+    # (s+Z)*(s-Z) with s = 2**(1/2): s**2 - Z**2 = 2 - Z**2
+    ("(2**(1/2)+Z)*(2**(1/2)-Z)", "2-Z**2"),
+    # (1+s)**3 = 1 + 3s + 3s**2 + s**3 = 1 + 3s + 6 + 2s
+    ("(1+2**(1/2))**3", "7+5*2**(1/2)"),
+    # (p+1)**2 with p = X**A: p**2 is X**(2*A), not (X**A)**2
+    ("(X**A+1)**2", "X**(2*A)+2*X**A+1"),
+    # (X**A+X)**2 = X**(2*A) + 2*X*X**A + X**2, and X*X**A is X**(A+1)
+    ("(X**A+X)**2", "X**(2*A)+2*X**(A+1)+X**2"),
+    # a non-integer power of what expands to one monomial stays whole, as power()
+    # keeps it: the square root of X**2 is |X|, not X
+    ("(X**2*(Y+1)-X**2*Y)**(1/2)", "(X**2)**(1/2)"),
+    ("(X*(Y+1)-X*Y)**(1/2)", "X**(1/2)"),  # (a kernel: X**(1/2) itself)
+    # the sum kept as a kernel under a negative power is primitive: 2*A+2*D is 2*(A+D)
+    ("(2*A+(B+C)**2-B**2-2*B*C-C**2+2*D)**(-1)", "(A+D)**(-1)/2"),
+    # the whole part of a power of a sum is multiplied out: (A+B)*(A+B)**(1/2)
+    ("(A+B)**(1/2)*(A+B)", "A*(A+B)**(1/2)+B*(A+B)**(1/2)"),
+    ("(A+B)**(3/2)*(A+B)**(1/2)", "A**2+2*A*B+B**2"),
+    ("(A+B)**(-3/2)", "(A+B)**(-3/2)"),  # (not a negative one: numerator-level expansion)
+])
+def test_expand_settles_interacting_powers(text, want):
+    from formac.core import check_tree
+    from formac.core.check import check_expanded
+
+    e = parse(text)
+    r = expand(e)
+    assert r is parse(want)
+    check_expanded(check_tree(r))
+    assert expand(r) is r
+    _same_value(r, e, POINT)
+
+
+def test_a_factor_that_expands_to_zero_under_a_negative_power_is_a_division_by_zero():
+    from formac import FormacZeroDivisionError
+
+    with pytest.raises(FormacZeroDivisionError):
+        expand(parse("(A*(B+1)-A*B-A)**(-1)"))
+
+
+def test_expand_does_not_poison_the_product_it_builds():
+    # EXPAND(X*(X+Y)**(1/2)*(1+(X+Y)**(1/2))) used to build X*(X+Y)**(1/1), a
+    # product of a sum marked as expanded, whose intern key (Fraction(1, 1) == 1)
+    # was that of X*(X+Y): every later X*(X+Y) of the session was that term.
+    # The names are this test's own, so EXPAND is the first to build the product.
+    from formac import coeff, highpow, sym
+
+    x, y = sym("POISON_X"), sym("POISON_Y")
+    r = expand(x * (x + y)**Fraction(1, 2) * (1 + (x + y)**Fraction(1, 2)))
+    # three terms, by hand: X*(X+Y)**(1/2) + X*(X+Y) = X*(X+Y)**(1/2) + X**2 + X*Y
+    assert r is x**2 + x * y + x * (x + y)**Fraction(1, 2)
+    assert len(r.args[1]) == 3
+    p = x * (x + y)  # built after the EXPAND: the canonical, unexpanded product
+    assert not p._xp
+    assert coeff(p, x, 2) is num(1)  # was 0, a silent wrong zero
+    assert coeff(p, x, 1) is y
+    assert highpow(p, x) == 2  # was 1
+    assert expand(p) is x**2 + x * y  # was X*(X+Y)**(1/1)

@@ -63,3 +63,37 @@ def test_replace_args_takes_the_expression_and_pairs_in_one_list():
 ])
 def test_children_that_become_equal_are_collected(e, old, new, want):
     assert replace(parse(e), parse(old), parse(new)) is parse(want)
+
+
+@pytest.mark.parametrize("e, old, new, want", [
+    # a power target is matched as a whole, before anything inside it is
+    # rewritten: X**(1/2) holds X**(1/2) once (was (L**2)**(1/2))
+    ("X**(1/2)", "X**(1/2)", "L", "L"),
+    # the divisibility rule with rational exponents: 3/2 holds 1/2 three times
+    # (was (L**2)**(3/2), which is not L**3 for L < 0)
+    ("X**(3/2)", "X**(1/2)", "L", "L**3"),
+    ("X**(1/3)", "X**(1/3)", "L", "L"),
+    ("X**(3/2)", "X**(1/2)", "SIN(Q)", "SIN(Q)**3"),  # the value may be any expression
+    # 7/4 holds 1/2 three times, 1/4 is left; a bare X is X**1, twice 1/2
+    ("X**(7/4)", "X**(1/2)", "L", "L**3*X**(1/4)"),
+    ("X+SIN(X)", "X**(1/2)", "L", "L**2+SIN(L**2)"),
+    # exponents of the other sign, smaller ones and symbolic ones hold no X**(1/2)
+    ("X**(-3/2)+X**(1/3)+X**N", "X**(1/2)", "L", "X**(-3/2)+X**(1/3)+X**N"),
+    ("X**(-3/2)", "X**(-1/2)", "L", "L**3"),
+    # a product target: X**(1/2)*Y**(1/2) is once in X**(1/2)*Y**(3/2)
+    ("X**(1/2)*Y**(3/2)", "X**(1/2)*Y**(1/2)", "L", "L*Y"),
+    # a sum under a fractional power, as a factor and bare (a function's argument)
+    ("Z*(X+Y)**(1/2)+SIN(X+Y)", "(X+Y)**(1/2)", "L", "Z*L+SIN(L**2)"),
+    # a rebuilt product meets a symbolic power of the new factor: X**A*X is X**(A+1)
+    ("X**A*Y", "Y", "X", "X**(A+1)"),
+])
+def test_power_targets(e, old, new, want):
+    assert replace(parse(e), parse(old), parse(new)) is parse(want)
+
+
+def test_a_fractional_power_target_is_right_for_a_negative_value():
+    # X**(3/2) with X**(1/2) -> L: L**3, also for L = -2 (where (L**2)**(3/2) is 8)
+    from formac import evaluate
+
+    r = replace(parse("X**(3/2)"), parse("X**(1/2)"), parse("L"))
+    assert evaluate(r, {"L": -2}) == -8
