@@ -11,9 +11,17 @@ canonical form.  What they do, and what they deliberately do not do:
   FORMAC printed it (Appendix B's ``Y(2) = -T(2)+...``); a sum times anything
   else is *not* (``MR*(A+B)`` stays, ``(A+B)**3`` stays): there is no automatic
   expansion, that is :func:`formac.ops.expand.expand`'s job;
-* exact values of functions at exact points (``SIN(0)`` -> 0, ``COS(0)`` -> 1),
-  parity (``SIN(-X)`` -> ``-SIN(X)``, ``COS(-X)`` -> ``COS(X)``), and float
-  arguments folded to floats.
+* exact values of functions at exact points (``SIN(0)`` -> 0, ``COS(0)`` -> 1,
+  ``ABS(-3)`` -> 3), parity (``SIN(-X)`` -> ``-SIN(X)``, ``COS(-X)`` ->
+  ``COS(X)``), and float arguments folded to floats; ``SQRT(X)`` is ``X**(1/2)``;
+* a rational under a rational exponent is exact where it can be (``4**(1/2)``
+  -> 2), else a radical over prime bases, each to an exponent in (0, 1)
+  (``8**(1/2)`` -> ``2*2**(1/2)``, ``6**(1/2)`` -> ``2**(1/2)*3**(1/2)``,
+  ``(-4)**(1/2)`` -> ``2*(-1)**(1/2)``: principal values);
+* powers of one base in a product add their exponents, symbolic ones too
+  (``X**A*X**(4*A)`` -> ``X**(5*A)``, ``X*X**A`` -> ``X**(1+A)``), but a
+  number's numeric powers stay apart from its symbolic ones (``2*2**X`` stays).
+  What is deliberately not merged is listed in ``docs/canonical_forms.md``.
 
 Valid and invalid forms (see :mod:`formac.core.term` for the data model)::
 
@@ -271,7 +279,6 @@ def _normalize_factors(coeff, d: dict):
     (``d`` is changed in place, until no pass changes it); returns the new
     coefficient."""
     while True:
-        changed = False
         # a sum that is a factor of a product is made primitive, its content going to
         # the coefficient: (2*A+2*B)*C is 2*C*(A+B) however it was built, and
         # (A+B)*(-A-B) is -(A+B)**2 (but a number times one sum is distributed below)
@@ -282,33 +289,34 @@ def _normalize_factors(coeff, d: dict):
                     del d[b]
                     coeff = coeff * numbers.power(k, e)
                     d[prim] = d.get(prim, 0) + e
-                    changed = True
-        # (A**N)**2 is A**(2*N): a symbolic power never stands in a product raised to
-        # another integer, so x*x and x**2 give the same term
-        folded = [(b, e) for b, e in d.items() if b.head is POW and type(e) is int and e != 1
-                  and e != 0]
-        for b, e in folded:
-            del d[b]
-            coeff = mul_into(coeff, d, power(b.args[0], mul(b.args[1], num(e))))
-            changed = True
+        pows = [(b, e) for b, e in d.items() if b.head is POW and type(e) is int and e != 0]
+        if not pows:
+            return coeff
+        changed = False
+        like: dict = {}
+        for b, e in pows:
+            if e != 1:
+                # (A**N)**2 is A**(2*N): a symbolic power never stands in a product
+                # raised to another integer, so x*x and x**2 give the same term
+                del d[b]
+                coeff = mul_into(coeff, d, power(b.args[0], mul(b.args[1], num(e))))
+                changed = True
+            else:
+                like.setdefault(b.args[0], []).append(b)
         # like bases: X**A*X**(4*A) is X**(5*A) and X*X**A is X**(A+1); a number's
         # own numeric powers stay apart (2**(1/2)*2**X is not 2**(X+1/2))
-        like: dict = {}
-        for b, e in d.items():
-            if b.head is POW and e == 1 and type(e) is int:
-                like.setdefault(b.args[0], []).append(b)
-        for base, pows in like.items():
+        for base, same in like.items():
             own = d.get(base, 0) if base.head is not NUM else 0
-            if len(pows) == 1 and own == 0:
+            if len(same) == 1 and own == 0:
                 continue
-            for b in pows:
+            for b in same:
                 del d[b]
             if own != 0:
                 del d[base]
-            total = add_seq([num(own), *(b.args[1] for b in pows)])
+            total = add_seq([num(own), *(b.args[1] for b in same)])
             coeff = mul_into(coeff, d, power(base, total))
             changed = True
-        if not changed:
+        if not changed:  # (a fold or a merge may have made new sums or powers)
             return coeff
 
 

@@ -164,13 +164,43 @@ def _check_pow(t: Term, a: tuple) -> None:
         _fail(t, "1 to any power is 1")
 
 
+def _pairs(t: Term, a: tuple, kind: str, number: str, zero: str, key) -> tuple:
+    """Check the common shape of a product's or a sum's ``args``: a number and
+    a non-empty tuple of (term, nonzero number) pairs, strictly sorted by
+    ``key`` of the term (so no two are alike); return ``(number, pairs)``."""
+    if len(a) != 2 or type(a[1]) is not tuple or not a[1]:
+        _fail(t, f"a {kind} is (a number, a non-empty tuple of pairs)")
+    c, pairs = a
+    _number(t, c, "the constant" if kind == "sum" else "the coefficient")
+    prev = None
+    for p in pairs:
+        if type(p) is not tuple or len(p) != 2:
+            _fail(t, f"a {kind}'s member is a (term, number) pair")
+        x, n = p
+        _terms(t, (x,))
+        _number(t, n, number)
+        if n == 0:
+            _fail(t, zero)
+        k = key(x)
+        if prev is not None and not prev < k:
+            _fail(t, f"the members are not strictly sorted by {key.__name__.strip('_')} "
+                     "(or not collected)")
+        prev = k
+    return c, pairs
+
+
+def _fid(x: Term):
+    return x.fid
+
+
+def _okey(x: Term):
+    return x.okey
+
+
 def _check_mul(t: Term, a: tuple) -> None:
     from formac.core.canon import content
 
-    if len(a) != 2 or type(a[1]) is not tuple or not a[1]:
-        _fail(t, "a product is (coefficient, non-empty tuple of factors)")
-    c, pairs = a
-    _number(t, c, "the coefficient")
+    c, pairs = _pairs(t, a, "product", "an exponent", "X**0 is 1", _fid)
     if c == 0:
         _fail(t, "a product with the coefficient 0 is 0")
     if len(pairs) == 1:
@@ -180,21 +210,9 @@ def _check_mul(t: Term, a: tuple) -> None:
                 _fail(t, "1*X is X")
             if b.head is ADD:
                 _fail(t, "a number times one sum is distributed")
-    prev = None
-    bases = set()
+    bases = {b for b, _ in pairs}
     pows = []
-    for p in pairs:
-        if type(p) is not tuple or len(p) != 2:
-            _fail(t, "a factor is a (base, exponent) pair")
-        b, e = p
-        _terms(t, (b,))
-        _number(t, e, "an exponent")
-        if e == 0:
-            _fail(t, "X**0 is 1")
-        if prev is not None and not prev < b.fid:
-            _fail(t, "the factors are not strictly sorted by fid (or not collected)")
-        prev = b.fid
-        bases.add(b)
+    for b, e in pairs:
         hb = b.head
         if hb is MUL:
             _fail(t, "a product is not a factor of a product (flattened)")
@@ -227,31 +245,17 @@ def _check_number_base(t: Term, v, e) -> None:
 
 
 def _check_add(t: Term, a: tuple) -> None:
-    if len(a) != 2 or type(a[1]) is not tuple or not a[1]:
-        _fail(t, "a sum is (constant, non-empty tuple of terms)")
-    const, pairs = a
-    _number(t, const, "the constant")
+    const, pairs = _pairs(t, a, "sum", "a coefficient", "0*X is dropped from a sum", _okey)
     if const == 0 and type(const) is not int:
         _fail(t, "no constant is the exact 0")
     if len(pairs) == 1 and const == 0:
         _fail(t, "a sum of one term is that term")
-    prev = None
-    for p in pairs:
-        if type(p) is not tuple or len(p) != 2:
-            _fail(t, "a member is a (term, coefficient) pair")
-        x, c = p
-        _terms(t, (x,))
-        _number(t, c, "a coefficient")
-        if c == 0:
-            _fail(t, "0*X is dropped from a sum")
+    for x, _ in pairs:
         if x.head is NUM or x.head is ADD:
             _fail(t, "a number or a sum is not a member of a sum (collected, flattened)")
         if x.head is MUL and (x.args[0] != 1 or type(x.args[0]) is not int):
             _fail(t, "a product in a sum has the coefficient 1 (its number is the "
                      "member's coefficient)")
-        if prev is not None and not prev < x.okey:
-            _fail(t, "the members are not strictly sorted by okey (or not collected)")
-        prev = x.okey
 
 
 def check_tree(t: Term) -> Term:

@@ -138,10 +138,17 @@ def rebuild_mapped(t: Term, get) -> Term:
         fresh.append((y, p[1]))
     if kept is None:
         return t
-    if h is MUL and any(p[0].head is POW for p in kept):
+    if h is MUL:
         # a new factor may be the base of a symbolic power (X**A*Y with Y -> X is
-        # X**(1+A)): the canonicaliser merges them
-        return _recollected(t, [get(c, c) for c, _ in pairs])
+        # X**(1+A)): the canonicaliser merges them.  Only one whose kernels are
+        # all in t can be (a power's mask holds its base's).
+        m = t.mask
+        for q in fresh:
+            if q[0].mask & m == q[0].mask:
+                for p in kept:
+                    if p[0].head is POW:
+                        return _recollected(t, [get(c, c) for c, _ in pairs])
+                break
     # the changed pairs go in their places (the others are in order already);
     # one that meets an equal key meets the same term: two children became one
     key = canon._fid if h is MUL else canon._okey

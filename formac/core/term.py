@@ -18,7 +18,10 @@ Heads and their ``args`` (this is the whole data model)::
                                       symbolic exponent (``A**N``) or a non-integer
                                       power of a product
     MUL   (coeff, ((b1, e1), ...))    coeff * b1**e1 * ...; coeff a number, e numbers,
-                                      bases sorted by ``fid``; no base is NUM-1, MUL or 0
+                                      bases sorted by ``fid``; no base is a MUL; a NUM
+                                      base is -1 or a prime with e in (0, 1) (a radical:
+                                      ``2*2**(1/2)``); a POW base has e = 1, beside no
+                                      other power of its base
     ADD   (const, ((t1, c1), ...))    const + c1*t1 + ...; no ti is a NUM or ADD, and a
                                       MUL ti has coeff 1; terms sorted by ``okey``
 
@@ -58,6 +61,7 @@ import struct
 import sys
 from fractions import Fraction
 
+from formac.core.numbers import normalize
 from formac.errors import FormacEvalError
 
 __all__ = ["ADD", "FN", "IMPL", "MUL", "NUM", "POW", "SYM", "Term", "number_digest"]
@@ -209,33 +213,17 @@ def _finite(v) -> bool:
     return type(v) is not float or math.isfinite(v)
 
 
-def _exact(v):
-    """A coefficient or exponent as a term stores it: a Fraction with
-    denominator 1 is an int, a bool an int (floats and other Fractions as
-    they are)."""
-    t = type(v)
-    if t is int or t is float:
-        return v
-    if t is Fraction:
-        return v.numerator if v.denominator == 1 else v
-    if t is bool:
-        return int(v)
-    raise TypeError(f"a term holds int, Fraction or float numbers, not {v!r}")
+def _stored(c) -> bool:
+    """Whether a number is stored as :func:`numbers.normalize` would store it."""
+    t = type(c)
+    return t is int or t is float or (t is Fraction and c.denominator != 1)
 
 
 def _normal(args: tuple) -> bool:
-    """Whether every number of a product's or sum's ``args`` is stored as
-    :func:`_exact` would store it (so that equal keys mean equal structures:
-    ``Fraction(1, 1) == 1`` and they hash alike)."""
-    c = args[0]
-    if type(c) is not int and (type(c) is not Fraction or c.denominator == 1) and (
-            type(c) is not float):
-        return False
-    for _, c in args[1]:
-        if type(c) is not int and (type(c) is not Fraction or c.denominator == 1) and (
-                type(c) is not float):
-            return False
-    return True
+    """Whether every number of a product's or sum's ``args`` is stored one way
+    (so that equal keys mean equal structures: ``Fraction(1, 1) == 1`` and
+    they hash alike)."""
+    return _stored(args[0]) and all(_stored(c) for _, c in args[1])
 
 
 def make(head: str, args: tuple) -> Term:
@@ -261,16 +249,18 @@ def make(head: str, args: tuple) -> Term:
                 raise FormacEvalError("a float coefficient is not finite (overflow?)")
     elif head is NUM:
         v = args[0]
-        key = (head, type(v), v)
-        if type(v) is float:
-            _floats_seen = True
-            if not math.isfinite(v):
-                raise FormacEvalError(f"{v} is not a finite number (a float overflowed?)")
-            if v == 0:  # -0.0 == 0.0 and they hash alike: one zero, 0.0
-                args = (0.0,)
-        elif type(v) is not int and (type(v) is not Fraction or v.denominator == 1):
-            args = (_exact(v),)
-            key = (head, type(args[0]), args[0])
+        tv = type(v)
+        key = (head, tv, v)
+        if tv is not int:
+            if tv is float:
+                _floats_seen = True
+                if not math.isfinite(v):
+                    raise FormacEvalError(f"{v} is not a finite number (a float overflowed?)")
+                if v == 0:  # -0.0 == 0.0 and they hash alike: one zero, 0.0
+                    args = (0.0,)
+            elif tv is not Fraction or v.denominator == 1:
+                args = (normalize(v),)
+                key = (head, type(args[0]), args[0])
     t = _table.get(key)
     if t is not None:
         return t
@@ -294,7 +284,7 @@ def make(head: str, args: tuple) -> Term:
             cs.append(c if c != -1 else _MINUS_ONE)
             mask |= x.mask
         if odd and not _normal(args):
-            args = (_exact(args[0]), tuple([(x, _exact(c)) for x, c in pairs]))
+            args = (normalize(args[0]), tuple([(x, normalize(c)) for x, c in pairs]))
         rank = 5 if head is MUL else 6
         c = args[0]
         d = hash((rank, tuple(ds), c if c != -1 else _MINUS_ONE, tuple(cs), floats))

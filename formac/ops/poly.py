@@ -328,7 +328,7 @@ class PolyContext:
                 return acc
             for factor in sums:
                 acc = poly_mul(acc, factor)
-            return self._settle(acc)
+            return self._settle(acc) if self.special or self.fractional else acc
         if h is ADD:
             p: dict = {}
             if t.args[0] != 0:
@@ -346,9 +346,7 @@ class PolyContext:
         ``s**2*s**(1/2)``), a number's exponent is brought into (0, 1), like
         symbolic powers are merged, an exponent ``Fraction(1, 1)`` is the int 1.
         Only products can need this (exponents add up there), and only when
-        such kernels or non-integer exponents are about."""
-        if not self.special and not self.fractional:
-            return p
+        such kernels or non-integer exponents are about (the callers look)."""
         bad = [m for m in p if not self._settled(m)]
         if not bad:
             return p
@@ -505,13 +503,16 @@ class PolyContext:
                 k = self.kid(kern)
                 mono[k] = _norm(mono.get(k, 0) + e)
         if not mono and coeff == 1 and type(coeff) is int and len(sums) == 1:
-            return self._settle(sums[0])  # a power of a sum alone (fresh: nobody else holds it)
-        acc: dict = {tuple(sorted(mono.items())): coeff if type(coeff) is int else _norm(coeff)}
-        for factor in sums:
-            acc = poly_mul(acc, factor)
-            if not acc:
-                return acc
-        return self._settle(acc)
+            acc = sums[0]  # a power of a sum alone (fresh: nobody else holds it)
+        else:
+            acc = {tuple(sorted(mono.items())): coeff if type(coeff) is int else _norm(coeff)}
+            for factor in sums:
+                acc = poly_mul(acc, factor)
+                if not acc:
+                    return acc
+        if self.special or self.fractional:
+            return self._settle(acc)
+        return acc
 
     # ---- polynomial -> Term -----------------------------------------------------
 
