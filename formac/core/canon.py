@@ -18,10 +18,10 @@ canonical form.  What they do, and what they deliberately do not do:
   -> 2), else a radical over prime bases, each to an exponent in (0, 1)
   (``8**(1/2)`` -> ``2*2**(1/2)``, ``6**(1/2)`` -> ``2**(1/2)*3**(1/2)``,
   ``(-4)**(1/2)`` -> ``2*(-1)**(1/2)``: principal values);
-* powers of one base in a product add their exponents, symbolic ones too
-  (``X**A*X**(4*A)`` -> ``X**(5*A)``, ``X*X**A`` -> ``X**(1+A)``), but a
-  number's numeric powers stay apart from its symbolic ones (``2*2**X`` stays).
-  What is deliberately not merged is listed in ``docs/canonical_forms.md``.
+* a symbolic exponent's numeric part is split off (``X**(N+1)`` -> ``X*X**N``,
+  ``2**(X+1)`` -> ``2*2**X``), and symbolic powers of one base in a product add
+  their exponents (``X**A*X**(4*A)`` -> ``X**(5*A)``).  What is deliberately
+  not merged is listed in ``docs/canonical_forms.md``.
 
 Valid and invalid forms (see :mod:`formac.core.term` for the data model)::
 
@@ -38,7 +38,7 @@ from fractions import Fraction
 from math import gcd
 
 from formac.core import numbers
-from formac.core.functions import spec
+from formac.core.functions import FUNCTIONS, spec
 from formac.core.numbers import normalize as _norm
 from formac.core.term import (
     ADD,
@@ -275,59 +275,78 @@ def content(s: Term) -> tuple:
 
 
 def _normalize_factors(coeff, d: dict):
-    """The passes a product with sums or symbolic powers among its factors needs
-    (``d`` is changed in place, until no pass changes it); returns the new
+    """The passes a product with sums, symbolic powers or non-integer
+    exponents among its factors needs (``d`` is changed in place, until no
+    pass changes it, then its radicals are put in form); returns the new
     coefficient."""
     while True:
+        sums = []
+        pows = []
+        radical = False
+        for b, e in d.items():
+            h = b.head
+            if h is ADD:
+                sums.append((b, e))
+            elif h is POW:
+                if type(e) is int and e != 0:
+                    pows.append((b, e))
+            elif h is NUM:
+                radical = True
         # a sum that is a factor of a product is made primitive, its content going to
         # the coefficient: (2*A+2*B)*C is 2*C*(A+B) however it was built, and
-        # (A+B)*(-A-B) is -(A+B)**2 (but a number times one sum is distributed below)
-        if len(d) > 1 or (len(d) == 1 and next(iter(d.values())) != 1):
-            for b, e in [(b, e) for b, e in d.items() if b.head is ADD and type(e) is int]:
-                k, prim = content(b)
-                if k != 1 and e != 0:
-                    del d[b]
-                    coeff = coeff * numbers.power(k, e)
-                    d[prim] = d.get(prim, 0) + e
-        pows = [(b, e) for b, e in d.items() if b.head is POW and type(e) is int and e != 0]
-        if not pows:
-            return coeff
+        # (A+B)*(-A-B) is -(A+B)**2 (but a number times one sum is distributed
+        # below); under a non-integer power only a positive content comes out,
+        # (2*A+2*B)**(1/2) is 2**(1/2)*(A+B)**(1/2) (not so for -1: (-A-B)**(1/2)
+        # stays)
+        if sums and (len(d) > 1 or next(iter(d.values())) != 1):
+            for b, e in sums:
+                if type(e) is int:
+                    k, prim = content(b)
+                    if k != 1 and e != 0:
+                        del d[b]
+                        coeff = coeff * numbers.power(k, e)
+                        d[prim] = d.get(prim, 0) + e
+                elif type(e) is Fraction:
+                    k, prim = content(b)
+                    if k != 1 and k > 0:
+                        del d[b]
+                        d[prim] = d.get(prim, 0) + e
+                        n = num(k)
+                        d[n] = d.get(n, 0) + e  # (a radical, put in form below)
+                        radical = True
+        # symbolic powers of one base: their exponents (constant-free, see power())
+        # are added, all at once.  (A**N)**2 is A**(2*N), so x*x and x**2 give
+        # the same term, and X**A*X**(4*A) is X**(5*A); numeric powers of the base
+        # are factors of their own (X*X**A stays, as X**(1+A) is X*X**A), and so
+        # are the non-integer powers of a product, merged among themselves
         changed = False
-        like: dict = {}
-        for b, e in pows:
-            if e != 1:
-                # (A**N)**2 is A**(2*N): a symbolic power never stands in a product
-                # raised to another integer, so x*x and x**2 give the same term
-                del d[b]
-                coeff = mul_into(coeff, d, power(b.args[0], mul(b.args[1], num(e))))
+        if pows:
+            like: dict = {}
+            for b, e in pows:
+                like.setdefault((b.args[0], b.args[1].head is NUM), []).append((b, e))
+            for (base, _), same in like.items():
+                if len(same) == 1 and same[0][1] == 1:
+                    continue
+                for b, _ in same:
+                    del d[b]
+                total = add_seq([mul(b.args[1], num(e)) for b, e in same])
+                coeff = mul_into(coeff, d, power(base, total))
                 changed = True
-            else:
-                like.setdefault(b.args[0], []).append(b)
-        # like bases: X**A*X**(4*A) is X**(5*A) and X*X**A is X**(A+1); a number's
-        # own numeric powers stay apart (2**(1/2)*2**X is not 2**(X+1/2))
-        for base, same in like.items():
-            own = d.get(base, 0) if base.head is not NUM else 0
-            if len(same) == 1 and own == 0:
-                continue
-            for b in same:
-                del d[b]
-            if own != 0:
-                del d[base]
-            total = add_seq([num(own), *(b.args[1] for b in same)])
-            coeff = mul_into(coeff, d, power(base, total))
-            changed = True
-        if not changed:  # (a fold or a merge may have made new sums or powers)
-            return coeff
+        if not changed:  # (a merge may have made new sums or powers)
+            return _radicals(coeff, d) if radical else coeff
 
 
-def _radicals(coeff, d: dict, pairs: list):
-    """Put the radicals ``d`` (number -> non-integer Fraction exponent) in
-    canonical form (:func:`numbers.radical`): their prime (and -1) factors,
-    each with an exponent strictly between 0 and 1, go to ``pairs``, the rest
-    to the coefficient, which is returned."""
+def _radicals(coeff, d: dict):
+    """Put the radicals among the factors ``d`` (an exact number to a
+    non-integer Fraction) in canonical form (:func:`numbers.radical`): their
+    prime (and -1) factors, each with an exponent strictly between 0 and 1,
+    stay in ``d``, the rest goes to the coefficient, which is returned."""
+    found = [(b, e) for b, e in d.items() if b.head is NUM and type(e) is Fraction
+             and type(b.args[0]) is not float]
     acc: dict = {}
-    for v, e in d.items():
-        c, parts = numbers.radical(v, e)
+    for b, e in found:
+        del d[b]
+        c, parts = numbers.radical(b.args[0], e)
         coeff = coeff * c
         for p, f in parts:
             acc[p] = acc.get(p, 0) + f
@@ -336,7 +355,7 @@ def _radicals(coeff, d: dict, pairs: list):
         if whole:
             coeff = coeff * numbers.power(p, whole)
         if e != whole:
-            pairs.append((num(p), e - whole))
+            d[num(p)] = e - whole
     return coeff
 
 
@@ -348,7 +367,6 @@ def _build_mul(coeff, d: dict) -> Term:
             coeff = _normalize_factors(coeff, d)
             break
     pairs = []
-    radicals = None
     for b, e in d.items():
         if e == 0:
             continue
@@ -356,19 +374,13 @@ def _build_mul(coeff, d: dict) -> Term:
         if te is not int:
             e = _int_exp(e)
         if b.head is NUM:
-            # a number to a power: exact, or a radical (2**(1/2), (-3)**(1/3))
+            # a number to a power: exact, or a radical in canonical form already
+            # (_normalize_factors: 2**(1/2), (-1)**(1/3))
             v = numbers.power(b.args[0], e)
             if v is not None:
                 coeff = coeff * v
                 continue
-            if type(e) is Fraction and type(b.args[0]) is not float:
-                if radicals is None:
-                    radicals = {}
-                radicals[b.args[0]] = e  # (distinct numbers: the keys of d are)
-                continue
         pairs.append((b, e))
-    if radicals is not None:
-        coeff = _radicals(coeff, radicals, pairs)
     if type(coeff) is not int:
         coeff = _norm(coeff)
     if not pairs:
@@ -488,12 +500,17 @@ def div(a, b) -> Term:
 
 
 def power(b, e) -> Term:
-    """Canonical ``b**e``."""
+    """Canonical ``b**e``.  A symbolic exponent's numeric part is split off:
+    ``X**(N+1)`` is ``X*X**N`` (so powers of one base meet as powers with
+    constant-free exponents, and add those whatever the order)."""
     b = as_term(b)
     e = as_term(e)
     if e.head is not NUM:
         if b is ONE:
             return ONE
+        if e.head is ADD and e.args[0] != 0:
+            c = e.args[0]
+            return mul(power(b, num(c)), power(b, add_seq([e, num(-c)])))
         return make(POW, (b, e))
     v = _int_exp(e.args[0])
     if v == 0:
@@ -511,7 +528,11 @@ def power(b, e) -> Term:
         if type(v) is int:
             cv = numbers.power(c, v)
             return _build_mul(cv, {bb: ee * v for bb, ee in b.args[1]})
-        # (A*B)**(1/2) is not A**(1/2)*B**(1/2) for negative A: keep the power whole.
+        # (A*B)**(1/2) is not A**(1/2)*B**(1/2) for negative A: keep the power whole,
+        # with an exponent in (0, 1) as radicals have: (A*B)**(3/2) is A*B*(A*B)**(1/2)
+        if type(v) is Fraction and not 0 < v < 1:
+            whole = v.numerator // v.denominator
+            return mul(power(b, num(whole)), make(POW, (b, num(v - whole))))
         return make(POW, (b, num(v)))
     if h is POW and type(v) is int:
         return power(b.args[0], mul(b.args[1], num(v)))
@@ -539,7 +560,7 @@ def fn(name: str, *args) -> Term:
     """A function reference ``NAME(args)`` with the registry's simplifications;
     a function that is a power of its argument is that power (``SQRT(X)`` is
     ``X**(1/2)``)."""
-    sp = spec(name)
+    sp = FUNCTIONS.get(name) or spec(name)  # (spec raises the named error)
     args = tuple(as_term(a) for a in args)
     if len(args) != sp.nargs:
         raise FormacEvalError(f"{name} takes {sp.nargs} argument(s), got {len(args)}")

@@ -22,15 +22,17 @@ The rules, for a node whose children are canonical:
 * a function reference is not something the registry folds: no number
   argument with an exact value or a float, no odd/even function of a
   negative-looking argument, no ``SQRT`` (it is a power);
-* a power ``POW`` has a symbolic exponent (and a base other than 1), or a
-  non-integer numeric exponent over a product;
+* a power ``POW`` has a symbolic exponent without a numeric part (and a base
+  other than 1), or a product for its base and an exponent in (0, 1) (or a
+  non-integral float);
 * a product has a nonzero coefficient and at least one factor, is not a bare
   factor (coefficient 1, one factor to the power 1) nor a number times a single
   sum; its bases are strictly sorted by ``fid`` (so distinct), none is a
   product, a number is -1 or a prime (or a composite :func:`numbers.factorise`
   cannot split) to an exponent in (0, 1); a sum to an integer power is
-  primitive (:func:`canon.content`); a symbolic power stands to the power 1
-  only, and never beside its own base or another symbolic power of that base;
+  primitive (:func:`canon.content`), one to a rational power has no positive
+  content other than 1; a symbolic power stands to the power 1
+  only, and never beside another symbolic power of its base;
 * a sum has at least one term (two, or a nonzero constant), an exact 0 for no
   constant, strictly sorted terms by ``okey``, none a number or a sum, a
   product among them with the coefficient 1, and nonzero coefficients.
@@ -160,8 +162,14 @@ def _check_pow(t: Term, a: tuple) -> None:
         if b.head is not MUL or _integral(v):
             _fail(t, "a numeric power is a product's pair, except a non-integer power "
                      "of a product")
-    elif b.head is NUM and b.args[0] == 1 and type(b.args[0]) is int:
-        _fail(t, "1 to any power is 1")
+        if type(v) is Fraction and not 0 < v < 1:
+            _fail(t, "a product's power has its whole part split off: (A*B)**(3/2) is "
+                     "A*B*(A*B)**(1/2)")
+    else:
+        if b.head is NUM and b.args[0] == 1 and type(b.args[0]) is int:
+            _fail(t, "1 to any power is 1")
+        if e.head is ADD and e.args[0] != 0:
+            _fail(t, "a symbolic exponent's numeric part is split off: X**(N+1) is X*X**N")
 
 
 def _pairs(t: Term, a: tuple, kind: str, number: str, zero: str, key) -> tuple:
@@ -210,7 +218,6 @@ def _check_mul(t: Term, a: tuple) -> None:
                 _fail(t, "1*X is X")
             if b.head is ADD:
                 _fail(t, "a number times one sum is distributed")
-    bases = {b for b, _ in pairs}
     pows = []
     for b, e in pairs:
         hb = b.head
@@ -219,17 +226,19 @@ def _check_mul(t: Term, a: tuple) -> None:
         elif hb is NUM:
             _check_number_base(t, b.args[0], e)
         elif hb is ADD:
-            if type(e) is int and content(b)[0] != 1:
+            k = content(b)[0]
+            if type(e) is int and k != 1:
                 _fail(t, "a sum to an integer power in a product is primitive")
+            if type(e) is Fraction and k != 1 and k > 0:
+                _fail(t, "a sum under a rational power has no positive content: "
+                         "(2*A+2*B)**(1/2) is 2**(1/2)*(A+B)**(1/2)")
         elif hb is POW and type(e) is int:
             if e != 1:
                 _fail(t, "a symbolic power to an integer power is one power: (A**N)**2 "
                          "is A**(2*N)")
-            pows.append(b.args[0])
-    for i, base in enumerate(pows):
-        if base.head is not NUM and base in bases:
-            _fail(t, "a symbolic power beside its own base: X*X**A is X**(1+A)")
-        if base in pows[i + 1:]:
+            pows.append((b.args[0], b.args[1].head is NUM))
+    for i, key in enumerate(pows):
+        if key in pows[i + 1:]:
             _fail(t, "two symbolic powers of one base: X**A*X**B is X**(A+B)")
 
 

@@ -89,9 +89,8 @@ def rebuild_mapped(t: Term, get) -> Term:
 
     A sum or product whose changed children are still kernels (or, in a sum,
     coefficient-free products; in a product, primitive sums) and still
-    distinct, in a product without symbolic powers, is the same node
-    re-sorted, and is built directly: what the canonicalising constructors
-    would build.  In a sum, a
+    distinct is the same node re-sorted, and is built directly: what the
+    canonicalising constructors would build.  In a sum, a
     summand that became a number joins the constant and one that became
     ``c*x`` adds ``c`` to its coefficient; a product with a factor that
     became 0 is 0.  Anything else (and anything with a float coefficient) is
@@ -138,17 +137,6 @@ def rebuild_mapped(t: Term, get) -> Term:
         fresh.append((y, p[1]))
     if kept is None:
         return t
-    if h is MUL:
-        # a new factor may be the base of a symbolic power (X**A*Y with Y -> X is
-        # X**(1+A)): the canonicaliser merges them.  Only one whose kernels are
-        # all in t can be (a power's mask holds its base's).
-        m = t.mask
-        for q in fresh:
-            if q[0].mask & m == q[0].mask:
-                for p in kept:
-                    if p[0].head is POW:
-                        return _recollected(t, [get(c, c) for c, _ in pairs])
-                break
     # the changed pairs go in their places (the others are in order already);
     # one that meets an equal key meets the same term: two children became one
     key = canon._fid if h is MUL else canon._okey

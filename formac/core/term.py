@@ -15,13 +15,14 @@ Heads and their ``args`` (this is the whole data model)::
                                       ints, one per argument: ``Q.(T)`` has orders (0,),
                                       ``Q(1).(T)`` (dQ/dT) has (1,), ``U(3)(1).(T)`` base U(3)
     POW   (base, exp)                 a power that is not a numeric power of a kernel:
-                                      symbolic exponent (``A**N``) or a non-integer
-                                      power of a product
+                                      symbolic exponent without a numeric part
+                                      (``A**N``; ``A**(N+1)`` is ``A*A**N``) or a
+                                      non-integer power of a product
     MUL   (coeff, ((b1, e1), ...))    coeff * b1**e1 * ...; coeff a number, e numbers,
                                       bases sorted by ``fid``; no base is a MUL; a NUM
                                       base is -1 or a prime with e in (0, 1) (a radical:
                                       ``2*2**(1/2)``); a POW base has e = 1, beside no
-                                      other power of its base
+                                      other POW of its base
     ADD   (const, ((t1, c1), ...))    const + c1*t1 + ...; no ti is a NUM or ADD, and a
                                       MUL ti has coeff 1; terms sorted by ``okey``
 
@@ -61,7 +62,6 @@ import struct
 import sys
 from fractions import Fraction
 
-from formac.core.numbers import normalize
 from formac.errors import FormacEvalError
 
 __all__ = ["ADD", "FN", "IMPL", "MUL", "NUM", "POW", "SYM", "Term", "number_digest"]
@@ -213,28 +213,20 @@ def _finite(v) -> bool:
     return type(v) is not float or math.isfinite(v)
 
 
-def _stored(c) -> bool:
-    """Whether a number is stored as :func:`numbers.normalize` would store it."""
-    t = type(c)
-    return t is int or t is float or (t is Fraction and c.denominator != 1)
-
-
-def _normal(args: tuple) -> bool:
-    """Whether every number of a product's or sum's ``args`` is stored one way
-    (so that equal keys mean equal structures: ``Fraction(1, 1) == 1`` and
-    they hash alike)."""
-    return _stored(args[0]) and all(_stored(c) for _, c in args[1])
-
-
 def make(head: str, args: tuple) -> Term:
     """Intern ``Term(head, args)`` without any simplification (raw constructor).
 
-    The one thing it does is store numbers one way: a Fraction with
-    denominator 1 becomes an int and -0.0 becomes 0.0 (a new term only: a
-    key equal to an existing term's finds that term), so two different
-    structures never share an intern key.  A float coefficient gets a key of
-    its own as soon as a float number term exists (``_floats_seen``); floats
-    enter the kernel only through number terms, so one always does first."""
+    Two different structures must never share an intern key, yet
+    ``Fraction(1, 1) == 1``, ``-0.0 == 0.0`` and ``1.0 == 1`` hash alike.  So
+    a number term's key holds the value's type and -0.0 is stored as 0.0; a
+    float coefficient gets a key of its own as soon as a float number term
+    exists (``_floats_seen``: floats enter the kernel only through number
+    terms, so one always does first); and numbers must come stored one way
+    (:func:`numbers.normalize`: no Fraction with denominator 1, no bool):
+    every builder normalises them, and the canonical check
+    (:mod:`formac.core.check`, on in CI) refuses a term that holds one.
+    (Normalising them here would cost a type test per pair on every new term:
+    3 % of a large EXPAND.)"""
     # Terms hash and compare by identity (in C), so (head, args) is a cheap key.
     global _floats_seen
     key = (head, args)
@@ -251,16 +243,12 @@ def make(head: str, args: tuple) -> Term:
         v = args[0]
         tv = type(v)
         key = (head, tv, v)
-        if tv is not int:
-            if tv is float:
-                _floats_seen = True
-                if not math.isfinite(v):
-                    raise FormacEvalError(f"{v} is not a finite number (a float overflowed?)")
-                if v == 0:  # -0.0 == 0.0 and they hash alike: one zero, 0.0
-                    args = (0.0,)
-            elif tv is not Fraction or v.denominator == 1:
-                args = (normalize(v),)
-                key = (head, type(args[0]), args[0])
+        if tv is float:
+            _floats_seen = True
+            if not math.isfinite(v):
+                raise FormacEvalError(f"{v} is not a finite number (a float overflowed?)")
+            if v == 0:  # -0.0 == 0.0 and they hash alike: one zero, 0.0
+                args = (0.0,)
     t = _table.get(key)
     if t is not None:
         return t
@@ -276,15 +264,10 @@ def make(head: str, args: tuple) -> Term:
         ds = []  # one loop, not two list comprehensions (a call each in 3.11)
         cs = []
         mask = 0
-        odd = type(args[0]) is not int  # a number that may need storing another way
         for x, c in pairs:
             ds.append(x.digest)
-            if type(c) is not int:
-                odd = True
             cs.append(c if c != -1 else _MINUS_ONE)
             mask |= x.mask
-        if odd and not _normal(args):
-            args = (normalize(args[0]), tuple([(x, normalize(c)) for x, c in pairs]))
         rank = 5 if head is MUL else 6
         c = args[0]
         d = hash((rank, tuple(ds), c if c != -1 else _MINUS_ONE, tuple(cs), floats))

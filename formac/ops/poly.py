@@ -251,7 +251,8 @@ def _plain_args(t: Term) -> bool:
 
 
 # node -> [its expanded polynomial, the kernels of the expansion that made it
-# (by id), then (the ids it uses, their kernels) once asked for], for sums and
+# (by id), then (the ids it uses, their kernels) once asked for, and whether
+# kernel powers could interact where it was made], for sums and
 # products of at least REMEMBER_MIN monomials; emptied by sweep(), and
 # whenever it would hold more than REMEMBER_MAX monomials.
 REMEMBER_MIN = 4
@@ -260,15 +261,18 @@ _expanded = term_cache(REMEMBER_MAX)
 
 
 def _used_kernels(entry: list) -> tuple:
-    """(sorted ids, their kernels, whether an exponent is not an int) of a
-    remembered polynomial (found when first asked for, and kept in the entry)."""
+    """(sorted ids, their kernels) that a remembered polynomial uses (found
+    when first asked for, and kept in the entry)."""
     used = entry[2]
     if used is None:
         ks = entry[1]
         ids = sorted({i for m in entry[0] for i, _ in m})
-        fractional = any(type(e) is not int for m in entry[0] for _, e in m)
-        used = entry[2] = (ids, [ks[i] for i in ids], fractional)
+        used = entry[2] = (ids, [ks[i] for i in ids])
     return used
+
+
+_NO_IDS: frozenset = frozenset()
+_INTERACTING = frozenset((NUM, ADD, POW))  # kernels whose powers may interact in a product
 
 
 class PolyContext:
@@ -280,10 +284,10 @@ class PolyContext:
         self.has_num_kernel = False
         self.in_order = True  # ids so far were given in fid order
         # the ids of the kernels whose powers interact (numbers, sums, symbolic
-        # powers), and whether a non-integer exponent has been seen: then
-        # products are settled (see _settle)
-        self.special: set[int] = set()
-        self.fractional = False
+        # powers); ``may_interact``: such a kernel or a non-integer exponent has been
+        # seen, so products are settled (see _settle)
+        self.special: set[int] | frozenset = _NO_IDS  # (a set once one is met)
+        self.may_interact = False
 
     def kid(self, k: Term) -> int:
         i = self.index.get(k)
@@ -293,10 +297,12 @@ class PolyContext:
                 self.in_order = False
             self.kernels.append(k)
             self.index[k] = i
-            h = k.head
-            if h is NUM or h is ADD or h is POW:
+            if k.head in _INTERACTING:
+                if self.special is _NO_IDS:
+                    self.special = set()
                 self.special.add(i)
-                if h is NUM:
+                self.may_interact = True
+                if k.head is NUM:
                     self.has_num_kernel = True
         return i
 
@@ -315,7 +321,7 @@ class PolyContext:
             sums = []
             for b, e in t.args[1]:
                 if type(e) is not int:
-                    self.fractional = True
+                    self.may_interact = True
                 if b.head is ADD and e >= 1:  # (A+B)**(5/2) = (A+B)**2 * (A+B)**(1/2)
                     whole = int(e)
                     sums.append(poly_pow(self.term_poly(b), whole))
@@ -328,7 +334,7 @@ class PolyContext:
                 return acc
             for factor in sums:
                 acc = poly_mul(acc, factor)
-            return self._settle(acc) if self.special or self.fractional else acc
+            return self._settle(acc) if self.may_interact else acc
         if h is ADD:
             p: dict = {}
             if t.args[0] != 0:
@@ -370,17 +376,21 @@ class PolyContext:
                 if h is NUM:
                     if te is not Fraction or not 0 < e < 1:
                         return False
-                elif h is ADD:
-                    if e >= 1 or (te is int and content(kern)[0] != 1):
+                elif h is ADD:  # (see _check_mul in formac.core.check)
+                    if e >= 1:
                         return False
-                elif te is int:  # POW: only itself, once, and not with its base
+                    k = content(kern)[0]
+                    if k != 1 and (te is int or (te is Fraction and k > 0)):
+                        return False
+                elif te is int:  # POW: to the power 1, and no other power of its base
                     if e != 1:
                         return False
                     base = kern.args[0]
+                    numeric = kern.args[1].head is NUM
                     for j, _ in m:
                         other = self.kernels[j]
-                        if other is base or (j != k and other.head is POW
-                                             and other.args[0] is base):
+                        if j != k and other.head is POW and other.args[0] is base and (
+                                (other.args[1].head is NUM) is numeric):
                             return False
         return True
 
@@ -423,16 +433,16 @@ class PolyContext:
                 continue
             p = memo[node] = self._node_poly(node, memo)
             if (node.head is ADD or node.head is MUL) and len(p) >= REMEMBER_MIN:
-                cache.put(node, [p, self.kernels, None], len(p))
+                cache.put(node, [p, self.kernels, None, self.may_interact], len(p))
         return memo[root]
 
     def _adopt(self, entry: list) -> dict:
         """A remembered polynomial in this context's ids (the caller has
         numbered its kernels already)."""
         p = entry[0]
-        ids, kernels, fractional = _used_kernels(entry)
-        if fractional:
-            self.fractional = True
+        ids, kernels = _used_kernels(entry)
+        if entry[3]:  # made where kernel powers could interact: so they can here
+            self.may_interact = True
         index = self.index
         new = [index[k] for k in kernels]
         if new == ids:
@@ -475,7 +485,7 @@ class PolyContext:
             if len(pb) == 1:
                 (m, c), = pb.items()
                 if type(e) is not int:
-                    self.fractional = True
+                    self.may_interact = True
                     if c != 1 or type(c) is not int or len(m) != 1 or m[0][1] != 1:
                         # a non-integer power of anything but a kernel stays whole,
                         # as power() keeps it: (X**2)**(1/2) is not X
@@ -498,7 +508,7 @@ class PolyContext:
                 sums.append(poly_pow(pb, e))
             else:
                 if type(e) is not int:
-                    self.fractional = True
+                    self.may_interact = True
                 kern = self.to_term(pb)  # an expanded sum, kept as a kernel base
                 k = self.kid(kern)
                 mono[k] = _norm(mono.get(k, 0) + e)
@@ -510,7 +520,7 @@ class PolyContext:
                 acc = poly_mul(acc, factor)
                 if not acc:
                     return acc
-        if self.special or self.fractional:
+        if self.may_interact:
             return self._settle(acc)
         return acc
 

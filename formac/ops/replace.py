@@ -41,6 +41,8 @@ divisibility, no sub-sums): ``REPLACE(CQ**3, CQ**2, X, literal)`` leaves
 
 from __future__ import annotations
 
+from operator import itemgetter
+
 from formac.core import canon
 from formac.core.graph import children, postorder, rebuild_mapped
 from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, term_cache
@@ -52,8 +54,7 @@ MAX_COUNT = 100
 
 
 def _substitute(root: Term, f, bits: int, old: Term | None = None,
-                new: Term | None = None, memo: dict | None = None,
-                keep: frozenset = frozenset()) -> Term:
+                new: Term | None = None, memo: dict | None = None) -> Term:
     """Rebuild ``root`` bottom-up, where ``f(node, rebuilt)`` may return a
     replacement for a node (``rebuilt`` is the node with new children); with
     ``f`` None, the node ``old`` is replaced by ``new`` (a kernel target).
@@ -61,20 +62,12 @@ def _substitute(root: Term, f, bits: int, old: Term | None = None,
     neither entered nor offered to ``f``.  (Not ``graph.postorder``: the walk
     is fused with the rebuild and prunes on *all* of ``bits``, which REPLACE's
     many passes feel: about 2 % of Appendix A.)  ``memo`` may hold the
-    results of earlier calls with the same ``f``, ``old`` and ``new``.
-
-    A term in ``keep`` that is a factor of a product or the base of a power
-    is part of that power, not an occurrence of its own: it is neither entered
-    nor rewritten there (``X`` in ``X**(3/2)``, with the target ``X**(1/2)``:
-    the power as a whole is offered to ``f``)."""
+    results of earlier calls with the same ``f``, ``old`` and ``new``."""
     if root.mask & bits != bits:
         return root
     if memo is None:
         memo = {}
     get = memo.get
-    if keep:
-        def kept_get(c, d):
-            return c if c in keep else get(c, d)
     stack: list = [root]  # a node to enter, or (node,) once its children are pushed
     push = stack.append
     pop = stack.pop
@@ -82,8 +75,7 @@ def _substitute(root: Term, f, bits: int, old: Term | None = None,
         t = pop()
         if type(t) is tuple:
             t = t[0]
-            powered = keep and (t.head is MUL or t.head is POW)
-            rebuilt = rebuild_mapped(t, kept_get if powered else get)
+            rebuilt = rebuild_mapped(t, get)
         else:
             if t in memo:
                 continue
@@ -95,13 +87,11 @@ def _substitute(root: Term, f, bits: int, old: Term | None = None,
                 push((t,))
                 if h is ADD or h is MUL:
                     for c, _ in t.args[1]:
-                        if c.mask & bits == bits and c not in memo and (
-                                h is ADD or c not in keep):
+                        if c.mask & bits == bits and c not in memo:
                             push(c)
                 else:
-                    for i, c in enumerate(children(t)):
-                        if c.mask & bits == bits and c not in memo and (
-                                i or h is not POW or c not in keep):
+                    for c in children(t):
+                        if c.mask & bits == bits and c not in memo:
                             push(c)
                 continue
             rebuilt = t
@@ -135,24 +125,43 @@ def _times(have, want) -> int:
 
 def _replace_monomial(t: Term, old: Term, new: Term) -> Term:
     target = list(old.args[1])
-    bases = frozenset(b for b, _ in target)
+    # the bases that a bare occurrence can hold a whole target of: only a lone
+    # base to a power in (0, 1) (X holds X**(1/2) twice, never CQ**2 or A*B)
+    lone = len(target) == 1 and 0 < target[0][1] < 1
+    bases = frozenset(map(itemgetter(0), target)) if lone else frozenset()
+    memo: dict = {}
+    get = memo.get
+
+    def as_power(c, default):  # a target's base in a power stands for itself
+        return c if c in bases else get(c, default)
 
     def f(node, rebuilt):
+        # a power is matched as a whole: where a target's base is a factor of a
+        # product or the base of a power, that power of it is what counts, not
+        # the base rewritten on its own (memo has a bare X as L**2 for X**(1/2));
+        # None: rebuilt as it is
+        kept = None
+        if bases:
+            h = node.head
+            if h is MUL and any(b in bases for b, _ in node.args[1]):
+                rebuilt = kept = rebuild_mapped(node, as_power)
+            elif h is POW and node.args[0] in bases:
+                return rebuild_mapped(node, as_power)  # (a symbolic power holds none)
         if rebuilt.head is MUL:
             fac = dict(rebuilt.args[1])
         elif rebuilt.head in (SYM, FN, IMPL, POW) or rebuilt in bases:
             fac = {rebuilt: 1}
         else:
-            return None
+            return kept
         k = None
         for b, e in target:
             have = fac.get(b)
             if have is None:
-                return None
+                return kept
             n = _times(have, e)
             k = n if k is None else min(k, n)
             if k <= 0:
-                return None
+                return kept
         divided = canon.mul_seq([rebuilt] + [canon.power(b, canon.num(-e * k)) for b, e in target])
         return canon.mul(divided, canon.power(new, canon.num(k)))
 
@@ -160,7 +169,7 @@ def _replace_monomial(t: Term, old: Term, new: Term) -> Term:
         r = _replace_power_in_sum(t, target[0], f)
         if r is not None:
             return r
-    return _substitute(t, f, old.mask, keep=bases)
+    return _substitute(t, f, old.mask, memo=memo)
 
 
 def _replace_power_in_sum(t: Term, target: tuple, f) -> Term | None:

@@ -165,12 +165,28 @@ def test_numbers_minus_one_and_minus_two_give_different_digests(texts):
     # like bases with symbolic exponents: the exponents are added
     ("X**A*X**(4*A)", "X**(5*A)"),
     ("2**X*2**(2*X)", "2**(3*X)"),
-    ("X*X**A", "X**(1+A)"),
-    ("X**A/X", "X**(A-1)"),
     ("X**A*X**(-A)", "1"),
-    ("X**(1/2)*X**A", "X**(A+1/2)"),
     ("(A+B)**N*(A+B)**M", "(A+B)**(M+N)"),
     ("(A*B)**N*(A*B)**(1-N)", "A*B"),  # the exponents add up to 1: (A*B)**1
+    # a symbolic exponent's numeric part is split off, so the numeric powers of
+    # a base are factors like any other: X**(1+A) is X*X**A
+    ("X**(1+A)", "X*X**A"),
+    ("X**(A-1)", "X**A/X"),
+    ("X**(A+1/2)", "X**(1/2)*X**A"),
+    ("2**(X+1)", "2*2**X"),
+    ("2**(X+1/2)", "2**(1/2)*2**X"),
+    ("(X*Y)**(N+1)", "X*Y*(X*Y)**N"),
+    # and so the grouping of a product does not matter: (N+1) + (-N) + N
+    ("((X*Y)**(N+1)*(X*Y)**(-N))*(X*Y)**N", "(X*Y)**(N+1)"),
+    ("(3**(N+1)*3**(-N))*3**N", "3**(N+1)"),
+    # a non-integer power of a product keeps an exponent in (0, 1), as radicals do
+    ("(A*B)**(3/2)", "A*B*(A*B)**(1/2)"),
+    ("(A*B)**(-1/2)", "(A*B)**(1/2)/(A*B)"),
+    ("(A*B)**(1/2)*(A*B)**(1/3)", "(A*B)**(5/6)"),
+    ("(A*B)**(2/3)*(A*B)**(2/3)", "A*B*(A*B)**(1/3)"),
+    # a sum under a rational power gives up a positive content: 2*A+2*B = 2*(A+B)
+    ("(2*A+2*B)**(1/2)", "2**(1/2)*(A+B)**(1/2)"),
+    ("((2*A+2*B)*C)*(2*A+2*B)**(1/2)", "(2*A+2*B)*(C*(2*A+2*B)**(1/2))"),
 ])
 def test_numeric_power_rule(text, expected):
     assert parse(text) is parse(expected)
@@ -180,13 +196,13 @@ def test_numeric_power_rule(text, expected):
     # deliberately not done (see docs/canonical_forms.md): each pair is equal in
     # value, but two different terms
     ("4**X", "2**(2*X)"),  # a number under a symbolic exponent is not factorised
-    ("2*2**X", "2**(X+1)"),  # the coefficient never joins a power
-    ("2**(1/2)*2**X", "2**(X+1/2)"),  # nor do a number's own numeric powers
+    ("6**X", "2**X*3**X"),
     ("(X**2)**(1/2)", "X"),  # |X|, not X: a power of a product stays whole
     ("(A*B)**(1/2)", "A**(1/2)*B**(1/2)"),  # not so for A, B < 0
     ("(4*X)**(1/2)", "2*X**(1/2)"),  # (true, but a power of a product stays whole)
     ("(X**A)**B", "X**(A*B)"),
     ("(-8)**(1/3)", "-2"),  # the principal value is 2*(-1)**(1/3), not the real root
+    ("(-A-B)**(1/2)", "(-1)**(1/2)*(A+B)**(1/2)"),  # not so for A+B < 0 (principal values)
 ])
 def test_what_is_not_merged(text, expected):
     assert parse(text) is not parse(expected)

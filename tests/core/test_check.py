@@ -29,13 +29,21 @@ XA, XB = X**A, X**B  # symbolic powers
 
 
 def broken(head, args, why):
-    """Build ``head(args)`` and expect the check to refuse it for ``why``."""
+    """Build ``head(args)`` and expect the check to refuse it for ``why``; the
+    term does not stay in the intern table (the switched-on check takes it out
+    itself), so no later test can be handed it."""
     if term_module.CHECKING:
         with pytest.raises(NotCanonicalError, match=why):
             make(head, args)
-    else:
+        return
+    t = make(head, args)
+    try:
         with pytest.raises(NotCanonicalError, match=why):
-            check_canonical(make(head, args))
+            check_canonical(t)
+    finally:
+        for k, v in list(term_module._table.items()):
+            if v is t:
+                del term_module._table[k]
 
 
 @pytest.mark.parametrize(("head", "args", "why"), [
@@ -51,8 +59,8 @@ def broken(head, args, why):
     (MUL, (1, ((num(2), Fraction(3, 2)),)), "strictly between 0 and 1"),
     (MUL, (3, ((num(2), 1), (X, 1))), "strictly between 0 and 1"),
     (MUL, (1, ((parse("2*CK_X+2*CK_Y"), 2),)), "primitive"),
+    (MUL, (1, ((parse("2*CK_X+2*CK_Y"), HALF),)), "no positive content"),
     (MUL, (1, ((XA, 2),)), r"\(A\*\*N\)\*\*2 is A\*\*\(2\*N\)"),
-    (MUL, (1, tuple(sorted(((X, 1), (XA, 1)), key=lambda p: p[0].fid))), "beside its own base"),
     (MUL, (1, tuple(sorted(((XA, 1), (XB, 1)), key=lambda p: p[0].fid))), "two symbolic powers"),
     # sums
     (ADD, (0, ((X, 1),)), "a sum of one term is that term"),
@@ -73,7 +81,9 @@ def broken(head, args, why):
     # symbolic powers
     (POW, (X, num(HALF)), "a numeric power is a product's pair"),
     (POW, (X * Y, num(2)), "a numeric power is a product's pair"),
+    (POW, (X * Y, num(Fraction(3, 2))), "whole part split off"),
     (POW, (ONE, X), "1 to any power is 1"),
+    (POW, (X, A + 1), r"numeric part is split off: X\*\*\(N\+1\) is X\*X\*\*N"),
     # implicit functions
     (IMPL, (Q, (0, 0), T), "one non-negative int order per argument"),
     (IMPL, (Q, (-1,), T), "one non-negative int order per argument"),
@@ -83,22 +93,42 @@ def test_each_rule_is_checked(head, args, why):
     broken(head, args, why)
 
 
-def test_numbers_are_stored_one_way_by_make():
-    # Fraction(1, 1) == 1 and hash(Fraction(1, 1)) == hash(1): were it stored, the
-    # intern key of a product with it would be the key of another structure
-    t = make(MUL, (Fraction(3, 1), ((LO, Fraction(2, 1)), (HI, 1))))
-    assert t is 3 * LO**2 * HI
-    assert [type(v) for v in (t.args[0], t.args[1][0][1])] == [int, int]
-    assert make(NUM, (Fraction(4, 2),)) is num(2)
-    assert make(NUM, (True,)) is num(1)
-    assert make(MUL, (True, ((X, 2),))) is X**2
-    # -0.0 == 0.0 and they hash alike: one float zero
+F1, F2 = sorted((sym("CK_F1"), sym("CK_F2")), key=lambda t: t.fid)  # (used here only)
+
+
+@pytest.mark.parametrize(("head", "args", "why"), [
+    # Fraction(1, 1) == 1 and hash(Fraction(1, 1)) == hash(1): a product holding it
+    # would have the intern key of the canonical F1**2*F2 (the poisoning of a
+    # whole session); every builder stores numbers one way, and the check says so
+    (MUL, (1, ((F1, Fraction(2, 1)), (F2, 1))), "a Fraction with denominator 1"),
+    (MUL, (Fraction(3, 1), ((F1, 2), (F2, 1))), "a Fraction with denominator 1"),
+    (ADD, (Fraction(1, 1), ((F1, 1), (F2, 1))), "a Fraction with denominator 1"),
+    (ADD, (1, ((F1, 1), (F2, Fraction(2, 1)))), "a Fraction with denominator 1"),
+    (MUL, (True, ((F1, 2), (F2, 1))), "is a bool"),
+])
+def test_numbers_stored_another_way_are_refused(head, args, why):
+    broken(head, args, why)
+
+
+@pytest.mark.parametrize(("value", "why"), [
+    (Fraction(4, 2), "a Fraction with denominator 1"),
+    (True, "is a bool"),
+])
+def test_a_number_term_stored_another_way_is_refused(value, why):
+    # (its key holds the value's type: it is not the term of the int it equals)
+    broken(NUM, (value,), why)
+
+
+def test_one_float_zero():
+    # -0.0 == 0.0 and they hash alike, and a number term's key holds only the
+    # type: -0.0 is stored as 0.0, so the two are one term
     z = make(NUM, (-0.0,))
     assert z is num(0.0) and str(z.args[0]) == "0.0"
+    assert num(-0.0) is z
 
 
 def test_canonical_terms_pass():
-    for text in ["CK_X*(CK_X+CK_Y)", "2**(1/2)*3**(1/3)*CK_X**(1/2)", "CK_X**(1+CK_A)*CK_Y",
+    for text in ["CK_X*(CK_X+CK_Y)", "2**(1/2)*3**(1/3)*CK_X**(1/2)", "CK_X*CK_X**CK_A*CK_Y",
                  "(-1)**(1/2)+1", "SIN(CK_X)**2+COS(-CK_X)", "(CK_X*CK_Y)**(1/2)",
                  "1.5*CK_X+2", "CK_Q.(CK_T)+CK_Q(1).(CK_T)**2"]:
         check_tree(parse(text))

@@ -20,8 +20,8 @@ Properties:
   EXPANDs (for terms without negative powers of sums);
 * a radical of a rational built four ways (one power, its prime factors'
   powers, the power of the root, the root of the power) is one term, and a
-  product of symbolic powers of one base is that base to the sum of the
-  exponents;
+  product of symbolic powers of one base, in any grouping, is that base to
+  the sum of the exponents;
 * after EXPAND, COEFF and REPLACE of related terms (the term times an atom,
   its square, the term with one atom replaced), building the recipe again
   gives the same object, still canonical, and its EXPAND has the same value
@@ -306,14 +306,11 @@ def test_like_bases_add_their_exponents(b, exps, seed):
     fs = [power(b, add(mul(c, N), d)) for c, d in exps]
     random.Random(seed).shuffle(fs)
     got = mul_seq(fs)
-    symbolic = add_seq([add(mul(c, N), d) for c, d in exps if c])
-    numeric = sum(d for c, d in exps if not c)
-    if b.head in ("NUM", "MUL"):
-        # a number's numeric powers are numbers (3**2 is 9), a product's are its
-        # factors' (X*Y)**2 = X**2*Y**2: neither joins the symbolic power, whose
-        # exponents are still added: 3**(N+1)*3**(N-1)*3**2 = 9*3**(2*N)
-        assert got is mul(power(b, numeric), power(b, symbolic))
-    else:
-        assert got is power(b, add(symbolic, numeric))
+    total = add_seq([add(mul(c, N), d) for c, d in exps])
+    assert got is power(b, total)
+    # the numeric part is split off: b**(S + d) is b**d * b**S (3**(N+1) is 3*3**N)
+    symbolic = add_seq([mul(c, N) for c, _ in exps])
+    assert got is mul(power(b, sum(d for _, d in exps)), power(b, symbolic))
     check_tree(got)
-    assert close(value(got), value(power(b, add(symbolic, numeric))))
+    # grouped two at a time, in any order: the same term
+    assert reduce(mul, fs) is got
