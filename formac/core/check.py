@@ -50,7 +50,7 @@ from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term
 __all__ = ["ENV", "NotCanonicalError", "check_canonical", "check_expanded", "check_tree"]
 
 #: The environment variable that switches the check on for every new term.
-ENV = "FORMAC_CHECK_CANONICAL"
+ENV = term.CHECK_ENV
 
 
 class NotCanonicalError(AssertionError):

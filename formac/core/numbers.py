@@ -249,7 +249,7 @@ def factorise(n: int) -> tuple:
 
 def radical(base, exp: Fraction) -> tuple:
     """The canonical form of ``base**exp`` for an exact ``base`` (int or
-    Fraction, not 0) and a non-integer Fraction ``exp``: ``(c, ((b1, f1), ...))``
+    Fraction) and a non-integer Fraction ``exp``: ``(c, ((b1, f1), ...))``
     with ``base**exp == c * b1**f1 * ...`` where c is an exact number, the
     ``bi`` are -1 and primes (see :func:`factorise`) in increasing order, and
     every ``fi`` is a Fraction strictly between 0 and 1.  ``8**(1/2)`` is
@@ -257,9 +257,13 @@ def radical(base, exp: Fraction) -> tuple:
     ``(-4)**(1/2)`` is ``(2, ((-1, 1/2),))``: powers of negative numbers are
     principal values, ``(-n)**e = (-1)**e * n**e``, with ``(-1)**e`` for e in
     (0, 1) the point ``exp(i*pi*e)`` of the unit circle."""
+    fb = Fraction(base)
+    if fb == 0:
+        if exp < 0:
+            raise FormacZeroDivisionError("0 raised to a negative power")
+        return 0, ()
     coeff = 1
     parts = []
-    fb = Fraction(base)
     if fb < 0:
         parts.append((-1, 1))
         fb = -fb

@@ -470,6 +470,7 @@ def _checking(raw_make, raw_mark_expanded):
 
 
 # The debug switch, read once, here: before any other module imports make.
-CHECKING = os.environ.get("FORMAC_CHECK_CANONICAL", "") not in ("", "0")
+CHECK_ENV = "FORMAC_CHECK_CANONICAL"
+CHECKING = os.environ.get(CHECK_ENV, "") not in ("", "0")
 if CHECKING:
     make, mark_expanded = _checking(make, mark_expanded)

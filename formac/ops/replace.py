@@ -41,7 +41,7 @@ divisibility, no sub-sums): ``REPLACE(CQ**3, CQ**2, X, literal)`` leaves
 
 from __future__ import annotations
 
-from operator import itemgetter
+from functools import partial
 
 from formac.core import canon
 from formac.core.graph import children, postorder, rebuild_mapped
@@ -103,6 +103,12 @@ def _substitute(root: Term, f, bits: int, old: Term | None = None,
     return memo[root]
 
 
+def _as_power(base: Term, get, c: Term, default):
+    """A memo's ``get`` for rebuilding a power of ``base``, where ``base``
+    stands for itself (a partial, not a closure: no cell variables)."""
+    return c if c is base else get(c, default)
+
+
 # (old, new) -> {node: node with old replaced by new}, across calls: a script
 # replaces the same kernel in many values that share subterms (SQUISH's U(J).(T)
 # in every velocity, Y(J)'s UD(K) in every E(J)); emptied by sweep().
@@ -124,32 +130,31 @@ def _times(have, want) -> int:
 
 
 def _replace_monomial(t: Term, old: Term, new: Term) -> Term:
-    target = list(old.args[1])
-    # the bases that a bare occurrence can hold a whole target of: only a lone
-    # base to a power in (0, 1) (X holds X**(1/2) twice, never CQ**2 or A*B)
-    lone = len(target) == 1 and 0 < target[0][1] < 1
-    bases = frozenset(map(itemgetter(0), target)) if lone else frozenset()
-    memo: dict = {}
-    get = memo.get
-
-    def as_power(c, default):  # a target's base in a power stands for itself
-        return c if c in bases else get(c, default)
+    target = old.args[1]
+    # a bare occurrence of a base can hold a whole target only when that is a
+    # lone base to a power in (0, 1): X holds X**(1/2) twice, never CQ**2 or A*B
+    memo = None
+    base = None
+    if len(target) == 1 and 0 < target[0][1] < 1:
+        base = target[0][0]
+        memo = {}
+        as_power = partial(_as_power, base, memo.get)
 
     def f(node, rebuilt):
-        # a power is matched as a whole: where a target's base is a factor of a
+        # a power is matched as a whole: where the target's base is a factor of a
         # product or the base of a power, that power of it is what counts, not
         # the base rewritten on its own (memo has a bare X as L**2 for X**(1/2));
         # None: rebuilt as it is
         kept = None
-        if bases:
+        if base is not None:
             h = node.head
-            if h is MUL and any(b in bases for b, _ in node.args[1]):
+            if h is MUL and any(b is base for b, _ in node.args[1]):
                 rebuilt = kept = rebuild_mapped(node, as_power)
-            elif h is POW and node.args[0] in bases:
+            elif h is POW and node.args[0] is base:
                 return rebuild_mapped(node, as_power)  # (a symbolic power holds none)
         if rebuilt.head is MUL:
             fac = dict(rebuilt.args[1])
-        elif rebuilt.head in (SYM, FN, IMPL, POW) or rebuilt in bases:
+        elif rebuilt.head in (SYM, FN, IMPL, POW) or rebuilt is base:
             fac = {rebuilt: 1}
         else:
             return kept

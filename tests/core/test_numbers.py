@@ -116,3 +116,11 @@ def test_power_of_a_negative_float_is_not_folded_to_a_complex():
     assert numbers.power(-2.0, HALF) is None
     assert numbers.power(-2.0, 0.5) is None
     assert numbers.power(-2.0, 2) == 4.0
+
+
+def test_radical_of_zero():
+    from formac import FormacZeroDivisionError
+
+    assert radical(0, HALF) == (0, ())
+    with pytest.raises(FormacZeroDivisionError):
+        radical(0, -HALF)
