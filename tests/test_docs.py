@@ -1,6 +1,7 @@
 """Every code block of the documentation runs and prints what it shows.
 
-The pages are docs/*.md, README.md and examples/README.md.  A fenced block
+The pages are every ``.md`` file of the repository (README.md, docs/*.md,
+examples/README.md, ...).  A fenced block
 is one of (docs/README.md tells writers the same):
 
 * ``python``: a doctest session when it has ``>>>`` lines (compared as
@@ -58,8 +59,17 @@ from formac.lang.lexer import tokenize
 from formac.lang.parser import parse_effects
 
 REPO = Path(__file__).resolve().parents[1]
-PAGES = [*sorted((REPO / "docs").glob("*.md")), REPO / "README.md",
-         REPO / "examples" / "README.md"]
+# folders of what a build or a run leaves behind, which hold no pages
+NOT_PAGES = {"build", "dist", "__pycache__"}
+
+
+def _is_page(path: Path) -> bool:
+    folders = path.relative_to(REPO).parts[:-1]
+    return not any(f.startswith(".") or f in NOT_PAGES or f.endswith(".egg-info")
+                   for f in folders)
+
+
+PAGES = sorted(p for p in REPO.rglob("*.md") if _is_page(p))
 LANGUAGES = {"python", "formac", "sh", "output"}
 
 # commands never run, by rule (docs/README.md lists them for writers)
