@@ -233,14 +233,16 @@ def _cmd_run(args) -> int:
     try:
         program = parse_program(_read_script(args.file), args.file)
         started = True
+        how = "stopped"
         try:
             interp.run(program)
+            how = "ended, and the model's checks failed,"
             interp.finish()  # the end of the run: the model's checks
         except KeyboardInterrupt:
             stopped = "was interrupted"
             raise
         except Exception as e:
-            stopped = _stop_place(e, args.file)
+            stopped = _stop_place(e, args.file, how)
             raise
         if args.punch:
             if interp.punched and _statement_cards() is None:
@@ -271,12 +273,13 @@ def _cmd_run(args) -> int:
     return status
 
 
-def _stop_place(err: BaseException, path: str) -> str:
-    """Where a failed run stopped: ``stopped at FILE:LINE:COLUMN``."""
+def _stop_place(err: BaseException, path: str, how: str = "stopped") -> str:
+    """Where a failed run stopped: ``stopped at FILE:LINE:COLUMN`` (``how``
+    says what happened there)."""
     if isinstance(err, FormacError) and err.line is not None:
-        return f"stopped at {err.source or path}:{err.line}:{err.column}"
+        return f"{how} at {err.source or path}:{err.line}:{err.column}"
     src, line, col = getattr(err, "formac_where", (path, 1, 1))
-    return f"stopped at {src or path}:{line}:{col}"
+    return f"{how} at {src or path}:{line}:{col}"
 
 
 def _cmd_emit(args) -> int:

@@ -337,6 +337,14 @@ def test_a_model_error_of_the_end_of_the_run_fails_run_and_emit(tmp_path, capsys
     assert main(["emit", str(script), "--lang", "c", "-o", str(routine)]) == 2
     assert capsys.readouterr().err == message
     assert not deck.exists() and not routine.exists()
+    # --output gets what was printed, and says the run ended before the checks failed
+    out = tmp_path / "m.txt"
+    script.write_text(script.read_text() + "PRINT_OUT(Y(1));\n")
+    assert main(["run", str(script), "--print", "linear", "-o", str(out)]) == 2
+    assert capsys.readouterr().err == message + (
+        f"{out}: the output printed before the script ended, and the model's checks failed, "
+        f"at {script}:2:1\n")
+    assert out.read_text() == "Y(1) = -K*SIN(TH)\n"
     # declared, K is a parameter and both commands succeed
     script.write_text("PARAMETER(K = 2);\n" + script.read_text())
     assert main(["emit", str(script), "--lang", "c", "-o", str(routine)]) == 0
