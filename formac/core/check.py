@@ -142,12 +142,13 @@ def _check_fn(t: Term, a: tuple) -> None:
     _terms(t, xs)
     if sp.power is not None:
         _fail(t, f"{name}(X) is the power X**({sp.power}), not a function reference")
-    x = xs[0]
-    if x.head is NUM:
-        if type(x.args[0]) is float:
+    if all(x.head is NUM for x in xs):
+        values = tuple(x.args[0] for x in xs)
+        if any(type(v) is float for v in values):
             _fail(t, "a function of a float is folded to a float")
-        if sp.exact(x.args[0]) is not None:
+        if sp.exact(values[0] if len(values) == 1 else values) is not None:
             _fail(t, "a function at an exact point with an exact value is that value")
+    x = xs[0]
     if sp.parity is not None and is_negative(x):
         _fail(t, f"{name} is {sp.parity}: its argument does not look negative")
 

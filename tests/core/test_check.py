@@ -76,6 +76,8 @@ def broken(head, args, why):
     (FN, ("SIN", -X), "odd"),
     (FN, ("COS", -X - Y), "even"),
     (FN, ("SIN", num(0.5)), "folded to a float"),
+    (FN, ("ATAN2", num(0), num(2)), "exact value"),  # the point (2, 0): angle 0
+    (FN, ("ATAN2", num(1), num(0.5)), "folded to a float"),
     (FN, ("CK_NOSUCH", X), "unknown function"),
     (FN, ("SIN", X, Y), "takes 1 argument"),
     # symbolic powers

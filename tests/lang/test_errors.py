@@ -19,18 +19,30 @@ from formac.lang.parser import parse_program
 DATA = Path(__file__).resolve().parents[1] / "data" / "scripts" / "invalid"
 CASES = sorted(DATA.glob("*.formac"))
 
-# the error kinds the language issue names; each must have a script
+# the error kinds the language must report; each must have a script
 REQUIRED = {
     "unknown_function", "unbalanced_open", "unbalanced_close", "subscript_not_integer",
     "subscript_out_of_range", "do_without_end", "freturn_outside", "division_by_zero",
-    "replace_odd", "coeff_non_kernel",
+    "replace_odd", "coeff_non_kernel", "unknown_function_suggestion", "end_without_semicolon",
+    "error_in_procedure", "error_in_nested_procedure", "keyword_lower_case",
+    # the model's checks at the end of the run
+    "model_atom_not_declared", "model_entry_without_value", "model_lock_not_a_speed",
+    "model_statement_misspelt",
 }
+
+# every statement of docs/language.md and docs/model.md, by its first word
+STATEMENTS = (
+    "LET", "DO", "END", "F_END", "F_FUNCTION", "F_RETURN", "PRINT_OUT", "PUNCH_F", "SAVE",
+    "ATOMIZE", "PUT", "FORMAC_OPTIONS", "COORDINATE", "SPEED", "DYNAMICS", "DEFINE", "OUTPUT",
+    "INTEGRAL", "PARAMETER", "INITIAL", "QUATERNION", "CONSERVED", "LOCK", "TIME", "APPLY",
+)
 
 
 def _run(path: Path) -> FormacError:
     src = path.read_text()
     with pytest.raises(FormacError) as info, Interpreter(out=io.StringIO()) as it:
         it.run(parse_program(src, path.name))
+        it.finish()  # the end of the run, as the command line ends it: the model's checks
     return info.value
 
 
@@ -43,11 +55,18 @@ def test_every_required_error_kind_has_a_script():
 @pytest.mark.parametrize("path", CASES, ids=[p.stem for p in CASES])
 def test_error_message_and_position(path):
     err = _run(path)
-    assert str(err) == path.with_suffix(".err").read_text().rstrip("\n")
+    first, *calls = path.with_suffix(".err").read_text().splitlines()
+    assert str(err) == first
     lines = path.read_text().split("\n")
     assert err.source == path.name
     assert 1 <= err.line <= len(lines)
     assert 1 <= err.column <= len(lines[err.line - 1]) + 1
+    assert err.text == lines[err.line - 1]
+    # the calls the error happened in, innermost first, each with its line
+    assert [f"{s}:{line}:{col}: in the call of {name}"
+            for s, line, col, _, name in err.calls] == calls
+    for _, line, _, text, _ in err.calls:
+        assert text == lines[line - 1]
 
 
 def test_syntax_errors_are_found_without_running():
@@ -57,6 +76,15 @@ def test_syntax_errors_are_found_without_running():
         path = DATA / f"{stem}.formac"
         with pytest.raises(FormacSyntaxError):
             parse_program(path.read_text(), path.name)
+
+
+@pytest.mark.parametrize("word", STATEMENTS)
+def test_a_statement_in_lower_case_is_told_its_upper_case_keyword(word):
+    with pytest.raises(FormacSyntaxError) as info:
+        parse_program(f"{word.lower()}(A);", "s.formac")
+    assert str(info.value) == (f"s.formac:1:1: expected a statement (LET, DO, PRINT_OUT, ...), "
+                               f"found '{word.lower()}'; did you mean {word}? (keywords are "
+                               "upper case)")
 
 
 def test_unknown_function_is_its_own_error_type():
