@@ -16,8 +16,9 @@ is one of (docs/README.md tells writers the same):
   without error.  A block that starts ``NAME: EFFECT;`` is an effect file
   (docs/model.md): saved under its name, it must read as one, and later
   blocks give it to their runs.
-* ``sh``: commands, one a line (``#`` comments, ``&&`` chains): ``formac``,
-  ``python`` and ``cat``.  What they print (each command's stdout, then its
+* ``sh``: commands, one a line (``#`` comments, ``&&`` chains, ``NAME=VALUE``
+  words before a command for its environment): ``formac``, ``python`` and
+  ``cat``.  What they print (each command's stdout, then its
   stderr) must be the ``output`` block after it; without one each must
   succeed.  Three commands are never run, by rule: ``python -m pip
   install`` (the tests run where everything is installed), ``python -m
@@ -85,10 +86,9 @@ KNOWN_BROKEN: dict[str, str] = {}
 
 # pages linked to that other work provides: each must not exist yet
 # (remove the entry when it does)
-PENDING_PAGES = {
-    "docs/canonical_forms.md": "the page on numeric powers and radicals",
-}
+PENDING_PAGES: dict[str, str] = {}
 
+ASSIGNMENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*=")
 NOT_RUN = re.compile(r"^<!-- not run: (?P<reason>\S.*?) -->$")
 PART_OF = re.compile(r"^<!-- part of (?P<path>\S+) -->$")
 FENCE = re.compile(r"^```(?P<info>.*)$")
@@ -227,6 +227,10 @@ def run_sh(block: Block, scratch: Scratch) -> tuple[list[int], str]:
             else:
                 parts[-1].append(w)
         for argv in parts:
+            assigned = {}  # NAME=VALUE words before the command: its environment
+            while argv and ASSIGNMENT.match(argv[0]):
+                name, _, value = argv.pop(0).partition("=")
+                assigned[name] = value
             if _not_run_rule(argv):
                 continue
             if argv[0] == "formac":
@@ -236,7 +240,8 @@ def run_sh(block: Block, scratch: Scratch) -> tuple[list[int], str]:
             else:
                 assert argv[0] == "cat", f"{block.where}: {argv[0]!r} is not a command the " \
                     "documentation tests run (mark the block <!-- not run: REASON -->)"
-            proc = subprocess.run(argv, cwd=scratch.root, env=scratch.env, capture_output=True,
+            proc = subprocess.run(argv, cwd=scratch.root, env={**scratch.env, **assigned},
+                                  capture_output=True,
                                   text=True, stdin=subprocess.DEVNULL, timeout=600)
             printed.append(proc.stdout + proc.stderr)
             if command in KNOWN_BROKEN:

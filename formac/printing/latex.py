@@ -18,8 +18,9 @@ Notation (each row is what a formac term becomes):
 * products: factors apart by a thin space ``\,`` (``\cdot`` before a factor
   that starts with a digit); negative powers and the denominator of the
   coefficient below a ``\frac`` line;
-* powers: ``A^{2}``, ``A^{1/2}``, ``A^{N}``; a function to a positive integer
-  power as ``\sin^{2}\left(Q\right)``;
+* powers: ``A^{2}``, ``A^{1/3}``, ``A^{N}``; the power 1/2 (which ``SQRT`` is)
+  as ``\sqrt{A}``; a function to a positive integer power as
+  ``\sin^{2}\left(Q\right)``;
 * functions: one table row per function (:data:`FUNCTIONS`): ``\sin``,
   ``\cos``, ..., ``\ln`` for LOG, ``\sqrt{...}``, ``\left|...\right|`` for ABS,
   ``\operatorname{atan2}\left(Y, X\right)`` for ATAN2 (arguments apart by
@@ -49,6 +50,8 @@ from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term
 from formac.errors import NoRuleError
 from formac.printing import cse as cse_mod
 from formac.printing.linear import split_product
+
+HALF = Fraction(1, 2)
 
 __all__ = ["DOCUMENT_WIDTH", "FUNCTIONS", "GREEK", "MAX_NESTING", "block", "document", "latex"]
 
@@ -159,6 +162,10 @@ def _exponent(e) -> _Text:
     return _cat(_Text("-", 1), t) if e < 0 else t
 
 
+def _is_half(e) -> bool:
+    return type(e) is Fraction and e == HALF
+
+
 def _sup(base: _Text, exp: _Text) -> _Text:
     return _Text(f"{base.text}^{{{exp.text}}}", base.width + 0.7 * exp.width)
 
@@ -209,8 +216,11 @@ class _Renderer:
         if h is IMPL:
             return [self._implicit(t, depth)]
         if h is POW:
+            if _is_half(a[1].args[0] if a[1].head is NUM else None):
+                return [self._sqrt(a[0], depth)]
             base = self._base(a[0], depth)
-            return [_sup(base, self.tex(a[1], depth + 1))]
+            e = _exponent(a[1].args[0]) if a[1].head is NUM else self.tex(a[1], depth + 1)
+            return [_sup(base, e)]
         args = self.rewrite.get(t, a)
         if h is MUL:
             negative, items = self._product(args[0], args[1], depth, breakable)
@@ -286,7 +296,15 @@ class _Renderer:
             return self.pieces(b, depth + 1, False)
         if h is FN and type(e) is int and FUNCTIONS.get(b.args[0], (0, 0, False))[2]:
             return [self._function(b, depth, power=e)]
+        if _is_half(e):
+            return [self._sqrt(b, depth)]
         return [_sup(self._base(b, depth), _exponent(e))]
+
+    def _sqrt(self, b: Term, depth: int) -> _Text:
+        """``b**(1/2)`` (SQRT(b) is that power) as a square root."""
+        before, after, _ = FUNCTIONS["SQRT"]
+        inner = self.tex(b, depth + 1)
+        return _Text(f"{before}{inner.text}{after}", inner.width + 2)
 
     def _base(self, b: Term, depth: int) -> _Text:
         """The text of ``b`` as the base of a power."""

@@ -63,3 +63,23 @@ def test_exact_wherever_the_value_is_exact():
     assert type(evaluate(parse("COS(X)"), {"X": 1})) is float
     assert evaluate(parse("COS(X)"), {"X": 0}, exact=False) == 1.0
     assert type(evaluate(parse("COS(X)"), {"X": 0}, exact=False)) is float
+
+
+@pytest.mark.parametrize(("text", "num_want", "den_want"), [
+    # radicals are in canonical form, denominators rationalised:
+    # 1/2**(1/2) = 2**(1/2)/2, and 3/8**(1/2) = 3/(2*2**(1/2)) = 3*2**(1/2)/4
+    ("1/SQRT(2)", "2**(1/2)", "2"),
+    ("3/8**(1/2)", "3*2**(1/2)", "4"),
+    # a fractional power of a kernel with a negative exponent is in the denominator
+    ("X**(-1/2)", "1", "X**(1/2)"),
+    ("A/(2*SQRT(X))", "A", "2*X**(1/2)"),
+    # 1 + s**(-3/2) over the common denominator s**(3/2)
+    ("1+(A+B)**(-3/2)", "1+(A+B)**(3/2)", "(A+B)**(3/2)"),
+])
+def test_num_den_of_radicals(text, num_want, den_want):
+    e = parse(text)
+    n, d = numerator(e), denominator(e)
+    assert n is parse(num_want) and d is parse(den_want)
+    # independently: NUM/DEN is the value of E, at a point where the roots are real
+    point = {"A": Fraction(3, 2), "B": Fraction(5, 7), "X": Fraction(7, 3)}
+    assert evaluate(n, point) / evaluate(d, point) == pytest.approx(evaluate(e, point))

@@ -51,7 +51,11 @@ from tests.printing.latex_reader import BLOCK, read, read_blocks, split_rows
     ("2*(A+B)/C", r"\frac{2\,(A + B)}{C}"),
     ("A*(B+C)", r"A\,(B + C)"),
     ("(A+B)**3", r"\left(A + B\right)^{3}"),
-    ("A**(1/2)", "A^{1/2}"),
+    ("A**(1/2)", r"\sqrt{A}"),  # SQRT(A) is that power: one form, a square root
+    ("A**(1/3)", "A^{1/3}"),
+    ("(A*B)**(1/3)", r"\left(A\,B\right)^{1/3}"),
+    ("1/SQRT(X)", r"\frac{1}{\sqrt{X}}"),
+    ("(A*B)**(1/2)", r"\sqrt{A\,B}"),
     ("A**N", "A^{N}"),
     ("3*2**X", r"3\cdot 2^{X}"),
     ("SIN(Q.(T))**2", r"\sin^{2}\left(Q\left(T\right)\right)"),
