@@ -142,8 +142,8 @@ def elementary_functions(arguments=None, functions=FUNCTION_NAMES):
     ``arguments`` (small polynomials by default).
 
     The kernel simplifies as it builds: ``SIN(0)`` is 0, ``COS(-A)`` is
-    ``COS(A)`` and a float argument gives a float, so not every draw is an
-    FN term."""
+    ``COS(A)``, a float argument gives a float and ``SQRT(A)`` is the power
+    ``A**(1/2)``, so not every draw is an FN term."""
     if arguments is None:
         arguments = polynomials(depth=1)
 
