@@ -64,6 +64,15 @@ def test_floats_are_kept_apart_from_exact_numbers():
     assert parse("0.5*A") is parse("A*0.5")
 
 
+def test_a_float_sum_factor_gives_up_its_sign_only():
+    # negating a float is exact, dividing is not: -0.5-0.5*A is -(0.5+0.5*A) as a
+    # factor, but 1.0+1.0*A is not 2.0*(0.5+0.5*A)
+    e = parse("(-0.5-0.5*A)*B")
+    assert e.args[0] == -1 and type(e.args[0]) is int
+    assert e is parse("-(0.5+0.5*A)*B") is parse("B*(-1)*(0.5+0.5*A)")
+    assert parse("(1.0+1.0*A)*B") is not parse("2.0*(0.5+0.5*A)*B")
+
+
 def test_float_arguments_fold():
     assert parse("SIN(0.5)").value == pytest.approx(0.479425538604203)
 

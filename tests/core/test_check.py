@@ -60,6 +60,9 @@ def broken(head, args, why):
     (MUL, (3, ((num(2), 1), (X, 1))), "strictly between 0 and 1"),
     (MUL, (1, ((parse("2*CK_X+2*CK_Y"), 2),)), "primitive"),
     (MUL, (1, ((parse("2*CK_X+2*CK_Y"), HALF),)), "no positive content"),
+    # a float sum gives up its sign (only): -0.5-0.5*X is -(0.5+0.5*X)
+    (MUL, (1, tuple(sorted(((parse("-0.5-0.5*CK_X"), 1), (Y, 1)), key=lambda p: p[0].fid))),
+     "primitive"),
     (MUL, (1, ((XA, 2),)), r"\(A\*\*N\)\*\*2 is A\*\*\(2\*N\)"),
     (MUL, (1, tuple(sorted(((XA, 1), (XB, 1)), key=lambda p: p[0].fid))), "two symbolic powers"),
     # sums
