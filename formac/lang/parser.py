@@ -452,6 +452,8 @@ def parse_statement(ctx: _Ctx, i: int, blk: _Block) -> tuple[int, ast.Statement]
                     return MODEL_PARSERS[w](ctx, i)
             elif op == "=":
                 return parse_pli_assign(ctx, i)
+        if w == "LET" or w in MODEL_LISTS or w in MODEL_PARSERS:
+            expect(ctx, i + 1, "(", f"after {w}")
         if w == "DO" and ts[i + 1].kind == "NAME":
             i, (var, start, stop, step) = parse_do_head(ctx, i)
             i, body, _ = parse_block(ctx, i,
