@@ -11,9 +11,17 @@ canonical form.  What they do, and what they deliberately do not do:
   FORMAC printed it (Appendix B's ``Y(2) = -T(2)+...``); a sum times anything
   else is *not* (``MR*(A+B)`` stays, ``(A+B)**3`` stays): there is no automatic
   expansion, that is :func:`formac.ops.expand.expand`'s job;
-* exact values of functions at exact points (``SIN(0)`` -> 0, ``COS(0)`` -> 1),
-  parity (``SIN(-X)`` -> ``-SIN(X)``, ``COS(-X)`` -> ``COS(X)``), and float
-  arguments folded to floats.
+* exact values of functions at exact points (``SIN(0)`` -> 0, ``COS(0)`` -> 1,
+  ``ABS(-3)`` -> 3), parity (``SIN(-X)`` -> ``-SIN(X)``, ``COS(-X)`` ->
+  ``COS(X)``), and float arguments folded to floats; ``SQRT(X)`` is ``X**(1/2)``;
+* a rational under a rational exponent is exact where it can be (``4**(1/2)``
+  -> 2), else a radical over prime bases, each to an exponent in (0, 1)
+  (``8**(1/2)`` -> ``2*2**(1/2)``, ``6**(1/2)`` -> ``2**(1/2)*3**(1/2)``,
+  ``(-4)**(1/2)`` -> ``2*(-1)**(1/2)``: principal values);
+* a symbolic exponent's numeric part is split off (``X**(N+1)`` -> ``X*X**N``,
+  ``2**(X+1)`` -> ``2*2**X``), and symbolic powers of one base in a product add
+  their exponents (``X**A*X**(4*A)`` -> ``X**(5*A)``).  What is deliberately
+  not merged is listed in ``docs/canonical_forms.md``.
 
 Valid and invalid forms (see :mod:`formac.core.term` for the data model)::
 
@@ -30,7 +38,7 @@ from fractions import Fraction
 from math import gcd
 
 from formac.core import numbers
-from formac.core.functions import spec
+from formac.core.functions import FUNCTIONS, spec
 from formac.core.numbers import normalize as _norm
 from formac.core.term import (
     ADD,
@@ -63,6 +71,7 @@ __all__ = [
     "neg",
     "num",
     "power",
+    "product_of",
     "sub",
     "sym",
 ]
@@ -114,16 +123,23 @@ def coeff_rest(t: Term) -> tuple:
     if cr is not None:
         return (1, t) if cr == 1 else cr  # 1: coefficient-free (no self-reference cycle)
     if t.head is MUL and (t.args[0] != 1 or type(t.args[0]) is float):
-        pairs = t.args[1]
-        if len(pairs) == 1 and pairs[0][1] == 1:
-            rest = pairs[0][0]
-        else:
-            rest = make(MUL, (1, pairs))
-        cr = (t.args[0], rest)
+        cr = (t.args[0], product_of(t.args[1]))
         set_coeff_rest(t, cr)
         return cr
     set_coeff_rest(t, 1)
     return (1, t)
+
+
+def product_of(pairs: tuple) -> Term:
+    """The product, coefficient 1, of some of a canonical product's factors
+    (``(base, exponent)`` pairs, in their order): canonical as it stands, since
+    leaving factors out breaks none of the rules.  No pair is 1, one base to
+    the power 1 is that base."""
+    if not pairs:
+        return ONE
+    if len(pairs) == 1 and pairs[0][1] == 1:
+        return pairs[0][0]
+    return make(MUL, (1, pairs))
 
 
 def _scaled(c, t: Term) -> Term:
@@ -211,7 +227,8 @@ def content(s: Term) -> tuple:
     """``(k, p)`` with ``s = k*p`` for a sum ``s``: ``p`` has coprime integer-ratio
     coefficients and a positive leading coefficient (the constant if nonzero,
     else the first term's).  ``2*A+4*B`` -> ``(2, A+2*B)``; ``-A-B`` ->
-    ``(-1, A+B)``.  Sums with float coefficients are left as they are."""
+    ``(-1, A+B)``.  A sum with float coefficients gives up only its sign:
+    ``-0.5-0.5*A`` -> ``(-1, 0.5+0.5*A)``."""
     ct = s._ct
     if ct is not None:
         # 1 marks a sum that is its own primitive part (no (1, s) self-reference:
@@ -233,7 +250,14 @@ def content(s: Term) -> tuple:
             set_content(p, 1)
             ct = (k, p)
     elif any(type(c) is float for c in coeffs):
-        ct = (1, s)
+        # floats are not divided (that would round): only the sign comes out,
+        # exactly, so -(0.5+0.5*A)*(1-A) is one term however the minus is put
+        if lead < 0:
+            p = neg(s)
+            set_content(p, 1)
+            ct = (-1, p)
+        else:
+            ct = (1, s)
     else:
         num_g = 0
         den_l = 1
@@ -259,25 +283,87 @@ def content(s: Term) -> tuple:
 
 
 def _normalize_factors(coeff, d: dict):
-    """The passes a product with sums or symbolic powers among its factors needs
-    (``d`` is changed in place); returns the new coefficient."""
-    # a sum that is a factor of a product is made primitive, its content going to
-    # the coefficient: (2*A+2*B)*C is 2*C*(A+B) however it was built, and
-    # (A+B)*(-A-B) is -(A+B)**2 (but a number times one sum is distributed below)
-    if len(d) > 1 or (len(d) == 1 and next(iter(d.values())) != 1):
-        for b, e in [(b, e) for b, e in d.items() if b.head is ADD and type(e) is int]:
-            k, prim = content(b)
-            if k != 1 and e != 0:
-                del d[b]
-                coeff = coeff * numbers.power(k, e)
-                d[prim] = d.get(prim, 0) + e
-    # (A**N)**2 is A**(2*N): a symbolic power never stands in a product raised to
-    # another integer, so x*x and x**2 give the same term
-    folded = [(b, e) for b, e in d.items() if b.head is POW and type(e) is int and e != 1
-              and e != 0]
-    for b, e in folded:
+    """The passes a product with sums, symbolic powers or non-integer
+    exponents among its factors needs (``d`` is changed in place, until no
+    pass changes it, then its radicals are put in form); returns the new
+    coefficient."""
+    while True:
+        sums = []
+        pows = []
+        radical = False
+        for b, e in d.items():
+            h = b.head
+            if h is ADD:
+                sums.append((b, e))
+            elif h is POW:
+                if type(e) is int and e != 0:
+                    pows.append((b, e))
+            elif h is NUM:
+                radical = True
+        # a sum that is a factor of a product is made primitive, its content going to
+        # the coefficient: (2*A+2*B)*C is 2*C*(A+B) however it was built, and
+        # (A+B)*(-A-B) is -(A+B)**2 (but a number times one sum is distributed
+        # below); under a non-integer power only a positive content comes out,
+        # (2*A+2*B)**(1/2) is 2**(1/2)*(A+B)**(1/2) (not so for -1: (-A-B)**(1/2)
+        # stays)
+        if sums and (len(d) > 1 or next(iter(d.values())) != 1):
+            for b, e in sums:
+                if type(e) is int:
+                    k, prim = content(b)
+                    if k != 1 and e != 0:
+                        del d[b]
+                        coeff = coeff * numbers.power(k, e)
+                        d[prim] = d.get(prim, 0) + e
+                elif type(e) is Fraction:
+                    k, prim = content(b)
+                    if k != 1 and k > 0:
+                        del d[b]
+                        d[prim] = d.get(prim, 0) + e
+                        n = num(k)
+                        d[n] = d.get(n, 0) + e  # (a radical, put in form below)
+                        radical = True
+        # symbolic powers of one base: their exponents (constant-free, see power())
+        # are added, all at once.  (A**N)**2 is A**(2*N), so x*x and x**2 give
+        # the same term, and X**A*X**(4*A) is X**(5*A); numeric powers of the base
+        # are factors of their own (X*X**A stays, as X**(1+A) is X*X**A), and so
+        # are the non-integer powers of a product, merged among themselves
+        changed = False
+        if pows:
+            like: dict = {}
+            for b, e in pows:
+                like.setdefault((b.args[0], b.args[1].head is NUM), []).append((b, e))
+            for (base, _), same in like.items():
+                if len(same) == 1 and same[0][1] == 1:
+                    continue
+                for b, _ in same:
+                    del d[b]
+                total = add_seq([mul(b.args[1], num(e)) for b, e in same])
+                coeff = mul_into(coeff, d, power(base, total))
+                changed = True
+        if not changed:  # (a merge may have made new sums or powers)
+            return _radicals(coeff, d) if radical else coeff
+
+
+def _radicals(coeff, d: dict):
+    """Put the radicals among the factors ``d`` (an exact number to a
+    non-integer Fraction) in canonical form (:func:`numbers.radical`): their
+    prime (and -1) factors, each with an exponent strictly between 0 and 1,
+    stay in ``d``, the rest goes to the coefficient, which is returned."""
+    found = [(b, e) for b, e in d.items() if b.head is NUM and type(e) is Fraction
+             and type(b.args[0]) is not float]
+    acc: dict = {}
+    for b, e in found:
         del d[b]
-        coeff = mul_into(coeff, d, power(b.args[0], mul(b.args[1], num(e))))
+        c, parts = numbers.radical(b.args[0], e)
+        coeff = coeff * c
+        for p, f in parts:
+            acc[p] = acc.get(p, 0) + f
+    for p, e in acc.items():
+        whole = e.numerator // e.denominator
+        if whole:
+            coeff = coeff * numbers.power(p, whole)
+        if e != whole:
+            d[num(p)] = e - whole
     return coeff
 
 
@@ -296,15 +382,12 @@ def _build_mul(coeff, d: dict) -> Term:
         if te is not int:
             e = _int_exp(e)
         if b.head is NUM:
-            # a numeric base left symbolic by power(): 2**(1/2), (-3)**(1/3)
+            # a number to a power: exact, or a radical in canonical form already
+            # (_normalize_factors: 2**(1/2), (-1)**(1/3))
             v = numbers.power(b.args[0], e)
             if v is not None:
                 coeff = coeff * v
                 continue
-            if type(e) is Fraction and abs(e) > 1:
-                whole = e.numerator // e.denominator
-                coeff = coeff * numbers.power(b.args[0], whole)
-                e = e - whole
         pairs.append((b, e))
     if type(coeff) is not int:
         coeff = _norm(coeff)
@@ -425,12 +508,17 @@ def div(a, b) -> Term:
 
 
 def power(b, e) -> Term:
-    """Canonical ``b**e``."""
+    """Canonical ``b**e``.  A symbolic exponent's numeric part is split off:
+    ``X**(N+1)`` is ``X*X**N`` (so powers of one base meet as powers with
+    constant-free exponents, and add those whatever the order)."""
     b = as_term(b)
     e = as_term(e)
     if e.head is not NUM:
         if b is ONE:
             return ONE
+        if e.head is ADD and e.args[0] != 0:
+            c = e.args[0]
+            return mul(power(b, num(c)), power(b, add_seq([e, num(-c)])))
         return make(POW, (b, e))
     v = _int_exp(e.args[0])
     if v == 0:
@@ -448,7 +536,11 @@ def power(b, e) -> Term:
         if type(v) is int:
             cv = numbers.power(c, v)
             return _build_mul(cv, {bb: ee * v for bb, ee in b.args[1]})
-        # (A*B)**(1/2) is not A**(1/2)*B**(1/2) for negative A: keep the power whole.
+        # (A*B)**(1/2) is not A**(1/2)*B**(1/2) for negative A: keep the power whole,
+        # with an exponent in (0, 1) as radicals have: (A*B)**(3/2) is A*B*(A*B)**(1/2)
+        if type(v) is Fraction and not 0 < v < 1:
+            whole = v.numerator // v.denominator
+            return mul(power(b, num(whole)), make(POW, (b, num(v - whole))))
         return make(POW, (b, num(v)))
     if h is POW and type(v) is int:
         return power(b.args[0], mul(b.args[1], num(v)))
@@ -473,20 +565,25 @@ def is_negative(t: Term) -> bool:
 
 
 def fn(name: str, *args) -> Term:
-    """A function reference ``NAME(args)`` with the registry's simplifications."""
-    sp = spec(name)
+    """A function reference ``NAME(args)`` with the registry's simplifications;
+    a function that is a power of its argument is that power (``SQRT(X)`` is
+    ``X**(1/2)``)."""
+    sp = FUNCTIONS.get(name) or spec(name)  # (spec raises the named error)
     args = tuple(as_term(a) for a in args)
     if len(args) != sp.nargs:
         raise FormacEvalError(f"{name} takes {sp.nargs} argument(s), got {len(args)}")
     a = args[0]
+    if sp.power is not None:
+        return power(a, num(sp.power))
     if a.head is NUM:  # (only then may a function of several arguments fold)
         if len(args) > 1:
             return _fn_many(sp, args)
         v = a.args[0]
         if type(v) is float:
             return _fold(sp, (v,))
-        if v in sp.exact:
-            return num(sp.exact[v])
+        r = sp.exact(v)
+        if r is not None:
+            return num(r)
     if sp.parity is not None and is_negative(a):
         inner = make(FN, (name, neg(a)))
         return neg(inner) if sp.parity == "odd" else inner
@@ -501,18 +598,20 @@ def _fn_many(sp, args: tuple) -> Term:
         values = tuple(a.args[0] for a in args)
         if any(type(v) is float for v in values):
             return _fold(sp, values)
-        if values in sp.exact:
-            return num(sp.exact[values])
+        r = sp.exact(values)
+        if r is not None:
+            return num(r)
     return make(FN, (sp.name, *args))
 
 
 def _fold(sp, values: tuple) -> Term:
-    """The float value of a function at numbers (a float among them)."""
+    """The float value of a function at numbers (a float among them); an
+    error says which function, at which point."""
     try:
-        return num(float(sp.fl(*map(float, values))))
-    except (OverflowError, ValueError) as e:
-        text = ", ".join(map(repr, values))
-        raise FormacEvalError(f"{sp.name}({text}): {e}") from None
+        return num(sp.at_floats(values))
+    except FormacEvalError as e:
+        text = sp.call_text(values)
+        raise FormacEvalError(str(e) if str(e).startswith(text) else f"{text}: {e}") from None
 
 
 def impl(base: Term, args, orders=None) -> Term:

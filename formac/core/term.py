@@ -15,10 +15,14 @@ Heads and their ``args`` (this is the whole data model)::
                                       ints, one per argument: ``Q.(T)`` has orders (0,),
                                       ``Q(1).(T)`` (dQ/dT) has (1,), ``U(3)(1).(T)`` base U(3)
     POW   (base, exp)                 a power that is not a numeric power of a kernel:
-                                      symbolic exponent (``A**N``) or a non-integer
-                                      power of a product
+                                      symbolic exponent without a numeric part
+                                      (``A**N``; ``A**(N+1)`` is ``A*A**N``) or a
+                                      non-integer power of a product
     MUL   (coeff, ((b1, e1), ...))    coeff * b1**e1 * ...; coeff a number, e numbers,
-                                      bases sorted by ``fid``; no base is NUM-1, MUL or 0
+                                      bases sorted by ``fid``; no base is a MUL; a NUM
+                                      base is -1 or a prime with e in (0, 1) (a radical:
+                                      ``2*2**(1/2)``); a POW base has e = 1, beside no
+                                      other POW of its base
     ADD   (const, ((t1, c1), ...))    const + c1*t1 + ...; no ti is a NUM or ADD, and a
                                       MUL ti has coeff 1; terms sorted by ``okey``
 
@@ -53,6 +57,7 @@ from __future__ import annotations
 import functools
 import gc
 import math
+import os
 import struct
 import sys
 from fractions import Fraction
@@ -209,7 +214,19 @@ def _finite(v) -> bool:
 
 
 def make(head: str, args: tuple) -> Term:
-    """Intern ``Term(head, args)`` without any simplification (raw constructor)."""
+    """Intern ``Term(head, args)`` without any simplification (raw constructor).
+
+    Two different structures must never share an intern key, yet
+    ``Fraction(1, 1) == 1``, ``-0.0 == 0.0`` and ``1.0 == 1`` hash alike.  So
+    a number term's key holds the value's type and -0.0 is stored as 0.0; a
+    float coefficient gets a key of its own as soon as a float number term
+    exists (``_floats_seen``: floats enter the kernel only through number
+    terms, so one always does first); and numbers must come stored one way
+    (:func:`numbers.normalize`: no Fraction with denominator 1, no bool):
+    every builder normalises them, and the canonical check
+    (:mod:`formac.core.check`, on in CI) refuses a term that holds one.
+    (Normalising them here would cost a type test per pair on every new term:
+    3 % of a large EXPAND.)"""
     # Terms hash and compare by identity (in C), so (head, args) is a cheap key.
     global _floats_seen
     key = (head, args)
@@ -223,17 +240,20 @@ def make(head: str, args: tuple) -> Term:
             if not all(map(_finite, (args[0], *(c for _, c in pairs)))):
                 raise FormacEvalError("a float coefficient is not finite (overflow?)")
     elif head is NUM:
-        key = (head, type(args[0]), args[0])
-        if type(args[0]) is float:
+        v = args[0]
+        tv = type(v)
+        key = (head, tv, v)
+        if tv is float:
             _floats_seen = True
-            if not math.isfinite(args[0]):
-                raise FormacEvalError(f"{args[0]} is not a finite number (a float overflowed?)")
+            if not math.isfinite(v):
+                raise FormacEvalError(f"{v} is not a finite number (a float overflowed?)")
+            if v == 0:  # -0.0 == 0.0 and they hash alike: one zero, 0.0
+                args = (0.0,)
     t = _table.get(key)
     if t is not None:
         return t
     t = _new(_Slots)
     t.head = head
-    t.args = args
     t._okey = None
     t._cr = None
     t._ct = None
@@ -277,6 +297,7 @@ def make(head: str, args: tuple) -> Term:
         d = hash((4, args[0].digest, args[1].digest))
         fid = (4, "", (), d)
         mask = args[0].mask | args[1].mask
+    t.args = args
     t.mask = mask
     t.digest = d
     t.fid = fid
@@ -324,6 +345,7 @@ def promote_survivors() -> None:
 # Caches of pure results keyed by terms (made by term_cache()): sweep() empties
 # them first, so what they hold is freed with everything else nothing holds.
 _caches: list[dict] = []
+_sweeps = 0  # how many sweeps have run
 
 
 class SizedCache(dict):
@@ -365,7 +387,8 @@ def sweep() -> int:
     how many were freed.  Runs by itself as the table grows; call it to free
     dropped terms at once (terms never form reference cycles, so no garbage
     collection is needed).  Empties the :func:`term_cache` dicts first."""
-    global _sweep_at
+    global _sweep_at, _sweeps
+    _sweeps += 1
     for cache in _caches:
         cache.clear()
     table = _table
@@ -413,3 +436,41 @@ def intern_table_size() -> int:
     while sweep():
         pass
     return len(_table)
+
+
+def _checking(raw_make, raw_mark_expanded):
+    """The raw constructor and :func:`mark_expanded` with the canonical-form
+    check (:mod:`formac.core.check`) on every new term and every expanded
+    mark: what ``FORMAC_CHECK_CANONICAL=1`` installs."""
+
+    def make(head: str, args: tuple) -> Term:
+        n = len(_table)
+        sweeps = _sweeps
+        t = raw_make(head, args)
+        if len(_table) != n or _sweeps != sweeps:  # a new term (or perhaps one)
+            from formac.core.check import check_canonical
+
+            try:
+                check_canonical(t)
+            except AssertionError:
+                for k, v in list(_table.items()):  # not handed out again
+                    if v is t:
+                        del _table[k]
+                raise
+        return t
+
+    def mark_expanded(t: Term) -> None:
+        from formac.core.check import check_expanded
+
+        raw_mark_expanded(check_expanded(t))
+
+    make.__doc__ = raw_make.__doc__
+    mark_expanded.__doc__ = raw_mark_expanded.__doc__
+    return make, mark_expanded
+
+
+# The debug switch, read once, here: before any other module imports make.
+CHECK_ENV = "FORMAC_CHECK_CANONICAL"
+CHECKING = os.environ.get(CHECK_ENV, "") not in ("", "0")
+if CHECKING:
+    make, mark_expanded = _checking(make, mark_expanded)

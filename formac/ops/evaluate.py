@@ -1,8 +1,10 @@
 """EVAL: the numeric value of a term, given values for its names.
 
-Exact when it can be: with ``int``/``Fraction`` values and no function
-references the result is an exact ``int`` or ``Fraction``.  Functions, floats
-and irrational powers give a ``float``.  The walk visits each distinct subterm
+Exact wherever the value is exact: with ``int``/``Fraction`` values the
+result is an exact ``int`` or ``Fraction`` unless a function has an
+irrational value there (``COS(X)`` at ``X = 0`` is 1, at ``X = 1`` a float) or
+a power is irrational (``X**(1/2)`` at 4 is 2, at 2 a float).  Floats in the
+term or the values give a ``float``.  The walk visits each distinct subterm
 once (the DAG), so deep and heavily shared terms are cheap.
 """
 
@@ -28,9 +30,21 @@ def _pow(b, e):
         v = float(b) ** float(e)
     except ZeroDivisionError:
         raise FormacEvalError("EVAL: 0 raised to a negative power") from None
+    except OverflowError:
+        raise FormacEvalError(f"EVAL: ({b})**({e}) is too large for a float") from None
     if isinstance(v, complex):
         raise FormacEvalError(f"EVAL: ({b})**({e}) is not real")
     return v
+
+
+def _function(sp, xs: list):
+    """A function's value at numbers: exact where it is exact (COS(0) is 1,
+    not 1.0) and no float is among them, else its float implementation."""
+    if not any(type(x) is float for x in xs):
+        v = sp.exact(xs[0] if len(xs) == 1 else tuple(xs))
+        if v is not None:
+            return v
+    return sp.at_floats(xs)
 
 
 def _key(k):
@@ -69,7 +83,7 @@ def evaluate(t: Term, values=None, exact: bool = True):
         elif h is POW:
             v = _pow(memo[a[0]], memo[a[1]])
         elif h is FN:
-            v = spec(a[0]).fl(*[float(memo[x]) for x in a[1:]])
+            v = _function(spec(a[0]), [memo[x] for x in a[1:]])
         else:  # pragma: no cover
             raise AssertionError(h)
         if not exact and type(v) is not float:

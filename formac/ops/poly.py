@@ -12,12 +12,15 @@ back into a canonical :class:`~formac.core.term.Term`, once, at the end.
 from __future__ import annotations
 
 from bisect import bisect_left
+from fractions import Fraction
 from itertools import pairwise
 
-from formac.core import canon
+from formac.core import canon, numbers
+from formac.core.canon import content
 from formac.core.graph import postorder
 from formac.core.numbers import normalize as _norm
 from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, make, term_cache
+from formac.errors import FormacZeroDivisionError
 
 __all__ = ["PolyContext", "poly_add_into", "poly_mul", "poly_pow"]
 
@@ -248,7 +251,8 @@ def _plain_args(t: Term) -> bool:
 
 
 # node -> [its expanded polynomial, the kernels of the expansion that made it
-# (by id), then (the ids it uses, their kernels) once asked for], for sums and
+# (by id), then (the ids it uses, their kernels) once asked for, and whether
+# kernel powers could interact where it was made], for sums and
 # products of at least REMEMBER_MIN monomials; emptied by sweep(), and
 # whenever it would hold more than REMEMBER_MAX monomials.
 REMEMBER_MIN = 4
@@ -267,6 +271,10 @@ def _used_kernels(entry: list) -> tuple:
     return used
 
 
+_NO_IDS: frozenset = frozenset()
+_INTERACTING = frozenset((NUM, ADD, POW))  # kernels whose powers may interact in a product
+
+
 class PolyContext:
     """Kernel ids for one expansion, and the conversions Term <-> polynomial."""
 
@@ -275,6 +283,11 @@ class PolyContext:
         self.index: dict[Term, int] = {}
         self.has_num_kernel = False
         self.in_order = True  # ids so far were given in fid order
+        # the ids of the kernels whose powers interact (numbers, sums, symbolic
+        # powers); ``may_interact``: such a kernel or a non-integer exponent has been
+        # seen, so products are settled (see _settle)
+        self.special: set[int] | frozenset = _NO_IDS  # (a set once one is met)
+        self.may_interact = False
 
     def kid(self, k: Term) -> int:
         i = self.index.get(k)
@@ -284,23 +297,44 @@ class PolyContext:
                 self.in_order = False
             self.kernels.append(k)
             self.index[k] = i
-            if k.head is NUM:
-                self.has_num_kernel = True
+            if k.head in _INTERACTING:
+                if self.special is _NO_IDS:
+                    self.special = set()
+                self.special.add(i)
+                self.may_interact = True
+                if k.head is NUM:
+                    self.has_num_kernel = True
         return i
 
     def kernel_poly(self, k: Term) -> dict:
         return {((self.kid(k), 1),): 1}
 
     def term_poly(self, t: Term) -> dict:
-        """Polynomial of a term that is already a monomial (no sums inside)."""
+        """The expanded polynomial of a term whose sums are expanded already
+        (a canonical result of expanded parts: sums that are factors to
+        positive integer powers are multiplied out here)."""
         h = t.head
         if h is NUM:
             return {(): t.args[0]} if t.args[0] != 0 else {}
         if h is MUL:
-            ok = all(b.head is not ADD or type(e) is not int or e < 0 for b, e in t.args[1])
-            if ok:
-                m = tuple(sorted((self.kid(b), e) for b, e in t.args[1]))
-                return {m: t.args[0]}
+            mono = []
+            sums = []
+            for b, e in t.args[1]:
+                if type(e) is not int:
+                    self.may_interact = True
+                if b.head is ADD and e >= 1:  # (A+B)**(5/2) = (A+B)**2 * (A+B)**(1/2)
+                    whole = int(e)
+                    sums.append(poly_pow(self.term_poly(b), whole))
+                    if e == whole:
+                        continue
+                    e -= whole
+                mono.append((self.kid(b), e))
+            acc = {tuple(sorted(mono)): t.args[0]}
+            if not sums:
+                return acc
+            for factor in sums:
+                acc = poly_mul(acc, factor)
+            return self._settle(acc) if self.may_interact else acc
         if h is ADD:
             p: dict = {}
             if t.args[0] != 0:
@@ -309,6 +343,61 @@ class PolyContext:
                 poly_add_into(p, self.term_poly(x), c)
             return p
         return self.kernel_poly(t)
+
+    def _settle(self, p: dict) -> dict:
+        """``p`` with every monomial in canonical form, as a product of its
+        kernels would be: a sum (kept as a kernel under a fractional or
+        negative power) whose exponents add up to 1 or more has the whole part
+        multiplied out (``s**(1/2)*s**(1/2)`` is ``s``, ``s**(5/2)`` is
+        ``s**2*s**(1/2)``), a number's exponent is brought into (0, 1), like
+        symbolic powers are merged, an exponent ``Fraction(1, 1)`` is the int 1.
+        Only products can need this (exponents add up there), and only when
+        such kernels or non-integer exponents are about (the callers look)."""
+        bad = [m for m in p if not self._settled(m)]
+        if not bad:
+            return p
+        out = dict(p)
+        for m in bad:
+            del out[m]
+        for m in bad:
+            poly_add_into(out, self.term_poly(self._monomial_term(m, p[m])))
+        return out
+
+    def _settled(self, m: tuple) -> bool:
+        """Whether the monomial ``m`` is in canonical form (see _settle)."""
+        special = self.special
+        for k, e in m:
+            te = type(e)
+            if te is not int and (e == int(e) if te is Fraction or te is float else True):
+                return False  # Fraction(1, 1), 1.0
+            if k in special:
+                kern = self.kernels[k]
+                h = kern.head
+                if h is NUM:
+                    if te is not Fraction or not 0 < e < 1:
+                        return False
+                elif h is ADD:  # (see _check_mul in formac.core.check)
+                    if e >= 1:
+                        return False
+                    k = content(kern)[0]
+                    if k != 1 and (te is int or (te is Fraction and k > 0)):
+                        return False
+                elif te is int:  # POW: to the power 1, and no other power of its base
+                    if e != 1:
+                        return False
+                    base = kern.args[0]
+                    numeric = kern.args[1].head is NUM
+                    for j, _ in m:
+                        other = self.kernels[j]
+                        if j != k and other.head is POW and other.args[0] is base and (
+                                (other.args[1].head is NUM) is numeric):
+                            return False
+        return True
+
+    def _monomial_term(self, m: tuple, c) -> Term:
+        """The canonical term ``c * prod(kernel**e)`` of a monomial."""
+        ks = self.kernels
+        return canon.mul_seq([canon.num(c)] + [canon.power(ks[i], canon.num(e)) for i, e in m])
 
     # ---- Term -> polynomial, expanding everything ------------------------------
 
@@ -344,7 +433,7 @@ class PolyContext:
                 continue
             p = memo[node] = self._node_poly(node, memo)
             if (node.head is ADD or node.head is MUL) and len(p) >= REMEMBER_MIN:
-                cache.put(node, [p, self.kernels, None], len(p))
+                cache.put(node, [p, self.kernels, None, self.may_interact], len(p))
         return memo[root]
 
     def _adopt(self, entry: list) -> dict:
@@ -352,6 +441,8 @@ class PolyContext:
         numbered its kernels already)."""
         p = entry[0]
         ids, kernels = _used_kernels(entry)
+        if entry[3]:  # made where kernel powers could interact: so they can here
+            self.may_interact = True
         index = self.index
         new = [index[k] for k in kernels]
         if new == ids:
@@ -393,13 +484,16 @@ class PolyContext:
             pb = memo[b]
             if len(pb) == 1:
                 (m, c), = pb.items()
-                if c != 1:
-                    cv = canon.power(canon.num(c), canon.num(e))
-                    if cv.head is not NUM:  # an irrational power of a number
-                        sums.append(self.term_poly(cv))
-                        c = 1
-                    else:
-                        coeff = coeff * cv.args[0]
+                if type(e) is not int:
+                    self.may_interact = True
+                    if c != 1 or type(c) is not int or len(m) != 1 or m[0][1] != 1:
+                        # a non-integer power of anything but a kernel stays whole,
+                        # as power() keeps it: (X**2)**(1/2) is not X
+                        sums.append(self.term_poly(canon.power(self.to_term(pb),
+                                                               canon.num(e))))
+                        continue
+                elif c != 1:
+                    coeff = coeff * numbers.power(c, e)
                 for k, ke in m:
                     v = mono.get(k, 0) + ke * e
                     if v == 0:
@@ -407,20 +501,27 @@ class PolyContext:
                     else:
                         mono[k] = v if type(v) is int else _norm(v)
             elif not pb:
+                if e < 0:
+                    raise FormacZeroDivisionError("division by zero (a factor expands to 0)")
                 return {}
             elif type(e) is int and e >= 0:
                 sums.append(poly_pow(pb, e))
             else:
+                if type(e) is not int:
+                    self.may_interact = True
                 kern = self.to_term(pb)  # an expanded sum, kept as a kernel base
                 k = self.kid(kern)
                 mono[k] = _norm(mono.get(k, 0) + e)
         if not mono and coeff == 1 and type(coeff) is int and len(sums) == 1:
-            return sums[0]  # a power of a sum alone (fresh: nobody else holds it)
-        acc: dict = {tuple(sorted(mono.items())): coeff if type(coeff) is int else _norm(coeff)}
-        for factor in sums:
-            acc = poly_mul(acc, factor)
-            if not acc:
-                return acc
+            acc = sums[0]  # a power of a sum alone (fresh: nobody else holds it)
+        else:
+            acc = {tuple(sorted(mono.items())): coeff if type(coeff) is int else _norm(coeff)}
+            for factor in sums:
+                acc = poly_mul(acc, factor)
+                if not acc:
+                    return acc
+        if self.may_interact:
+            return self._settle(acc)
         return acc
 
     # ---- polynomial -> Term -----------------------------------------------------
@@ -467,10 +568,8 @@ class PolyContext:
                 continue
             if len(m) == 1 and m[0][1] == 1:
                 t = ranked[m[0][0]]
-            else:
+            else:  # (settled monomials: canonical products)
                 t = make(MUL, (1, tuple([(ranked[r], e) for r, e in m])))
-            if t.head is ADD:  # ((A+B)**(1/2))**2: let the canonicaliser decide
-                return self._to_term_slow(p)
             pairs.append((t, c if type(c) is int else _norm(c)))
         if type(const) is not int:
             const = _norm(const)
