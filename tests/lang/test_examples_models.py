@@ -102,7 +102,7 @@ def test_the_double_pendulum_matches_the_equations_worked_by_hand(pendulum):
         np.testing.assert_allclose(x_got, x_want, rtol=1e-13, atol=1e-13)
         np.testing.assert_allclose(y_got, y_want, rtol=1e-12, atol=1e-12)
         np.testing.assert_allclose(rates, [w1, w2], rtol=0, atol=0)
-        assert integrands.shape == (0,)
+        assert integrands == []  # (one state: a list)
         (e_got,) = outputs(0.0, y, p)
         assert e_got == pytest.approx(e_want, rel=1e-13, abs=1e-12)
 
