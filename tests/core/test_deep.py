@@ -15,9 +15,8 @@ A DAG of 200 levels whose tree would have 2**200 leaves checks that DERIV,
 EVAL and REPLACE do their work once per distinct subterm.
 
 DERIV of a pure function nest ``SIN(SIN(...(A)))`` took time quadratic in
-the depth (a kernel bug, fixed): its test runs in a subprocess with a time
-limit, at a depth (10**4) where linear work takes well under a second and the
-quadratic one more than a minute.  A dropped deep term must be freed
+the depth (a kernel bug, fixed): its test compares the time at two depths in
+one process, a ratio that a loaded machine does not change.  A dropped deep term must be freed
 by one garbage collection (terms form no reference cycles).
 """
 
@@ -25,11 +24,8 @@ from __future__ import annotations
 
 import gc
 import math
-import subprocess
-import sys
-import textwrap
+import time
 import weakref
-from pathlib import Path
 
 import pytest
 
@@ -230,32 +226,31 @@ def test_a_sized_term_cache_starts_again_past_its_limit_and_after_a_sweep():
 
 # ---- kernel bug: quadratic time in the depth -----------------------------------------
 
-QUADRATIC_DEPTH = 10**4
-TIME_LIMIT = 3.0  # seconds; linear work at this depth takes well under one
-
-
-def _finishes(code: str) -> bool:
-    """Whether ``code`` runs to completion in a fresh interpreter within TIME_LIMIT."""
-    program = "from formac import *\n" + textwrap.dedent(code)
-    try:
-        subprocess.run([sys.executable, "-c", program], check=True, timeout=TIME_LIMIT,
-                       capture_output=True, cwd=Path(__file__).resolve().parents[2])
-    except subprocess.TimeoutExpired:
-        return False
-    return True
+def _deriv_seconds(depth: int, name: str) -> float:
+    """Seconds DERIV takes on SIN(SIN(...(A)))) ``depth`` deep (a fresh atom each time, so
+    that nothing is found interned from an earlier call)."""
+    a = sym(name)
+    e = a
+    for _ in range(depth):
+        e = fn("SIN", e)
+    start = time.perf_counter()
+    d = deriv(e, a)
+    seconds = time.perf_counter() - start
+    # the chain rule's product: one COS factor per level
+    assert d.head == "MUL" and len(d.args[1]) == depth
+    return seconds
 
 
 def test_deriv_of_a_deep_function_nest_takes_linear_time():
-    # was a kernel bug (a strict xfail until fixed): each chain-rule step
-    # copied the growing product of COS factors, ~70 s at depth 10**4
-    assert _finishes(f"""
-        A = sym("A")
-        e = A
-        for _ in range({QUADRATIC_DEPTH}):
-            e = fn("SIN", e)
-        d = deriv(e, A)
-        assert d.head == "MUL" and len(d.args[1]) == {QUADRATIC_DEPTH}
-    """)
+    # was a kernel bug: each chain-rule step copied the growing product of COS
+    # factors, ~70 s at depth 10**4.  Four times the depth costs about four
+    # times the time when the work is linear and sixteen times when it is
+    # quadratic; the ratio, the best of three in one process, does not depend
+    # on how loaded the machine is, as a time limit would.
+    small, large = 1000, 4000
+    t_small = min(_deriv_seconds(small, f"DEEP_S{k}") for k in range(3))
+    t_large = min(_deriv_seconds(large, f"DEEP_L{k}") for k in range(3))
+    assert t_large / t_small < 9, (t_small, t_large)
 
 
 def test_acyclic_pauses_the_cycle_collector_and_restores_it():
