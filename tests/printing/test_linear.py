@@ -69,20 +69,29 @@ def test_texts_printed_for_a_reader_that_knows_subscripted_names_are_not_shared(
     assert linear(t, subscripted={"U"}) == "B*(A+U(3).(T))"
 
 
-def test_a_deep_nest_of_sums_prints_in_linear_time():
-    # A+B*(A+B*(...)): each level's text holds the one below; remembering them
-    # all would copy a growing text at every level (quadratic)
-    depth = 20_000
-    t = C
+def _print_nest_seconds(depth: int, leaf: str) -> float:
+    """Seconds ``linear`` takes on A+B*(A+B*(...(A+B*leaf))), ``depth`` levels (a fresh
+    leaf each time, so that no text is remembered from an earlier call)."""
+    t = sym(leaf)
     for _ in range(depth):
         t = add(A, mul(B, t))
     sweep()
     start = time.perf_counter()
     text = linear(t)
     elapsed = time.perf_counter() - start
-    assert text == "A+B*(" * (depth - 1) + "A+B*C" + ")" * (depth - 1)
-    assert elapsed < 3.0  # linear work takes well under a second here
+    assert text == "A+B*(" * (depth - 1) + f"A+B*{leaf}" + ")" * (depth - 1)
     assert sum(map(len, linear_module._subtree_texts.values())) <= linear_module.REMEMBER_CHARS
+    return elapsed
+
+
+def test_a_deep_nest_of_sums_prints_in_linear_time():
+    # A+B*(A+B*(...)): each level's text holds the one below; remembering them
+    # all would copy a growing text at every level (quadratic).  Four times the
+    # depth costs about four times the time when linear, sixteen when quadratic:
+    # the ratio, the best of three in one process, does not depend on the load.
+    t_small = min(_print_nest_seconds(5_000, f"CS{k}") for k in range(3))
+    t_large = min(_print_nest_seconds(20_000, f"CL{k}") for k in range(3))
+    assert t_large / t_small < 10, (t_small, t_large)
 
 
 _leaves = st.sampled_from([A, B, C, sym("X", (1, 2)), impl(sym("Q"), [T]),
