@@ -14,7 +14,7 @@ computed by running ``appendix_a.formac`` with ``--source appendix-a``):
   ``lambdify(cse=True)`` in the same run.  All results are checked against
   each other numerically before any time is reported.
 
-Targets (issue 4): one state <= 15 us for X and Y together; batched <= 0.5 us
+Targets: one state <= 15 us for X and Y together; batched <= 0.5 us
 per state; CSE operation count <= SymPy's cse.  Prints a table and writes
 ``benchmarks/results/codegen.json``.
 

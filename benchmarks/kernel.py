@@ -30,7 +30,7 @@ SymEngine in the same process (so the numbers share the machine's load):
     random point before anything is reported.
 (d) SymPy and SymEngine columns beside formac's in every table (skipped, with a
     message, when not importable);
-(e) ratios (SymPy's time over formac's), and the issue's targets: each paper
+(e) ratios (SymPy's time over formac's), and the targets: each paper
     step <= 20 us, k = 15 (3876 terms) <= 15 ms and >= 60x faster than SymPy's
     ``expand``.
 

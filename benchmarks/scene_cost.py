@@ -1,4 +1,4 @@
-"""What each scene effect costs (issue: scenes), as a ratio to the base scene.
+"""What each scene effect costs, as a ratio to the base scene.
 
 For the base scene (no effect: rotor.formac with F = T = 0 as constants),
 each effect alone, and all together, measures:

@@ -1,4 +1,4 @@
-"""Work-precision of the integrators (issue 6): what accuracy costs in time.
+"""Work-precision of the integrators: what accuracy costs in time.
 
 The same engine as ``python -m rotor_example accuracy``
 (:mod:`rotor_example.accuracy`), with its outputs written next to the other

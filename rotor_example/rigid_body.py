@@ -1,6 +1,6 @@
 """The torque-free rigid body: equations, invariants and the closed form.
 
-A reference problem for the numerics of the rotor spacecraft (issue 6): the
+A reference problem for the numerics of the rotor spacecraft: the
 same attitude kinematics (Euler parameters, the paper's Eqs. 27-30) driven by
 Euler's equations of a single free rigid body,
 
