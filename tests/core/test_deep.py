@@ -233,9 +233,9 @@ def _deriv_seconds(depth: int, name: str) -> float:
     e = a
     for _ in range(depth):
         e = fn("SIN", e)
-    start = time.perf_counter()
+    start = time.process_time()
     d = deriv(e, a)
-    seconds = time.perf_counter() - start
+    seconds = time.process_time() - start
     # the chain rule's product: one COS factor per level
     assert d.head == "MUL" and len(d.args[1]) == depth
     return seconds
@@ -246,7 +246,7 @@ def test_deriv_of_a_deep_function_nest_takes_linear_time():
     # factors, ~70 s at depth 10**4.  Four times the depth costs about four
     # times the time when the work is linear and sixteen times when it is
     # quadratic; the ratio, the best of three in one process, does not depend
-    # on how loaded the machine is, as a time limit would.
+    # on how loaded the machine is (CPU time of this process), as a time limit would.
     small, large = 1000, 4000
     t_small = min(_deriv_seconds(small, f"DEEP_S{k}") for k in range(3))
     t_large = min(_deriv_seconds(large, f"DEEP_L{k}") for k in range(3))

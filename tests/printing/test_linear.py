@@ -76,9 +76,9 @@ def _print_nest_seconds(depth: int, leaf: str) -> float:
     for _ in range(depth):
         t = add(A, mul(B, t))
     sweep()
-    start = time.perf_counter()
+    start = time.process_time()
     text = linear(t)
-    elapsed = time.perf_counter() - start
+    elapsed = time.process_time() - start
     assert text == "A+B*(" * (depth - 1) + f"A+B*{leaf}" + ")" * (depth - 1)
     assert sum(map(len, linear_module._subtree_texts.values())) <= linear_module.REMEMBER_CHARS
     return elapsed
@@ -88,7 +88,7 @@ def test_a_deep_nest_of_sums_prints_in_linear_time():
     # A+B*(A+B*(...)): each level's text holds the one below; remembering them
     # all would copy a growing text at every level (quadratic).  Four times the
     # depth costs about four times the time when linear, sixteen when quadratic:
-    # the ratio, the best of three in one process, does not depend on the load.
+    # the ratio of CPU times, the best of three in one process, hardly depends on the load.
     t_small = min(_print_nest_seconds(5_000, f"CS{k}") for k in range(3))
     t_large = min(_print_nest_seconds(20_000, f"CL{k}") for k in range(3))
     assert t_large / t_small < 10, (t_small, t_large)
