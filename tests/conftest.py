@@ -1,4 +1,11 @@
-"""Shared test helpers: where the paper's files are."""
+"""Shared test helpers: where the paper's files are; and the fast selection.
+
+``python -m pytest`` runs the fast selection: every test but those marked
+``slow`` (each takes seconds: long simulations, fuzzing, deep terms, large
+property searches).  ``python -m pytest --all`` runs everything, as CI does
+(``CI=true`` implies ``--all``); ``-m`` chooses as usual (``-m slow`` runs
+only the slow ones).
+"""
 
 from __future__ import annotations
 
@@ -8,6 +15,39 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parent.parent
+
+
+def pytest_addoption(parser):
+    parser.addoption("--all", action="store_true",
+                     help="run the slow tests too (CI=true does; by default they are left out)")
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "slow: takes seconds; left out unless --all, CI=true "
+                                       "or -m chooses it")
+
+
+def run_everything(config) -> bool:
+    """True when the slow tests run: ``--all``, ``CI=true``, or an ``-m``."""
+    return bool(config.getoption("--all") or os.environ.get("CI") == "true"
+                or config.option.markexpr)
+
+
+def pytest_collection_modifyitems(config, items):
+    if run_everything(config):
+        return
+    slow = [item for item in items if item.get_closest_marker("slow")]
+    if slow:
+        items[:] = [item for item in items if not item.get_closest_marker("slow")]
+        config.hook.pytest_deselected(items=slow)
+        config._formac_slow = len(slow)
+
+
+def pytest_terminal_summary(terminalreporter, config):
+    n = getattr(config, "_formac_slow", 0)
+    if n:
+        terminalreporter.write_line(f"{n} slow tests left out of this fast selection; "
+                                    "python -m pytest --all runs them too")
 
 
 def paper_file(name: str) -> Path:
