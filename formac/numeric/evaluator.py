@@ -17,7 +17,9 @@ source is compiled twice:
 :meth:`ModelCode.function` assembles the right-hand side of the first-order
 system from them: the rates of the coordinates, the speeds' derivatives from
 the solve of ``X*UDOT = Y`` (:func:`formac.numeric.solve.fast_solver`), and
-the integrands of the integrals asked for.
+the integrands of the integrals asked for; :meth:`ModelCode.batch_function`
+does the same for a batch of states, one column each
+(:func:`formac.numeric.solve.batch_solver`).
 """
 
 from __future__ import annotations
@@ -183,4 +185,34 @@ class ModelCode:
                 return array(out, dtype=float)
 
         f.finite_checked = True
+        return f
+
+    def batch_function(self, solve, integrals=()):
+        """``f(t, y, p) -> (value, pivot, sign)`` of the first-order system for a
+        batch: ``y`` of shape (n, m), ``t`` and the entries of ``p`` floats or
+        arrays of shape (m,).
+
+        ``value`` has shape (n, m): the rates, the speeds' derivatives, the
+        integrands at ``integrals`` (as :meth:`function`); ``pivot`` and ``sign``
+        are those of the solve (:class:`formac.numeric.solve.BatchSolve`): a
+        column whose ``pivot`` is not 0 was not solved.  Nothing raises: a
+        column with a non-finite value is the caller's to report.
+        """
+        batch = self.batch_rhs
+        rows = tuple(int(i) for i in integrals)
+
+        def f(t, y, p):
+            m = y.shape[1]
+            with np.errstate(all="ignore"):
+                X, Y, R, I = batch(t, y, p)
+                s = solve(X, Y, m)
+                nr = len(R)
+                out = np.empty((nr + s.udot.shape[0] + len(rows), m))
+                for i, r in enumerate(R):
+                    out[i] = r
+                out[nr:nr + s.udot.shape[0]] = s.udot
+                for j, k in enumerate(rows):
+                    out[nr + s.udot.shape[0] + j] = I[k]
+            return out, s.pivot, s.sign
+
         return f

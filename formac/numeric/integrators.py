@@ -52,7 +52,13 @@ from formac.numeric.quaternion import Blocks, quat_exp, quat_mul, rate_omega
 from formac.numeric.status import NonFinite, Stop, Unstable
 
 __all__ = ["METHODS", "RK4", "FixedStep", "Hermite", "LieRK4", "Method", "Midpoint",
-           "method_and_step"]
+           "hermite_basis", "method_and_step"]
+
+
+def hermite_basis(s):
+    """The cubic Hermite basis ``(h00, h10, h01, h11)`` at ``s`` in [0, 1]: the
+    weights of ``y_old``, ``h f_old``, ``y_new`` and ``h f_new``."""
+    return (1 + 2 * s) * (1 - s) ** 2, s * (1 - s) ** 2, s**2 * (3 - 2 * s), s**2 * (s - 1)
 
 
 class Hermite(DenseOutput):
@@ -65,10 +71,7 @@ class Hermite(DenseOutput):
     def _call_impl(self, t):
         h = self.t - self.t_old
         s = (np.asarray(t, dtype=float) - self.t_old) / h
-        h00 = (1 + 2 * s) * (1 - s) ** 2
-        h10 = s * (1 - s) ** 2
-        h01 = s**2 * (3 - 2 * s)
-        h11 = s**2 * (s - 1)
+        h00, h10, h01, h11 = hermite_basis(s)
         return (np.multiply.outer(self.y_old, h00) + np.multiply.outer(h * self.f_old, h10)
                 + np.multiply.outer(self.y_new, h01) + np.multiply.outer(h * self.f_new, h11))
 

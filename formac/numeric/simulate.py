@@ -162,7 +162,11 @@ def _wanted(model, outputs):
     return list(dict.fromkeys(labels)), model.integral_rows(ints), all_cond
 
 
-def _segments(t_end, p0, sched, params_at) -> list:
+def segments(t_end, p0, sched, params_at=()) -> list:
+    """The :class:`_Segment` s of a run from 0 to ``t_end``: split where a
+    schedule of ``sched`` has a breakpoint and at the switches ``params_at``
+    (``[(t, parameter vector)]``); ``p0`` the parameter vector (floats, or
+    arrays over a batch)."""
     edges = {0.0, t_end}
     edges.update(t for _, s in sched for t in s.breakpoints() if 0.0 < t < t_end)
     edges.update(t for t, _ in params_at)
@@ -172,8 +176,17 @@ def _segments(t_end, p0, sched, params_at) -> list:
         for t_switch, q in params_at:
             if t_switch <= ta:
                 p = q
-        out.append(_Segment(ta, tb, p.tolist(), sched))
+        out.append(_Segment(ta, tb, list(p), sched))
     return out
+
+
+def step_edges(fixed_step: bool, ta: float, tb: float, step, every: int) -> list:
+    """Where the integration of the segment ``[ta, tb]`` restarts: a fixed-step
+    run every ``every`` steps (its stability checks), another not at all."""
+    if not fixed_step:
+        return [ta, tb]
+    n = max(1, math.ceil((tb - ta) / step - 1e-9))
+    return [ta + j * step for j in range(0, n, every)] + [tb]
 
 
 def _chunk_times(times, ca, cb, first):
@@ -261,14 +274,14 @@ def simulate(model, params=None, *, initial=None, t_end=None, method: str = "DOP
                  outputs, schedules, switches, progress, project, max_drift, max_cond,
                  stability_every)
     m, step, rows = o.method, o.step, o.rows
-    segments = _segments(o.t_end, o.p0, o.schedules, o.params_at)
+    segs = segments(o.t_end, o.p0, o.schedules, o.params_at)
     y = np.concatenate([o.y0, np.zeros(len(rows))])
     ts, ys, where = [], [], []  # samples, and the segment of each
     nfev = nfev_checks = 0
     checks, done = [], []
     status, message, cond0 = SUCCESS, DONE, None
     start = time.perf_counter()
-    for i, seg in enumerate(segments):
+    for i, seg in enumerate(segs):
         ta, tb = seg.ta, seg.tb
         p_start = seg.params(ta)
         X, Y = _reduced(model, *model.code.rhs(ta, y.tolist(), p_start)[:2])
@@ -281,10 +294,7 @@ def simulate(model, params=None, *, initial=None, t_end=None, method: str = "DOP
         f = model.function(seg.constant(), seg.functions(), rows)
         guard = o.max_drift is not None and bool(model.conserved)
         c0 = _conserved(model, y, p_start, ta) if guard else None
-        edges = [ta, tb]
-        if m.fixed_step:
-            n = max(1, math.ceil((tb - ta) / step - 1e-9))
-            edges = [ta + j * step for j in range(0, n, o.stability_every)] + [tb]
+        edges = step_edges(m.fixed_step, ta, tb, step, o.stability_every)
         for j, (ca, cb) in enumerate(pairwise(edges)):
             if m.rk4_stability:
                 stab = stability_limit(f, ca, y, step)
@@ -320,7 +330,7 @@ def simulate(model, params=None, *, initial=None, t_end=None, method: str = "DOP
     seconds = time.perf_counter() - start
     res = Result(method=m.name, nfev=int(nfev), nfev_checks=int(nfev_checks), seconds=seconds,
                  segments=done, stability=checks)
-    return _result(model, o, res, segments, ts, ys, where, status, message, cond0)
+    return _result(model, o, res, segs, ts, ys, where, status, message, cond0)
 
 
 def _result(model, o: _Options, res: Result, segments, ts, ys, where, status, message,

@@ -14,6 +14,12 @@ The condition number is not computed at every call (it costs more than the
 solve): :func:`solve_udot` and :func:`condition` give it where the driver
 asks, at the start of every segment and at sampled output times, against
 :data:`MAX_COND`.
+
+:func:`batch_solver` solves a whole batch at once (``X`` of shape ``(n, n,
+m)``), the same factorizations written element-wise over the batch axis:
+each trajectory's solution is computed by the same arithmetic whatever the
+other columns hold, and a trajectory whose X is singular is flagged on its
+own while the others are solved.
 """
 
 from __future__ import annotations
@@ -28,7 +34,8 @@ from scipy.linalg import lapack
 
 from formac.numeric.status import SINGULAR, SUCCESS, NonFinite, Singular
 
-__all__ = ["MAX_COND", "MAX_RESIDUAL", "Solve", "condition", "fast_solver", "solve_udot"]
+__all__ = ["MAX_COND", "MAX_RESIDUAL", "BatchSolve", "Solve", "batch_solver", "condition",
+           "fast_solver", "singular_message", "solve_udot"]
 
 #: Beyond this condition number the solve loses too many digits to be trusted.
 MAX_COND = 1e13
@@ -171,7 +178,7 @@ def fast_solver(n: int, spd: bool, free=None):
             _, x, info = dposv(negative(X), negative(Y))
             if info:
                 _finite(X, Y, t)
-                raise Singular(f"{_NOT_SPD} at t = {float(t):.6g} (Cholesky pivot {info})", t)
+                raise Singular(singular_message(True, t, info), t)
             return x if reduce is None else expand(x)
 
         return solve
@@ -184,7 +191,7 @@ def fast_solver(n: int, spd: bool, free=None):
         lu, piv, x, info = dgesv(X, Y)
         if info > 0:
             _finite(X, Y, t)
-            raise Singular(f"X is singular at t = {float(t):.6g} (LU pivot {info} is zero)", t)
+            raise Singular(singular_message(False, t, info), t)
         s = 1
         for i, (d, p) in enumerate(zip(lu.diagonal().tolist(), piv.tolist(), strict=True)):
             if d != d:  # NaN: X was not finite
@@ -194,8 +201,149 @@ def fast_solver(n: int, spd: bool, free=None):
         if sign[0] == 0:
             sign[0] = s
         elif s != sign[0]:
-            raise Singular(f"X passed through a singular matrix by t = {float(t):.6g} (the sign "
-                           "of its determinant changed)", t)
+            raise Singular(singular_message(False, t, 0), t)
         return x if reduce is None else expand(x)
+
+    return solve
+
+
+def singular_message(spd: bool, t, pivot: int) -> str:
+    """Why the solve at ``t`` failed: the Cholesky or LU ``pivot`` (1-based) that
+    failed, or (LU, pivot 0) the sign of det X that changed."""
+    if spd:
+        return f"{_NOT_SPD} at t = {float(t):.6g} (Cholesky pivot {pivot})"
+    if pivot:
+        return f"X is singular at t = {float(t):.6g} (LU pivot {pivot} is zero)"
+    return (f"X passed through a singular matrix by t = {float(t):.6g} (the sign of its "
+            "determinant changed)")
+
+
+@dataclass
+class BatchSolve:
+    """Outcome of a batched solve (:func:`batch_solver`).
+
+    Attributes
+    ----------
+    udot : ndarray, shape (n, m)
+        The solutions (zeros in the columns that failed).
+    pivot : ndarray of int, shape (m,)
+        0 where solved, else the 1-based pivot that failed (Cholesky: -X is
+        not positive definite; LU: a zero pivot), -1 where X is not finite.
+    sign : ndarray of int, shape (m,)
+        LU: the sign of det X of each column (0 where it failed); Cholesky: 1.
+    """
+
+    udot: np.ndarray
+    pivot: np.ndarray
+    sign: np.ndarray
+
+
+def _entries(X, Y, grid, rows, m):
+    """X and Y as float arrays of shapes (k, k, m) and (k, m): the free rows only."""
+    X = np.asarray(X, dtype=float)
+    Y = np.asarray(Y, dtype=float)
+    if grid is not None:
+        X, Y = X[grid], Y[rows]
+    return np.broadcast_to(X, (*X.shape[:2], m)), np.broadcast_to(Y, (*Y.shape[:1], m))
+
+
+def _cholesky(A, b, pivot):
+    """Solve ``A x = b`` column by column of the batch axis (A symmetric positive
+    definite, shape (k, k, m)); ``pivot`` gets the 1-based failing pivot."""
+    k = A.shape[0]
+    L = np.zeros(A.shape)
+    for j in range(k):
+        col = A[j:, j].copy()  # rows j.. of column j, less the columns before
+        for c in range(j):
+            col -= L[j:, c] * L[j, c]
+        d = col[0]
+        bad = ~(d > 0)  # (NaN too)
+        if bad.any():
+            pivot[bad & (pivot == 0)] = j + 1
+            d = np.where(bad, 1.0, d)
+        ljj = np.sqrt(d)
+        L[j, j] = ljj
+        L[j + 1:, j] = col[1:] / ljj
+    x = b.copy()
+    for j in range(k):  # L z = b
+        x[j] /= L[j, j]
+        x[j + 1:] -= L[j + 1:, j] * x[j]
+    for j in range(k - 1, -1, -1):  # L' x = z
+        x[j] /= L[j, j]
+        x[:j] -= L[j, :j] * x[j]
+    return x
+
+
+def _lu(A, b, pivot, sign):
+    """Solve ``A x = b`` by LU with partial pivoting, column by column of the
+    batch axis; ``pivot`` gets the 1-based zero pivot, ``sign`` the sign of det A."""
+    k, _, m = A.shape
+    A = A.copy()
+    x = b.copy()
+    cols = np.arange(m)
+    for j in range(k):
+        p = j + np.argmax(np.abs(A[j:, j]), axis=0)
+        swap = p != j
+        if swap.any():
+            sign[swap] = -sign[swap]
+            c, r = cols[swap], p[swap]
+            row = A[j][:, c].copy()
+            A[j][:, c] = A[r, :, c].T
+            A[r, :, c] = row.T
+            xr = x[j, c].copy()
+            x[j, c] = x[r, c]
+            x[r, c] = xr
+        d = A[j, j]
+        zero = d == 0
+        if zero.any():
+            pivot[zero & (pivot == 0)] = j + 1
+            d = np.where(zero, 1.0, d)
+            A[j, j] = d
+        sign[d < 0] = -sign[d < 0]
+        low = A[j + 1:, j] / d
+        A[j + 1:, j + 1:] -= low[:, None] * A[j, j + 1:][None]
+        x[j + 1:] -= low * x[j]
+    for j in range(k - 1, -1, -1):
+        x[j] /= A[j, j]
+        x[:j] -= A[:j, j] * x[j]
+    return x
+
+
+def batch_solver(n: int, spd: bool, free=None):
+    """``solve(X, Y) -> BatchSolve`` for a batch: X of shape (n, n, m) (entries
+    may be scalars broadcast over the batch), Y of shape (n, m).
+
+    Cholesky of -X where ``spd`` (its failure: -X is not positive definite),
+    else LU with partial pivoting; ``free``: the speeds that are not locked
+    (the locked speeds' derivatives are 0).  Every column is solved by the
+    same operations whatever the other columns hold.
+    """
+    if free is not None and len(free) == n:
+        free = None
+    rows = None if free is None else np.asarray(free, dtype=int)
+    grid = None if rows is None else np.ix_(rows, rows)
+
+    def solve(X, Y, m: int) -> BatchSolve:
+        Xf, Yf = _entries(X, Y, grid, rows, m)
+        pivot = np.zeros(m, dtype=int)
+        finite = np.isfinite(Xf).all(axis=(0, 1)) & np.isfinite(Yf).all(axis=0)
+        pivot[~finite] = -1
+        with np.errstate(all="ignore"):
+            if Xf.shape[0] == 0:
+                x, sign = np.zeros((0, m)), np.ones(m, dtype=int)
+            elif spd:
+                x, sign = _cholesky(-Xf, -Yf, pivot), np.ones(m, dtype=int)
+            else:
+                sign = np.ones(m, dtype=int)
+                x = _lu(Xf, Yf, pivot, sign)
+        failed = pivot != 0
+        if failed.any():
+            x[:, failed] = 0.0
+            sign[failed] = 0
+        if rows is not None:
+            u = np.zeros((n, m))
+            u[rows] = x
+            x = u
+        return BatchSolve(x, pivot, sign)
 
     return solve

@@ -23,8 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["RK4_BOUNDARY", "Stability", "beyond_boundary", "jacobian", "rk4_growth",
-           "stability_limit", "unstable_message"]
+__all__ = ["RK4_BOUNDARY", "Stability", "beyond_boundary", "beyond_boundary_batch", "jacobian",
+           "rk4_growth", "stability_limit", "unstable_message"]
 
 #: RK4's stability boundary on the imaginary axis, 2 sqrt(2): |R(i y)| > 1 beyond it.
 RK4_BOUNDARY = 2.0 * 2.0**0.5
@@ -129,11 +129,27 @@ def stability_limit(fun, t, y, step: float | None = None) -> Stability:
 def beyond_boundary(h, k1, k2, k3) -> bool:
     """Whether ``h rho``, ``rho ~ |k3 - k2| / |Y3 - Y2|`` from the two stages at
     ``t + h/2`` (``Y3 - Y2 = h/2 (k2 - k1)``), exceeds :data:`RK4_BOUNDARY`."""
-    den = float(np.linalg.norm(k2 - k1))
-    num = float(np.linalg.norm(k3 - k2))
-    if not (den > 1e-8 * float(np.linalg.norm(k1))):  # no curvature to measure (or NaN)
-        return not math.isfinite(num)
-    return 2.0 * num > RK4_BOUNDARY * den
+    return bool(_beyond(float(np.linalg.norm(k2 - k1)), float(np.linalg.norm(k3 - k2)),
+                        float(np.linalg.norm(k1))))
+
+
+def beyond_boundary_batch(h, k1, k2, k3) -> np.ndarray:
+    """:func:`beyond_boundary` of each column of the stages (shape (n, m)), the
+    norms summed row by row (a column's answer does not depend on the others)."""
+    def norm(a):
+        out = a[0] * a[0]
+        for i in range(1, a.shape[0]):
+            out = out + a[i] * a[i]
+        return np.sqrt(out)
+
+    return _beyond(norm(k2 - k1), norm(k3 - k2), norm(k1))
+
+
+def _beyond(den, num, size):
+    """The criterion of :func:`beyond_boundary` on the norms (floats or arrays);
+    without curvature to measure (or NaN) only a non-finite stage is beyond."""
+    measurable = den > 1e-8 * size
+    return np.where(measurable, 2.0 * num > RK4_BOUNDARY * den, ~np.isfinite(num))
 
 
 def unstable_message(h, t) -> str:
