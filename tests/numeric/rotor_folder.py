@@ -11,6 +11,11 @@ computed first and passed in, so that the printer's shared subexpressions
 can contain them).
 
 State: ``Q, E(1..4), XP(1..3)`` (coordinates), then ``U(1..7)`` (speeds).
+
+For a batch, the entries of X, Y and H are packed as the derivation's
+``model.py`` packs them, each assigned into one array of the batch's shape
+(``_PACK``), not through ``np.broadcast_arrays``, which costs three times as
+much on the 49 entries of X.
 """
 
 from __future__ import annotations
@@ -57,6 +62,21 @@ def _bindings() -> dict:
     return out
 
 
+_PACK = """
+def _pack(dims, values):
+    \"\"\"The entries of an output array: floats for one state, else each entry
+    assigned into one array of the batch's shape.\"\"\"
+    try:
+        a = np.array(values, dtype=float)
+    except ValueError:
+        batch = next(np.shape(v) for v in values if np.ndim(v))
+        a = np.empty((len(values), *batch))
+        for i, v in enumerate(values):
+            a[i] = v
+    return a.reshape(dims + a.shape[1:])
+"""
+
+
 def _source(terms: dict) -> str:
     parse = formac.parse
     xy = [(k, v) for k, v in terms.items() if k.split("(")[0] in ("X", "Y")]
@@ -67,7 +87,7 @@ def _source(terms: dict) -> str:
     over = _bindings()
     rhs = numpy_code.function_source(xy + rates, "rotor_rhs", cse=True, overrides=over)
     outs = numpy_code.function_source(inv + extra, "rotor_outputs", cse=True, overrides=over)
-    return "\n".join([rhs, outs, '''
+    return "\n".join([rhs, outs, _PACK, '''
 def rhs(t, y, p):
     X, Y, *rates = rotor_rhs(CQ=np.cos(y[0]), SQ=np.sin(y[0]), p=p, y=y)
     return X, Y, rates, ()
