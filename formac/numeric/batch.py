@@ -54,6 +54,7 @@ from scipy.integrate import DOP853, RK45
 from formac.numeric import validate
 from formac.numeric.integrators import hermite_basis
 from formac.numeric.quaternion import Blocks
+from formac.numeric.result import relative_change
 from formac.numeric.solve import MAX_COND, MAX_RESIDUAL, batch_solver, singular_message
 from formac.numeric.stability import beyond_boundary_batch, unstable_message
 from formac.numeric.status import (
@@ -67,8 +68,8 @@ from formac.numeric.status import (
     NonFinite,
 )
 
-__all__ = ["BATCH_METHODS", "BatchRun", "ModelSystem", "batch_conditions", "integrate_batch",
-           "simulate_batch"]
+__all__ = ["BATCH_METHODS", "BatchResult", "BatchRun", "ModelSystem", "batch_conditions",
+           "batch_options", "integrate_batch", "simulate_batch"]
 
 #: SciPy's step-size controller (scipy.integrate._ivp.rk)
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
@@ -773,6 +774,39 @@ class BatchResult:
         return self.status == SUCCESS
 
 
+def batch_options(model, *, t_end=None, method: str = "DOP853", rtol: float = 1e-10,
+                  atol=1e-12, step: float | None = None, output_step=None, t_eval=None,
+                  schedules=None, integrals=(), project: bool = True,
+                  max_drift: float | None = None, max_cond: float = MAX_COND,
+                  stability_every: int = 500) -> dict:
+    """The options of :func:`simulate_batch` checked (a ValueError naming the
+    argument) and normalised: ``times`` the output times, ``schedules`` as
+    :meth:`formac.numeric.model.Model.schedules` gives them."""
+    t_end = model.t_end if t_end is None else validate.number("t_end", t_end, positive=True)
+    if method not in BATCH_METHODS:
+        raise ValueError(f"`method` must be one of {', '.join(BATCH_METHODS)} for a batch; "
+                         f"got {method!r}")
+    if BATCH_METHODS[method] is None:
+        step = validate.number("step", step, positive=True)
+    elif step is not None:
+        raise ValueError(f"`step` is only used by the fixed-step method RK4, not {method}")
+    rows = tuple(validate.integer("integrals", r, minimum=0) for r in integrals)
+    if any(r >= len(model.integrals) for r in rows):
+        raise ValueError(f"`integrals`: the model has {len(model.integrals)} integrals")
+    if not isinstance(project, bool):
+        raise ValueError(f"`project` must be true or false, got {project!r}")
+    return {"t_end": t_end, "method": method, "step": step,
+            "rtol": validate.number("rtol", rtol, positive=True),
+            "atol": validate.atol_value(atol, len(model.coordinates) + len(model.speeds)
+                                        + len(rows)),
+            "times": validate.output_times(t_end, output_step, t_eval),
+            "schedules": model.schedules(schedules), "integrals": rows, "project": project,
+            "max_drift": None if max_drift is None else
+            validate.number("max_drift", max_drift, positive=True),
+            "max_cond": validate.number("max_cond", max_cond, positive=True),
+            "stability_every": validate.integer("stability_every", stability_every, minimum=1)}
+
+
 def simulate_batch(model, params, initial, *, t_end=None, method: str = "DOP853",
                    rtol: float = 1e-10, atol=1e-12, step: float | None = None,
                    output_step=None, t_eval=None, schedules=None, integrals=(),
@@ -811,6 +845,10 @@ def simulate_batch(model, params, initial, *, t_end=None, method: str = "DOP853"
     """
     from formac.numeric.simulate import segments, step_edges
 
+    o = batch_options(model, t_end=t_end, method=method, rtol=rtol, atol=atol, step=step,
+                      output_step=output_step, t_eval=t_eval, schedules=schedules,
+                      integrals=integrals, project=project, max_drift=max_drift,
+                      max_cond=max_cond, stability_every=stability_every)
     y0 = np.array(initial, dtype=float)
     nb = len(model.coordinates) + len(model.speeds)
     if y0.ndim != 2 or y0.shape[0] != nb:
@@ -825,15 +863,14 @@ def simulate_batch(model, params, initial, *, t_end=None, method: str = "DOP853"
         p0.append(float(a) if a.ndim == 0 else a)
     if len(p0) != len(model.parameters):
         raise ValueError(f"`params` must have {len(model.parameters)} entries, got {len(p0)}")
-    t_end = model.t_end if t_end is None else validate.number("t_end", t_end, positive=True)
-    if method not in BATCH_METHODS:
-        raise ValueError(f"`method` must be one of {', '.join(BATCH_METHODS)} for a batch; "
-                         f"got {method!r}")
+    t_end, method, rtol, atol, step = o["t_end"], o["method"], o["rtol"], o["atol"], o["step"]
+    project, max_drift, max_cond = o["project"], o["max_drift"], o["max_cond"]
+    stability_every = o["stability_every"]
     fixed = BATCH_METHODS[method] is None
-    times = validate.output_times(t_end, output_step, t_eval)
-    rows = tuple(int(r) for r in integrals)
+    times = o["times"]
+    sched = o["schedules"]
+    rows = o["integrals"]
     y = np.concatenate([y0, np.zeros((len(rows), m))])
-    sched = model.schedules(schedules)
     segs = segments(t_end, p0, sched)
     status = np.zeros(m, dtype=int)
     message = [DONE] * m
@@ -862,8 +899,10 @@ def simulate_batch(model, params, initial, *, t_end=None, method: str = "DOP853"
             status[act[j]] = SINGULAR
             message[act[j]] = f"{msg} at t = {ta:.6g}"
         act = np.flatnonzero(status == SUCCESS)
-        c0 = _conserved_values(model, ta, y[:, act], subset(seg.params(ta), act),
-                               conserved) if guard else None
+        if guard:
+            c0 = np.full((len(conserved), m), np.nan)
+            c0[:, act] = _conserved_values(model, ta, y[:, act], subset(seg.params(ta), act),
+                                           conserved)
         system = ModelSystem(model, seg.constant(), m, rows, seg.functions())
         first_seg = i == 0
         lo = np.searchsorted(times, ta, side="left" if first_seg else "right")
@@ -912,11 +951,7 @@ def simulate_batch(model, params, initial, *, t_end=None, method: str = "DOP853"
         if guard:
             act = np.flatnonzero(status == SUCCESS)
             now = _conserved_values(model, tb, y[:, act], subset(seg.params(tb), act), conserved)
-            start = c0
-            drift = None
-            for cn, cs in zip(now, start, strict=True):
-                d = np.where(cs != 0, np.abs(cn / np.where(cs != 0, cs, 1.0) - 1), np.abs(cn))
-                drift = d if drift is None else np.maximum(drift, d)
+            drift = np.max(relative_change(np.array(now), c0[:, act]), axis=0)
             for j in np.flatnonzero(drift > max_drift).tolist():
                 status[act[j]] = INVARIANT_DRIFT
                 message[act[j]] = (f"the conserved outputs drifted by {drift[j]:.3g} "

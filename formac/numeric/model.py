@@ -31,6 +31,7 @@ from formac.numeric.labels import Names
 from formac.numeric.schedule import Schedule
 from formac.numeric.simulate import simulate
 from formac.numeric.solve import fast_solver
+from formac.numeric.sweep import sweep
 
 __all__ = ["Model", "ModelFolderError", "load_model"]
 
@@ -346,6 +347,7 @@ class Model:
         return out
 
     simulate = simulate
+    sweep = sweep
 
 
 def _values(schedule: Schedule):

@@ -20,7 +20,7 @@ import numpy as np
 from formac.numeric.labels import Names
 from formac.numeric.status import STATUS
 
-__all__ = ["FIELDS", "Result", "drift_series", "relative_drift"]
+__all__ = ["FIELDS", "Result", "drift_series", "relative_change", "relative_drift"]
 
 #: The fields every result has, beside the model's labels.
 FIELDS = ("t", "y", "status", "message", "nfev", "success", "method", "seconds", "cond",
@@ -131,11 +131,19 @@ class Result(dict):
         return buf.getvalue()
 
 
+def relative_change(v, v0) -> np.ndarray:
+    """The change of ``v`` from ``v0``, relative to ``v0`` (absolute where ``v0``
+    is 0), element-wise (arrays broadcast against each other)."""
+    v, v0 = np.asarray(v, dtype=float), np.asarray(v0, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(v0 != 0, np.abs(v / np.where(v0 != 0, v0, 1.0) - 1), np.abs(v - v0))
+
+
 def drift_series(v) -> np.ndarray:
     """The change of ``v`` from ``v[0]`` at each time, relative to ``v[0]``
     (absolute when ``v[0]`` is 0)."""
     v = np.asarray(v, dtype=float)
-    return np.abs(v / v[0] - 1) if v[0] else np.abs(v - v[0])
+    return relative_change(v, v[0])
 
 
 def relative_drift(v) -> float:

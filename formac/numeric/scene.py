@@ -42,7 +42,8 @@ from formac.numeric.schedule import Schedule
 from formac.numeric.tomlpos import positions
 
 __all__ = ["GENERAL", "INVALID", "REQUIRED", "Checker", "Field", "Free", "Issue", "Scene",
-           "SceneError", "kind_of", "load_scene", "parse_scene", "read_document"]
+           "SceneError", "kind_of", "load_scene", "parse_scene", "read_document",
+           "scene_from_tables"]
 
 REQUIRED = object()
 INVALID = object()  # the value of a field that failed its check
@@ -529,7 +530,18 @@ def parse_scene(text: str, source: str = "<scene>", base=None) -> Scene:
     :class:`SceneError` with every error otherwise.  ``base``: the folder the
     model and effect paths are relative to (default the current one)."""
     doc, c = read_document(text, source)
-    t = c.document(doc, GENERAL)
+    scene = None
+    with c.guard():
+        scene = scene_from_tables(doc, c, base)
+    c.raise_errors()
+    return scene
+
+
+def scene_from_tables(doc: dict, c: Checker, base=None, schema=GENERAL, extra=()) -> Scene:
+    """The scene of a document's tables, every error noted in ``c`` (the
+    caller raises them); ``extra``: tables of the document that are someone
+    else's (a sweep's), left out of the check."""
+    t = c.document({k: v for k, v in doc.items() if k not in extra}, schema)
     integ = t["integrator"]
     if integ is not INVALID and INVALID not in (integ["method"], integ["step"]):
         fixed = METHODS[integ["method"]].fixed_step
@@ -538,10 +550,11 @@ def parse_scene(text: str, source: str = "<scene>", base=None) -> Scene:
                 ("integrator", "method")
             c.note(where, f"`step` is needed by, and only used by, the fixed-step methods "
                    f"({', '.join(k for k, v in METHODS.items() if v.fixed_step)})")
-    c.raise_errors()
+    if c.issues:
+        raise _Invalid
     s = t["scene"]
     base = Path(base) if base is not None else Path()
-    return Scene(source, s["name"], s["description"], base / s["model"],
+    return Scene(c.source, s["name"], s["description"], base / s["model"],
                  tuple(base / e for e in s["effects"]), s["t_end"], s["output_step"],
                  t["constants"], t["parameters"], t["initial"], integ,
                  t["outputs"]["quantities"], c)

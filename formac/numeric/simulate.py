@@ -40,7 +40,7 @@ from formac.numeric import validate
 from formac.numeric.driver import integrate
 from formac.numeric.integrators import method_and_step
 from formac.numeric.labels import Names
-from formac.numeric.result import Result, relative_drift
+from formac.numeric.result import Result, relative_change, relative_drift
 from formac.numeric.solve import MAX_COND, condition, solve_udot
 from formac.numeric.stability import stability_limit
 from formac.numeric.status import DONE, INVARIANT_DRIFT, SINGULAR, SUCCESS, UNSTABLE_STEP
@@ -214,7 +214,7 @@ def _conserved(model, y, p, t) -> list:
 
 
 def _drift(now, start) -> float:
-    return max((abs(c / c0 - 1) if c0 else abs(c)) for c, c0 in zip(now, start, strict=True))
+    return float(np.max(relative_change(now, start)))
 
 
 def simulate(model, params=None, *, initial=None, t_end=None, method: str = "DOP853",
