@@ -55,7 +55,13 @@ from formac.numeric import validate
 from formac.numeric.integrators import hermite_basis
 from formac.numeric.quaternion import Blocks
 from formac.numeric.result import relative_change
-from formac.numeric.solve import MAX_COND, MAX_RESIDUAL, batch_solver, singular_message
+from formac.numeric.solve import (
+    MAX_COND,
+    MAX_RESIDUAL,
+    batch_entries,
+    batch_solver,
+    singular_message,
+)
 from formac.numeric.stability import beyond_boundary_batch, unstable_message
 from formac.numeric.status import (
     DONE,
@@ -231,7 +237,8 @@ def _call(fun, t, y, cols):
 
 def _messages(codes, t) -> dict:
     tt = np.broadcast_to(np.asarray(t, dtype=float), codes.shape)
-    return {int(i): NonFinite(float(tt[i])).message for i in np.flatnonzero(codes)}
+    return {int(i): NonFinite(float(tt[i]), "The derivative").message
+            for i in np.flatnonzero(codes)}
 
 
 class _Counter:
@@ -688,14 +695,11 @@ def batch_conditions(model, t, y, params, max_cond: float = MAX_COND):
     would refuse the solve (not definite, singular, ill-conditioned, too large
     a residual), with its message."""
     m = y.shape[1]
-    ns = len(model.speeds)
     with np.errstate(all="ignore"):
         X, Y, _, _ = model.code.batch_rhs(t, y, params)
-        X = np.broadcast_to(np.asarray(X, dtype=float), (ns, ns, m))
-        Y = np.broadcast_to(np.asarray(Y, dtype=float), (ns, m))
-        if model.locked:
-            free = list(model.free)
-            X, Y = X[np.ix_(free, free)], Y[free]
+        free = list(model.free)
+        X, Y = batch_entries(X, Y, m, np.ix_(free, free), free) if model.locked else \
+            batch_entries(X, Y, m)
         k = X.shape[0]
         s = batch_solver(k, model.spd)(X, Y, m)
         cond = np.full(m, math.inf)

@@ -34,8 +34,8 @@ from scipy.linalg import lapack
 
 from formac.numeric.status import SINGULAR, SUCCESS, NonFinite, Singular
 
-__all__ = ["MAX_COND", "MAX_RESIDUAL", "BatchSolve", "Solve", "batch_solver", "condition",
-           "fast_solver", "singular_message", "solve_udot"]
+__all__ = ["MAX_COND", "MAX_RESIDUAL", "BatchSolve", "Solve", "batch_entries", "batch_solver",
+           "condition", "fast_solver", "singular_message", "solve_udot"]
 
 #: Beyond this condition number the solve loses too many digits to be trusted.
 MAX_COND = 1e13
@@ -238,10 +238,14 @@ class BatchSolve:
     sign: np.ndarray
 
 
-def _entries(X, Y, grid, rows, m):
+def batch_entries(X, Y, m, grid=None, rows=None):
     """X and Y as float arrays of shapes (k, k, m) and (k, m): the free rows only."""
     X = np.asarray(X, dtype=float)
     Y = np.asarray(Y, dtype=float)
+    if X.ndim == 2:  # the same X for the whole batch
+        X = X[:, :, None]
+    if Y.ndim == 1:
+        Y = Y[:, None]
     if grid is not None:
         X, Y = X[grid], Y[rows]
     return np.broadcast_to(X, (*X.shape[:2], m)), np.broadcast_to(Y, (*Y.shape[:1], m))
@@ -249,27 +253,40 @@ def _entries(X, Y, grid, rows, m):
 
 def _cholesky(A, b, pivot):
     """Solve ``A x = b`` column by column of the batch axis (A symmetric positive
-    definite, shape (k, k, m)); ``pivot`` gets the 1-based failing pivot."""
+    definite, shape (k, k, m)); ``pivot`` gets the 1-based failing pivot.
+
+    The operations are LAPACK's (``dpotf2``, ``dpotrs``): a pivot is its
+    entry less the sum of the squares before it, a column is scaled by the
+    pivot's reciprocal, the triangular solves multiply by the reciprocals of
+    the diagonal."""
     k = A.shape[0]
     L = np.zeros(A.shape)
+    inv = np.empty((k, A.shape[2]))
     for j in range(k):
-        col = A[j:, j].copy()  # rows j.. of column j, less the columns before
-        for c in range(j):
-            col -= L[j:, c] * L[j, c]
-        d = col[0]
+        d = A[j, j]
+        if j:
+            squares = L[j, 0] * L[j, 0]
+            for c in range(1, j):
+                squares = squares + L[j, c] * L[j, c]
+            d = d - squares
         bad = ~(d > 0)  # (NaN too)
         if bad.any():
             pivot[bad & (pivot == 0)] = j + 1
             d = np.where(bad, 1.0, d)
         ljj = np.sqrt(d)
         L[j, j] = ljj
-        L[j + 1:, j] = col[1:] / ljj
+        inv[j] = 1.0 / ljj
+        if j + 1 < k:
+            col = A[j + 1:, j].copy()
+            for c in range(j):
+                col -= L[j + 1:, c] * L[j, c]
+            L[j + 1:, j] = col * inv[j]
     x = b.copy()
     for j in range(k):  # L z = b
-        x[j] /= L[j, j]
+        x[j] *= inv[j]
         x[j + 1:] -= L[j + 1:, j] * x[j]
     for j in range(k - 1, -1, -1):  # L' x = z
-        x[j] /= L[j, j]
+        x[j] *= inv[j]
         x[:j] -= L[j, :j] * x[j]
     return x
 
@@ -324,7 +341,7 @@ def batch_solver(n: int, spd: bool, free=None):
     grid = None if rows is None else np.ix_(rows, rows)
 
     def solve(X, Y, m: int) -> BatchSolve:
-        Xf, Yf = _entries(X, Y, grid, rows, m)
+        Xf, Yf = batch_entries(X, Y, m, grid, rows)
         pivot = np.zeros(m, dtype=int)
         finite = np.isfinite(Xf).all(axis=(0, 1)) & np.isfinite(Yf).all(axis=0)
         pivot[~finite] = -1

@@ -20,6 +20,10 @@ independently of the numeric layer:
 ``pushed``
     A mass pushed by a force parameter ``F`` (scheduled in the tests), with the
     integral ``W`` of its power ``F U`` and the output ``KE``.
+``threshold``
+    ``singular`` with the threshold a parameter: ``X = -diag(1, L - Q(1))``,
+    singular at ``t = sqrt(2 L)`` (written for batches too: every entry has
+    the batch's shape).
 """
 
 from __future__ import annotations
@@ -94,8 +98,9 @@ import numpy as np
 def rhs(t, y, p):
     q1, q2, u1, u2 = y[0], y[1], y[2], y[3]
     m1, m2, k = p[0], p[1], p[2]
-    X = np.array([[-(m1 + m2), -m2], [-m2, -m2]])
-    Y = np.array([k * q1, 0.0 * q2])
+    zero = 0.0 * (q1 + m1 + m2)  # every entry of the batch's shape
+    X = np.array([[zero - (m1 + m2), zero - m2], [zero - m2, zero - m2]])
+    Y = np.array([k * q1 + zero, 0.0 * q2 + zero])
     return X, Y, [u1, u2], ()
 
 
@@ -119,6 +124,22 @@ def outputs(t, y, p):
     return (p[0] * y[1]**2 / 2,)
 '''
 
+THRESHOLD = '''\
+import numpy as np
+
+
+def rhs(t, y, p):
+    q1, q2, u1, u2 = y[0], y[1], y[2], y[3]
+    zero = 0.0 * q1
+    X = np.array([[zero - 1.0, zero], [zero, -(p[0] - q1)]])
+    Y = np.array([zero - 1.0, zero])
+    return X, Y, [u1, u2], ()
+
+
+def outputs(t, y, p):
+    return (y[0],)
+'''
+
 SYSTEMS = {
     "oscillator": (OSCILLATOR, {
         "coordinates": ["Q"], "speeds": ["U"], "parameters": [["M", 2.0], ["K", 8.0]],
@@ -138,6 +159,9 @@ SYSTEMS = {
         "coordinates": ["Q(1)", "Q(2)"], "speeds": ["U(1)", "U(2)"],
         "parameters": [["M1", 3.0], ["M2", 1.0], ["K", 16.0]], "initial": {"Q(1)": 0.5},
         "outputs": ["E"], "conserved": ["E"], "spd": True}),
+    "threshold": (THRESHOLD, {
+        "coordinates": ["Q(1)", "Q(2)"], "speeds": ["U(1)", "U(2)"],
+        "parameters": [["L", 1.0]], "outputs": ["Q1"], "spd": True, "t_end": 3.0}),
     "pushed": (PUSHED, {
         "coordinates": ["Q"], "speeds": ["U"], "integrals": ["W"],
         "parameters": [["M", 2.0], ["F", 0.0]], "initial": {"U": 1.0}, "outputs": ["KE"],
