@@ -146,7 +146,8 @@ class Distribution:
         """Values of shape (n, size) from uniform numbers ``u`` in [0, 1) of that
         shape (random kinds) or grid positions ``u`` of shape (n,) (grids);
         ``nominal``: the value the scene or the model gives (size,)."""
-        return DISTRIBUTIONS[self.kind].draw(self, u, nominal)
+        return DISTRIBUTIONS[self.kind].draw(self, u, np.atleast_1d(np.asarray(nominal,
+                                                                                dtype=float)))
 
 
 def _vector(spec, key, size, default=None) -> np.ndarray:
@@ -402,7 +403,7 @@ class Sweep:
 
     def _check_collect(self, c, model) -> None:
         known = Names(model.outputs + model.state_labels)
-        for q, picked in self.collect.items():
+        for q, picked in (self.collect or {}).items():
             for i, name in enumerate(picked or ()):
                 if q == "drift":
                     if name not in Names(model.conserved):
@@ -471,12 +472,14 @@ def _sweep_tables(c: Checker, doc: dict) -> Sweep | None:
         if s[k] is not INVALID and s[k] is not None and s[k] < 1:
             c.note(("sweep", k), f"`{k}` must be at least 1, got {s[k]}")
     varied = []
+    given = False
     for table in _TABLES:
         t = value.get(table, {})
         if not isinstance(t, dict):
             c.note(("sweep", table), f"[sweep.{table}] must be a table, got {kind_of(t)}")
             continue
         for key, spec in t.items():
+            given = True
             with c.guard():
                 varied.append(_Varied(table, key, _distribution(c, ("sweep", table, key), spec)))
     collect = None
@@ -484,7 +487,7 @@ def _sweep_tables(c: Checker, doc: dict) -> Sweep | None:
         with c.guard():
             collect = INVALID
             collect = c.table(("sweep", "collect"), value["collect"], _COLLECT)
-    if not varied and "sweep" in doc:
+    if not given and "sweep" in doc:
         c.note(("sweep",), "[sweep] varies nothing: give [sweep.parameters] or "
                "[sweep.initial] distributions", key=True)
     if INVALID in s.values() or collect is INVALID or INVALID in (collect or {}).values():
