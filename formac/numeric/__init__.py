@@ -19,12 +19,14 @@ module                     its job
 ``stability``              RK4 stability limit (Jacobian) and the per-step ``h rho`` guard
 ``integrators``            ``RK4``, ``LieRK4``, ``Midpoint`` and the ``METHODS`` table
 ``driver``                 the one driver: step loop, projection, sampling, statuses
+``batch``                  many trajectories in lockstep: DOP853, RK45, RK4 per column
 ``result``                 :class:`Result`, fields named after the model's labels
 ``model``                  :class:`Model` and :func:`load_model`
 ``simulate``               a run split at breakpoints and switches, with its guards
 ``precision``              the work-precision engine
 ``tomlpos``                line and column of every key and value of a TOML document
 ``scene``                  TOML scenes: a checker that reports every error of a file
+``sweep``                  Monte-Carlo sweeps: distributions, chunks, processes, Dask
 =========================  ================================================================
 """
 
@@ -32,7 +34,8 @@ from __future__ import annotations
 
 import importlib
 
-__all__ = ["METHODS", "STATUS", "Model", "Result", "Schedule", "load_model", "write_atomic"]
+__all__ = ["METHODS", "STATUS", "Model", "Result", "Schedule", "SweepResult", "load_model",
+           "load_sweep", "write_atomic"]
 
 _LAZY = {
     "METHODS": "formac.numeric.integrators",
@@ -40,6 +43,8 @@ _LAZY = {
     "Model": "formac.numeric.model",
     "Result": "formac.numeric.result",
     "Schedule": "formac.numeric.schedule",
+    "SweepResult": "formac.numeric.sweep",
+    "load_sweep": "formac.numeric.sweep",
     "load_model": "formac.numeric.model",
     "write_atomic": "formac.numeric.files",
 }

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from formac.numeric.solve import MAX_COND, condition, fast_solver, solve_udot
+from formac.numeric.solve import MAX_COND, batch_solver, condition, fast_solver, solve_udot
 from formac.numeric.status import SINGULAR, SUCCESS, NonFinite, Singular
 
 
@@ -73,3 +73,57 @@ def test_locked_speeds_leave_the_solve():
         assert u[2] == 0.0
         np.testing.assert_allclose(u[free], np.linalg.solve(X[np.ix_(free, free)], Y[free]),
                                    rtol=1e-12)
+
+
+def _stack(rng, m, n=7, spd=True):
+    X = np.empty((n, n, m))
+    for j in range(m):
+        X[:, :, j] = -_spd(rng, n, cond=100.0) if spd else rng.normal(size=(n, n)) + 3 * np.eye(n)
+    return X, rng.normal(size=(n, m))
+
+
+@pytest.mark.parametrize("spd", [True, False])
+def test_a_batch_is_solved_column_by_column(spd):
+    rng = np.random.default_rng(4)
+    X, Y = _stack(rng, 30, spd=spd)
+    r = batch_solver(7, spd)(X, Y, 30)
+    assert (r.pivot == 0).all()
+    for j in range(30):
+        np.testing.assert_allclose(r.udot[:, j], np.linalg.solve(X[:, :, j], Y[:, j]),
+                                   rtol=1e-11, atol=1e-13)
+        if not spd:
+            assert r.sign[j] == np.sign(np.linalg.det(X[:, :, j]))
+    # a column's solution does not depend on the other columns of its batch
+    sub = batch_solver(7, spd)(X[:, :, [5, 2]], Y[:, [5, 2]], 2)
+    assert np.array_equal(sub.udot, r.udot[:, [5, 2]]) and np.array_equal(sub.sign, r.sign[[5, 2]])
+    # the same X for every column (entries without the batch axis) is broadcast
+    same = batch_solver(7, spd)(X[:, :, 0], Y, 30)
+    np.testing.assert_allclose(same.udot, np.linalg.solve(X[:, :, 0], Y), rtol=1e-11, atol=1e-13)
+
+
+@pytest.mark.parametrize("spd", [True, False])
+def test_a_singular_column_is_flagged_and_the_others_solved(spd):
+    rng = np.random.default_rng(5)
+    X, Y = _stack(rng, 6, n=3, spd=spd)
+    singular = np.array([[1.0, 2, 3], [2, 4, 6], [0, 0, 1]])  # row 2 = 2 row 1
+    X[:, :, 2] = np.diag([-1.0, 2.0, -1.0]) if spd else singular
+    X[0, 0, 4] = np.nan
+    r = batch_solver(3, spd)(X, Y, 6)
+    assert r.pivot.tolist() == [0, 0, 2, 0, -1, 0]
+    assert (r.udot[:, [2, 4]] == 0).all() and (r.sign[[2, 4]] == 0).all()
+    for j in (0, 1, 3, 5):
+        alone = batch_solver(3, spd)(X[:, :, [j]], Y[:, [j]], 1)
+        assert np.array_equal(alone.udot[:, 0], r.udot[:, j])
+    with pytest.raises(Singular, match=r"pivot 2"):
+        fast_solver(3, spd)(X[:, :, 2], Y[:, 2], 0.0)  # the one-state solve fails there too
+
+
+def test_locked_speeds_in_a_batch_are_left_out():
+    rng = np.random.default_rng(6)
+    X, Y = _stack(rng, 5, n=4)
+    free = [0, 2, 3]
+    r = batch_solver(4, True, free)(X, Y, 5)
+    assert (r.udot[1] == 0).all()
+    for j in range(5):
+        np.testing.assert_allclose(r.udot[:, j], fast_solver(4, True, free)(X[:, :, j], Y[:, j],
+                                                                             0.0), rtol=1e-12)
