@@ -106,8 +106,10 @@ def _combine(coefficients, K, upto=None):
     for j, c in enumerate(coefficients[:upto] if upto is not None else coefficients):
         if c == 0:
             continue
-        term = c * K[j]
-        out = term if out is None else out + term
+        if out is None:
+            out = c * K[j]
+        else:
+            out += c * K[j]
     return np.zeros(K.shape[1:]) if out is None else out
 
 

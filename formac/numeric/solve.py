@@ -251,38 +251,41 @@ def batch_entries(X, Y, m, grid=None, rows=None):
     return np.broadcast_to(X, (*X.shape[:2], m)), np.broadcast_to(Y, (*Y.shape[:1], m))
 
 
-def _cholesky(A, b, pivot):
-    """Solve ``A x = b`` column by column of the batch axis (A symmetric positive
-    definite, shape (k, k, m)); ``pivot`` gets the 1-based failing pivot.
+def _cholesky(X, Y, pivot):
+    """Solve ``(-X) x = (-Y)`` column by column of the batch axis (-X symmetric
+    positive definite, shape (k, k, m); only its lower triangle is read);
+    ``pivot`` gets the 1-based failing pivot.
 
-    The operations are LAPACK's (``dpotf2``, ``dpotrs``): a pivot is its
-    entry less the sum of the squares before it, a column is scaled by the
-    pivot's reciprocal, the triangular solves multiply by the reciprocals of
-    the diagonal."""
-    k = A.shape[0]
-    L = np.zeros(A.shape)
-    inv = np.empty((k, A.shape[2]))
+    The operations are LAPACK's (``dpotf2``, ``dpotrs``) on -X: a pivot is
+    its entry less the sum of the squares before it, a column is scaled by
+    the pivot's reciprocal, the triangular solves multiply by the
+    reciprocals of the diagonal.  The signs are carried along rather than
+    -X formed (rounding to nearest is symmetric: ``-a - b`` is ``-(a + b)``
+    to the bit), and only the lower triangle of L is written."""
+    k = X.shape[0]
+    L = np.empty(X.shape)
+    inv = np.empty((k, X.shape[2]))
     for j in range(k):
-        d = A[j, j]
+        d = -X[j, j]
         if j:
             squares = L[j, 0] * L[j, 0]
             for c in range(1, j):
-                squares = squares + L[j, c] * L[j, c]
-            d = d - squares
+                squares += L[j, c] * L[j, c]
+            d -= squares
         bad = ~(d > 0)  # (NaN too)
         if bad.any():
             pivot[bad & (pivot == 0)] = j + 1
-            d = np.where(bad, 1.0, d)
+            d[bad] = 1.0
         ljj = np.sqrt(d)
         L[j, j] = ljj
-        inv[j] = 1.0 / ljj
+        np.divide(1.0, ljj, out=inv[j])
         if j + 1 < k:
-            col = A[j + 1:, j].copy()
+            col = X[j + 1:, j].copy()  # minus the column of -X
             for c in range(j):
-                col -= L[j + 1:, c] * L[j, c]
-            L[j + 1:, j] = col * inv[j]
-    x = b.copy()
-    for j in range(k):  # L z = b
+                col += L[j + 1:, c] * L[j, c]
+            np.multiply(col, -inv[j], out=L[j + 1:, j])
+    x = np.negative(Y)
+    for j in range(k):  # L z = -Y
         x[j] *= inv[j]
         x[j + 1:] -= L[j + 1:, j] * x[j]
     for j in range(k - 1, -1, -1):  # L' x = z
@@ -343,16 +346,23 @@ def batch_solver(n: int, spd: bool, free=None):
     def solve(X, Y, m: int) -> BatchSolve:
         Xf, Yf = batch_entries(X, Y, m, grid, rows)
         pivot = np.zeros(m, dtype=int)
-        finite = np.isfinite(Xf).all(axis=(0, 1)) & np.isfinite(Yf).all(axis=0)
-        pivot[~finite] = -1
+        k = Xf.shape[0]
         with np.errstate(all="ignore"):
-            if Xf.shape[0] == 0:
+            if k == 0:
                 x, sign = np.zeros((0, m)), np.ones(m, dtype=int)
             elif spd:
-                x, sign = _cholesky(-Xf, -Yf, pivot), np.ones(m, dtype=int)
+                x, sign = _cholesky(Xf, Yf, pivot), np.ones(m, dtype=int)
             else:
                 sign = np.ones(m, dtype=int)
                 x = _lu(Xf, Yf, pivot, sign)
+            # non-finite X or Y: one sum per column finds the suspects (a NaN or an
+            # infinity in X makes its sum non-finite), the entries tell
+            total = np.add.reduce(Xf.reshape(k * k, m), axis=0) if k else np.zeros(m)
+            suspect = np.flatnonzero(~np.isfinite(total) | ~np.isfinite(x).all(axis=0))
+        if suspect.size:
+            finite = (np.isfinite(Xf[:, :, suspect]).all(axis=(0, 1))
+                      & np.isfinite(Yf[:, suspect]).all(axis=0))
+            pivot[suspect[~finite]] = -1
         failed = pivot != 0
         if failed.any():
             x[:, failed] = 0.0

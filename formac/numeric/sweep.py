@@ -5,7 +5,9 @@ A *sweep* is a scene (:mod:`formac.numeric.scene`) plus a ``[sweep]`` table::
     [sweep]
     samples = 1000              # how many trajectories (default: the grid's size)
     seed = 1977                 # the draws are a function of the seed and the sample's index
-    chunk = 1000                # trajectories integrated together (memory; never the results)
+    chunk = 1000                # trajectories integrated together (memory and speed, never
+                                #   the results; default: the samples shared out among the
+                                #   workers, at most 5000 together)
 
     [sweep.parameters]          # distributions of parameters (labels or families)
     MB = {distribution = "normal", mean = 500, std = 10, min = 450}
@@ -106,8 +108,9 @@ __all__ = ["DISTRIBUTIONS", "PERCENTILES", "Distribution", "Sweep", "SweepResult
 
 #: The percentiles of the summary.
 PERCENTILES = (1, 5, 50, 95, 99)
-#: Trajectories integrated together, by default.
-DEFAULT_CHUNK = 1000
+#: The most trajectories integrated together when no chunk is given (numpy's
+#: cost per call is spread over the batch; a chunk's arrays stay some MB).
+DEFAULT_CHUNK = 5000
 QUANTITIES = ("final", "max", "min")
 
 
@@ -225,7 +228,7 @@ DISTRIBUTIONS = {
 }
 
 _SWEEP = (Field("samples", "integer", None), Field("seed", "integer", 0),
-          Field("chunk", "integer", DEFAULT_CHUNK))
+          Field("chunk", "integer", None))
 _COLLECT = tuple(Field(q, "names", None) for q in (*QUANTITIES, "drift"))
 _TABLES = {"parameters": "parameter", "initial": "coordinate or speed"}
 
@@ -670,45 +673,60 @@ def _scene_options(scene: Scene | None, model, overrides: dict) -> dict:
 
 
 def _checked_draws(model, sw: Sweep, base_params: dict, base_initial: dict, n: int):
-    """Every sample drawn and checked by the model: ``(P, Y0, drawn)`` with ``P``
-    the varied parameters (rows), ``Y0`` the initial states (columns) and
-    ``drawn`` ``{label: values}``; a :class:`SceneError` at the first sample
-    the model refuses, for each distribution that drew it."""
+    """Every sample drawn and checked by the model: ``(positions, P, Y0, drawn)``
+    with ``P`` the varied parameters (a row per position), ``Y0`` the initial
+    states (columns) and ``drawn`` ``{label: values}``; a :class:`SceneError`
+    at the first sample the model refuses, for each distribution that drew it.
+
+    The samples are put together as arrays; each goes through the model's
+    checks on its own (:meth:`Model.params` of its parameter vector when the
+    model has parameter checks, :meth:`Model.state` of its initial state when
+    initial values are drawn)."""
     c = Checker(sw.checker.source, sw.checker.pos) if sw.checker else \
         Checker("sweep", _Nowhere())
     p0 = model.params(base_params or None)
     y0 = model.state(base_initial or None)
     nominal = {v.key: _nominal(p0, y0, v) for v in sw.varied}
     values = sw.draws(np.arange(n), nominal)
-    drawn = {}
-    for v in sw.varied:
-        for j, label in enumerate(v.labels):
-            drawn[label] = values[v.key][:, j]
+    drawn = {label: values[v.key][:, j] for v in sw.varied for j, label in enumerate(v.labels)}
     par = [v for v in sw.varied if v.table == "parameters"]
     ini = [v for v in sw.varied if v.table == "initial"]
     positions = tuple(sorted({k for v in par for k in v.positions}))
-    P = np.empty((len(positions), n))
-    Y0 = np.empty((y0.size, n))
-    base_p = dict(zip(model.parameters, p0.tolist(), strict=True))
-    base_y = dict(zip(model.coordinates + model.speeds, y0.tolist(), strict=True))
+    P_all = np.repeat(p0[:, None], n, axis=1)
+    Y0 = np.repeat(y0[:, None], n, axis=1)
+    for v in sw.varied:
+        target = P_all if v.table == "parameters" else Y0
+        for j, k in enumerate(v.positions):
+            target[k] = values[v.key][:, j]
     refused = set()
-    for i in range(n):
-        pv = {**base_p, **{label: float(drawn[label][i]) for v in par for label in v.labels}}
-        yv = {**base_y, **{label: float(drawn[label][i]) for v in ini for label in v.labels}}
-        try:
-            p = model.params(pv)
-            P[:, i] = p[list(positions)]
-        except ValueError as e:
-            _refused(c, par, e, i, pv, refused, "parameters")
-            continue
-        try:
-            Y0[:, i] = model.state(yv)
-        except ValueError as e:
-            _refused(c, ini, e, i, yv, refused, "initial")
-        if len(refused) == len(sw.varied):
-            break
+    for v in sw.varied:  # (a distribution whose arithmetic overflows)
+        bad = np.flatnonzero(~np.isfinite(values[v.key]).all(axis=1))
+        if bad.size:
+            _refused(c, [v], ValueError(f"`{v.key}` must be finite"), int(bad[0]),
+                     _sample(drawn, v.labels, int(bad[0])), refused, v.table)
     c.raise_errors()
-    return positions, P, Y0, drawn
+    for table, varied, check, data in (("parameters", par, model.params, P_all),
+                                       ("initial", ini, model.state, Y0)):
+        if not varied or (table == "parameters" and not model.checks):
+            continue
+        labels = [label for v in varied for label in v.labels]
+        for i in range(n):
+            try:
+                out = check(data[:, i])
+            except ValueError as e:
+                _refused(c, varied, e, i, _sample(drawn, labels, i), refused, table)
+                if all(v.key in refused for v in varied):
+                    break
+                continue
+            if table == "initial":
+                data[:, i] = out  # (quaternion blocks normalised)
+    c.raise_errors()
+    return positions, P_all[list(positions)], Y0, drawn
+
+
+def _sample(drawn: dict, labels, i: int) -> dict:
+    """``{label: value}`` of sample ``i``."""
+    return {label: float(drawn[label][i]) for label in labels}
 
 
 def _refused(c: Checker, varied, error, i, values, refused, table) -> None:
@@ -743,7 +761,9 @@ def run_sweep(model, sw: Sweep, scene: Scene | None = None, *, params=None, init
         The address of a Dask distributed scheduler (or a client of one)
         to run the chunks on.
     chunk : int, optional
-        Trajectories integrated together (default the sweep's).
+        Trajectories integrated together (default the sweep's, else the
+        samples shared out among the workers, at most :data:`DEFAULT_CHUNK`
+        together); it changes the memory and the speed, never the table.
     progress : callable, optional
         ``progress(done, total)`` after every chunk.
     options
@@ -774,8 +794,7 @@ def run_sweep(model, sw: Sweep, scene: Scene | None = None, *, params=None, init
     p0 = model.params(base_params or None)
     plan = _Plan(model.metadata, model.code.source, tuple(p0.tolist()), positions,
                  _batch_options(opts), final, extremes, drift, integrals, maxima, minima)
-    bounds = [(a, min(a + chunk, n)) for a in range(0, n, chunk)]
-    parts = _execute(plan, P, Y0, bounds, workers, dask, progress, n)
+    parts = _execute(plan, P, Y0, chunk, workers, dask, progress)
     columns = _assemble(parts, n)
     varied = {label: drawn[label] for v in sw.varied for label in v.labels}
     return SweepResult(np.arange(n), varied, columns)
@@ -811,10 +830,25 @@ def _collected(model, sw: Sweep, scene: Scene | None):
     return final, maxima, minima, drift, ints
 
 
-def _execute(plan, P, Y0, bounds, workers, dask, progress, n) -> list:
+def _bounds(n: int, chunk: int | None, parallel: int) -> list:
+    """The chunks ``[(start, end)]`` of ``n`` samples: ``chunk`` each, or (None)
+    the samples shared out among ``parallel`` workers, at most
+    :data:`DEFAULT_CHUNK` together."""
+    if chunk is None:
+        chunk = max(1, min(DEFAULT_CHUNK, -(-n // parallel)))
+    return [(a, min(a + chunk, n)) for a in range(0, n, chunk)]
+
+
+def _execute(plan, P, Y0, chunk, workers, dask, progress) -> list:
     """The chunks run here, in local processes or on a Dask scheduler; their
     results in chunk order."""
+    n = Y0.shape[1]
     done = 0
+    client = own = None
+    if dask is not None:
+        client, own = _dask_client(dask)
+        workers = max(1, sum(client.nthreads().values()))
+    bounds = _bounds(n, chunk, workers)
     results = [None] * len(bounds)
 
     def report(i, part):
@@ -825,8 +859,7 @@ def _execute(plan, P, Y0, bounds, workers, dask, progress, n) -> list:
             progress(done, n)
 
     args = [(plan, P[:, a:b], Y0[:, a:b]) for a, b in bounds]
-    if dask is not None:
-        client, own = _dask_client(dask)
+    if client is not None:
         try:
             shared = client.scatter(plan, broadcast=True)
             futures = [client.submit(run_chunk, shared, Pc, Yc, pure=False)
@@ -1116,7 +1149,9 @@ def sweep(model, samples: int | None = None, *, seed: int = 0, vary=None, vary_i
     -------
     SweepResult
     """
-    table = {"seed": seed, "chunk": DEFAULT_CHUNK if chunk is None else chunk}
+    table = {"seed": seed}
+    if chunk is not None:
+        table["chunk"] = chunk
     if samples is not None:
         table["samples"] = samples
     table["parameters"] = dict(vary or {})

@@ -52,7 +52,9 @@ def numbers(name: str, v, size: int | None = None) -> np.ndarray:
         a = np.array(v, dtype=float)
     except (TypeError, ValueError):
         raise ValueError(f"`{name}` must be numbers, got {v!r}") from None
-    if a.ndim != 1 or any(isinstance(x, bool) for x in np.ravel(np.array(v, dtype=object))):
+    floats = isinstance(v, np.ndarray) and v.dtype.kind == "f"  # (no bools in them)
+    if a.ndim != 1 or (not floats and any(isinstance(x, bool)
+                                          for x in np.ravel(np.array(v, dtype=object)))):
         raise ValueError(f"`{name}` must be a sequence of numbers, got {v!r}")
     if size is not None and a.size != size:
         raise ValueError(f"`{name}` must have {size} numbers, got {a.size}")
