@@ -360,9 +360,16 @@ class Sweep:
                     pos = names["parameters"].positions(k) or ()
                     scheduled.update(pos)
         out = []
+        seen: dict = {}  # (table, position) -> the key that varies it
         for v in self.varied:
             with c.guard():
-                out.append(self._members(c, v, names[v.table], model, scheduled))
+                member = self._members(c, v, names[v.table], model, scheduled)
+                twice = [seen[v.table, k] for k in member.positions if (v.table, k) in seen]
+                if twice:
+                    c.fail(("sweep", v.table, v.key), f"`{v.key}` is varied twice (also by "
+                           f"`{twice[0]}`)", key=True)
+                seen.update({(v.table, k): v.key for k in member.positions})
+                out.append(member)
         self.varied = tuple(out) if len(out) == len(self.varied) else self.varied
         self._check_collect(c, model)
         c.raise_errors()

@@ -43,3 +43,20 @@ def rotor(tmp_path_factory):
             os.environ.pop("FORMAC_CACHE", None)
         else:
             os.environ["FORMAC_CACHE"] = old
+
+
+@pytest.fixture(scope="session")
+def paper_rotor(tmp_path_factory):
+    """The paper's rotor as a Model (:mod:`paper_rotor`), derived into a
+    temporary cache."""
+    from tests.numeric.paper_rotor import paper_rotor_folder
+
+    old = os.environ.get("FORMAC_CACHE")
+    os.environ["FORMAC_CACHE"] = str(tmp_path_factory.mktemp("formac-cache"))
+    try:
+        yield Model.load(paper_rotor_folder(tmp_path_factory.mktemp("paper-rotor")))
+    finally:
+        if old is None:
+            os.environ.pop("FORMAC_CACHE", None)
+        else:
+            os.environ["FORMAC_CACHE"] = old

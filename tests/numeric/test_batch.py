@@ -84,8 +84,8 @@ def test_each_column_takes_the_steps_of_its_own_run(system, method):
     assert same >= 3
 
 
-def test_the_rotor_takes_the_steps_of_its_own_runs(rotor):
-    model, _ = rotor
+def test_the_rotor_takes_the_steps_of_its_own_runs(paper_rotor):
+    model = paper_rotor
     rows = [{"MB": 480.0}, {"MB": 500.0}, {"MB": 530.0}]
     initial = [{"U(1)": 0.02}, {}, {"U(3)": -0.03}]
     opts = {"method": "DOP853", "rtol": 1e-8, "t_end": 20.0}

@@ -382,10 +382,10 @@ ROTOR_INITIAL = {"U(1)": {"distribution": "normal", "mean": 0.0, "std": 0.02},
 
 
 @pytest.mark.slow
-def test_each_rotor_trajectory_agrees_with_its_own_simulation(rotor):
+def test_each_rotor_trajectory_agrees_with_its_own_simulation(paper_rotor):
     """The paper's 100 s case at rtol 1e-8, dispersed: theta to 1e-6 rad, K and
     |H| drifting no more than the one-at-a-time run lets them (to a factor 2)."""
-    model, _ = rotor
+    model = paper_rotor
     r = model.sweep(6, seed=1977, vary=ROTOR_VARIED, vary_initial=ROTOR_INITIAL, rtol=1e-8,
                     collect={"final": ["THETA"], "max": ["THETA"], "min": ["THETA"],
                              "drift": ["KE", "HABS"]})
@@ -400,3 +400,36 @@ def test_each_rotor_trajectory_agrees_with_its_own_simulation(rotor):
         assert abs(r["THETA.min"][i] - s.THETA.min()) <= 1e-6
         for c in ("KE", "HABS"):
             assert r[f"{c}.drift"][i] <= 2 * s.drift[c] + 1e-14, (c, r[f"{c}.drift"][i])
+
+
+@pytest.mark.slow
+def test_a_rotor_trajectory_is_the_same_bytes_in_any_batch(paper_rotor):
+    """The rotor's generated code, its Cholesky solve and the quaternion
+    projection are element-wise over the batch: the same rows whatever the
+    trajectory's companions."""
+    def run(chunk):
+        return paper_rotor.sweep(5, seed=3, vary=ROTOR_VARIED, vary_initial=ROTOR_INITIAL,
+                                 rtol=1e-8, t_end=10.0, chunk=chunk)
+
+    whole = run(5)
+    assert whole.success.all()
+    for chunk in (2, 1):
+        assert run(chunk).csv_text() == whole.csv_text()
+
+
+def test_a_name_varied_twice_is_refused(where):
+    text = ('[scene]\nmodel = "rigid_body"\n[sweep]\nsamples = 3\n[sweep.parameters]\n'
+            'I = {distribution = "uniform", low = 1, high = 2}\n'
+            '"I(2)" = {distribution = "uniform", low = 1, high = 2}\n')
+    with pytest.raises(SceneError) as err:
+        _checked(where, text)
+    assert str(err.value) == f"{where / 's.toml'}:7:1: `I(2)` is varied twice (also by `I`)"
+
+
+def test_without_a_chunk_the_samples_are_shared_out_among_the_workers():
+    bounds = sweep_module._bounds
+    assert bounds(12, None, 2) == [(0, 6), (6, 12)]
+    assert bounds(10, None, 4) == [(0, 3), (3, 6), (6, 9), (9, 10)]
+    assert bounds(12, 5, 2) == [(0, 5), (5, 10), (10, 12)]
+    most = sweep_module.DEFAULT_CHUNK
+    assert bounds(3 * most, None, 1) == [(0, most), (most, 2 * most), (2 * most, 3 * most)]
