@@ -248,7 +248,11 @@ def batch_entries(X, Y, m, grid=None, rows=None):
         Y = Y[:, None]
     if grid is not None:
         X, Y = X[grid], Y[rows]
-    return np.broadcast_to(X, (*X.shape[:2], m)), np.broadcast_to(Y, (*Y.shape[:1], m))
+    if X.shape[2:] != (m,):
+        X = np.broadcast_to(X, (*X.shape[:2], m))
+    if Y.shape[1:] != (m,):
+        Y = np.broadcast_to(Y, (*Y.shape[:1], m))
+    return X, Y
 
 
 def _cholesky(X, Y, pivot):
