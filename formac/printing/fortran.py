@@ -1,6 +1,6 @@
 """PUNCH_F: FORTRAN statements on fixed-form cards, and whole subroutines.
 
-Card rules (``/work/shared/notes/formac.md`` section 2.6):
+Card rules (fixed-form FORTRAN, as on the paper's Appendix B deck):
 
 * columns 1-5 hold a statement label (never used here), column 1 ``C`` marks
   a comment;
@@ -61,6 +61,7 @@ FUNCTIONS = {
     "COSH": ("COSH", "DCOSH"),
     "TANH": ("TANH", "DTANH"),
     "ABS": ("ABS", "DABS"),
+    "ATAN2": ("ATAN2", "DATAN2"),
 }
 
 CODE_WIDTH = 66  # columns 7-72
@@ -399,7 +400,7 @@ def subroutine(assignments, name: str = "ROTOR", double: bool = False, cse: bool
     body, ops = _body(pl.chosen, d, namer, mark)
     _, other_ops = _body(pl.other, d, namer, mark)
     type_name = "DOUBLE PRECISION" if double else "REAL"
-    sub = namer.check(name, "the subroutine name")
+    sub = namer.routine(name, "the subroutine name", pl.chosen.temp_names)
     header = [f"SUBROUTINE {sub}("]
     for i, v in enumerate(pl.variables):
         header += ([","] if i else []) + [v.ident]

@@ -16,7 +16,6 @@ import csv
 import io
 import json
 import math
-import os
 
 import numpy as np
 import pytest
@@ -26,6 +25,7 @@ import formac.numeric.sweep as sweep_module
 from formac.numeric.scene import SceneError
 from formac.numeric.status import SINGULAR, SUCCESS
 from formac.numeric.sweep import PERCENTILES, load_sweep, parse_sweep
+from tests.conftest import unavailable
 from tests.numeric import folders
 
 OSCILLATORS = """\
@@ -185,14 +185,11 @@ def test_tables_are_the_same_bytes_in_local_processes(where):
 
 
 def _distributed():
-    """The distributed package, or the test fails in CI and is skipped elsewhere."""
+    """The distributed package (missing: the test fails in CI, is skipped elsewhere)."""
     try:
         import distributed
     except ImportError:
-        msg = "dask.distributed is not installed (pip install 'formac[cluster]')"
-        if os.environ.get("CI") == "true":
-            pytest.fail(msg)
-        pytest.skip(msg)
+        unavailable("dask.distributed is not installed (pip install 'formac[cluster]')")
     return distributed
 
 
