@@ -13,7 +13,8 @@ In the same run:
   process (so that its peak memory is its own);
 * the batched evaluator alone (``model.py``'s ``rhs`` on a chunk of states),
   whose cost per state the whole integration's cost per right-hand side per
-  state is compared with.
+  state is compared with: measured in each configuration's process, at its
+  chunk, just before and just after the sweep (the mean of the two medians).
 
 Columns: wall seconds, seconds per trajectory, the speed-up over the loop,
 right-hand sides per trajectory, time per right-hand side per state (wall
@@ -91,10 +92,14 @@ def _cpu() -> float:
 def one(folder: Path, n: int, workers: int, chunk: int | None) -> dict:
     """One configuration, in this (fresh) process."""
     model = _model(folder)
+    size = _chunk(n, workers, chunk)
+    before = evaluator(model, size)
     c0, t0 = _cpu(), time.perf_counter()
     r = _sweep(model, n, workers, chunk)
     wall, cpu = time.perf_counter() - t0, _cpu() - c0
-    return {"samples": n, "workers": workers, "chunk": _chunk(n, workers, chunk),
+    after = evaluator(model, size)
+    ev = {k: (before[k] + after[k]) / 2 for k in ("us_per_state", "cpu_us_per_state")}
+    return {"samples": n, "workers": workers, "chunk": size, "evaluator": ev,
             "seconds": wall, "cpu_seconds": cpu,
             "nfev": int(r["nfev"].sum()), "failed": int((~r.success).sum()),
             "table_sha256": hashlib.sha256(r.csv_text().encode()).hexdigest(),
@@ -130,7 +135,7 @@ def _chunk(n: int, workers: int, chunk: int | None) -> int:
     return b - a
 
 
-def evaluator(model, chunk: int, rounds: int = 7) -> dict:
+def evaluator(model, chunk: int, rounds: int = 5) -> dict:
     """model.py's ``rhs`` alone on ``chunk`` states (varied parameters as arrays):
     the median over ``rounds`` of wall and CPU seconds per state."""
     rng = np.random.default_rng(0)
@@ -174,8 +179,6 @@ def main(argv=None) -> int:
     cores = os.cpu_count() or 1
     sizes = [int(s) for s in args.sizes.split(",")]
     counts = [int(s) for s in args.workers.split(",")]
-    chunks = sorted({_chunk(n, w, args.chunk) for n in sizes for w in counts})
-    ev = {c: evaluator(model, c) for c in chunks}
     lp = loop(model, args.loop)
     rows = []
     for n in sizes:
@@ -185,7 +188,7 @@ def main(argv=None) -> int:
                                   check=True, env={**os.environ, "PYTHONPATH": str(REPO)})
             row = json.loads(proc.stdout.splitlines()[-1])
             used = min(w, cores)
-            e = ev[row["chunk"]]
+            e = row["evaluator"]
             row["seconds_per_trajectory"] = row["seconds"] / n
             row["speedup_over_loop"] = lp["seconds_per_trajectory"] / row["seconds_per_trajectory"]
             row["rhs_per_trajectory"] = row["nfev"] / n
@@ -203,26 +206,27 @@ def main(argv=None) -> int:
     identical = {n: len(h) == 1 for n, h in same.items()}
     print()
     print("the paper's 100 s case, DOP853 rtol 1e-8, dispersed (benchmarks/sweep.py)")
-    print("batched evaluator alone, us per state (wall, CPU) by chunk: " + ", ".join(
-        f"{c}: {e['us_per_state']:.3f}, {e['cpu_us_per_state']:.3f}" for c, e in ev.items()))
     print(f"loop of Model.simulate: {lp['seconds_per_trajectory']:.3f} s per trajectory "
           f"({lp['samples']} timed), {lp['nfev'] / lp['samples']:.0f} RHS per trajectory")
+    print("us/RHS/st: wall seconds x cores used / right-hand sides; CPU us: CPU seconds / "
+          "right-hand sides; eval: the evaluator's (wall, CPU) us per state at the chunk")
     print(f"{'samples':>8} {'workers':>7} {'chunk':>6} {'seconds':>9} {'CPU s':>8} "
           f"{'s/traj':>9} {'x loop':>7} {'RHS/traj':>8} {'us/RHS/st':>9} {'x eval':>6} "
-          f"{'CPU us':>7} {'x eval':>6} {'RSS MiB':>7} {'worker':>6}")
+          f"{'CPU us':>7} {'x eval':>6} {'eval':>13} {'RSS MiB':>7} {'worker':>6}")
     for r in rows:
         print(f"{r['samples']:>8} {r['workers']:>7} {r['chunk']:>6} {r['seconds']:>9.2f} "
               f"{r['cpu_seconds']:>8.2f} {r['seconds_per_trajectory']:>9.4f} "
               f"{r['speedup_over_loop']:>7.1f} {r['rhs_per_trajectory']:>8.0f} "
               f"{r['us_per_rhs_per_state']:>9.3f} {r['ratio_to_evaluator']:>6.2f} "
               f"{r['cpu_us_per_rhs_per_state']:>7.3f} {r['cpu_ratio_to_evaluator']:>6.2f} "
+              f"{r['evaluator']['us_per_state']:>6.3f},{r['evaluator']['cpu_us_per_state']:>6.3f} "
               f"{r['maxrss_mib']:>7.0f} {r['children_maxrss_mib']:>6.0f}")
     print(f"tables identical across worker counts: {identical}")
     print(f"theta at 100 s, batched against the loop: max difference "
           f"{lp['theta_final_max_difference_rad']:.2e} rad")
     print(f"load average before {load_before}, after {load_after} ({cores} cores)")
     out = {"options": OPTIONS, "vary": VARY, "vary_initial": VARY_INITIAL, "seed": SEED,
-           "chunk": args.chunk, "evaluator": {str(c): e for c, e in ev.items()}, "loop": lp,
+           "chunk": args.chunk, "loop": lp,
            "runs": rows,
            "tables_identical_across_workers": {str(k): v for k, v in identical.items()},
            "loadavg_before": load_before, "loadavg_after": load_after, "cores": cores}

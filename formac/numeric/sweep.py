@@ -7,7 +7,7 @@ A *sweep* is a scene (:mod:`formac.numeric.scene`) plus a ``[sweep]`` table::
     seed = 1977                 # the draws are a function of the seed and the sample's index
     chunk = 1000                # trajectories integrated together (memory and speed, never
                                 #   the results; default: the samples shared out among the
-                                #   workers, at most 5000 together)
+                                #   workers, 1000 to 5000 together)
 
     [sweep.parameters]          # distributions of parameters (labels or families)
     MB = {distribution = "normal", mean = 500, std = 10, min = 450}
@@ -111,6 +111,10 @@ PERCENTILES = (1, 5, 50, 95, 99)
 #: The most trajectories integrated together when no chunk is given (numpy's
 #: cost per call is spread over the batch; a chunk's arrays stay some MB).
 DEFAULT_CHUNK = 5000
+#: The fewest trajectories a chunk is given when the samples are shared out:
+#: numpy's cost per call is spread over a chunk, so two chunks of 500 cost
+#: nearly twice the CPU of one of 1000 (benchmarks/sweep.py).
+MIN_SHARE = 1000
 QUANTITIES = ("final", "max", "min")
 
 
@@ -769,8 +773,9 @@ def run_sweep(model, sw: Sweep, scene: Scene | None = None, *, params=None, init
         to run the chunks on.
     chunk : int, optional
         Trajectories integrated together (default the sweep's, else the
-        samples shared out among the workers, at most :data:`DEFAULT_CHUNK`
-        together); it changes the memory and the speed, never the table.
+        samples shared out among the workers, :data:`MIN_SHARE` to
+        :data:`DEFAULT_CHUNK` together); it changes the memory and the speed,
+        never the table.
     progress : callable, optional
         ``progress(done, total)`` after every chunk.
     options
@@ -839,10 +844,10 @@ def _collected(model, sw: Sweep, scene: Scene | None):
 
 def _bounds(n: int, chunk: int | None, parallel: int) -> list:
     """The chunks ``[(start, end)]`` of ``n`` samples: ``chunk`` each, or (None)
-    the samples shared out among ``parallel`` workers, at most
-    :data:`DEFAULT_CHUNK` together."""
+    the samples shared out among ``parallel`` workers, at least
+    :data:`MIN_SHARE` and at most :data:`DEFAULT_CHUNK` together."""
     if chunk is None:
-        chunk = max(1, min(DEFAULT_CHUNK, -(-n // parallel)))
+        chunk = max(1, min(DEFAULT_CHUNK, max(MIN_SHARE, -(-n // parallel))))
     return [(a, min(a + chunk, n)) for a in range(0, n, chunk)]
 
 
@@ -888,11 +893,26 @@ def _execute(plan, P, Y0, chunk, workers, dask, progress) -> list:
     import multiprocessing
 
     ctx = multiprocessing.get_context("spawn")
-    with cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+    pool = cf.ProcessPoolExecutor(max_workers=min(workers, len(bounds)), mp_context=ctx,
+                                  initializer=_ignore_interrupts)
+    try:
         futures = {pool.submit(run_chunk, *a): i for i, a in enumerate(args)}
         for f in cf.as_completed(futures):
             report(futures[f], f.result())
+    except BaseException:  # Ctrl-C here, or a chunk failed: the workers stop too
+        for process in list((getattr(pool, "_processes", None) or {}).values()):
+            process.terminate()
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown()
     return results
+
+
+def _ignore_interrupts() -> None:
+    """A worker process leaves Ctrl-C to its parent, which ends it."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _dask_client(dask):

@@ -432,8 +432,11 @@ def test_a_name_varied_twice_is_refused(where):
 
 def test_without_a_chunk_the_samples_are_shared_out_among_the_workers():
     bounds = sweep_module._bounds
-    assert bounds(12, None, 2) == [(0, 6), (6, 12)]
-    assert bounds(10, None, 4) == [(0, 3), (3, 6), (6, 9), (9, 10)]
+    least = sweep_module.MIN_SHARE
+    assert bounds(4 * least, None, 2) == [(0, 2 * least), (2 * least, 4 * least)]
+    assert bounds(8 * least, None, 4) == [(k * least, (k + 2) * least) for k in (0, 2, 4, 6)]
+    assert bounds(2 * least + 1, None, 2) == [(0, least + 1), (least + 1, 2 * least + 1)]
+    assert bounds(12, None, 2) == [(0, 12)]  # (too few to share out)
     assert bounds(12, 5, 2) == [(0, 5), (5, 10), (10, 12)]
     most = sweep_module.DEFAULT_CHUNK
     assert bounds(3 * most, None, 1) == [(0, most), (most, 2 * most), (2 * most, 3 * most)]
