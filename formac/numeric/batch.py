@@ -592,12 +592,7 @@ def integrate_batch(fun, t_span, y0, method: str = "DOP853", *, rtol: float = 1e
         step = validate.number("step", step, positive=True)
     elif step is not None:
         raise ValueError(f"`step` is only used by the fixed-step method RK4, not {method}")
-    try:
-        t0, t1 = (float(t) for t in t_span)
-    except (TypeError, ValueError):
-        raise ValueError("`t_span` must be a pair of numbers (t0, t1)") from None
-    if not (math.isfinite(t0) and math.isfinite(t1) and t0 < t1):
-        raise ValueError(f"`t_span` must be finite with t_span[0] < t_span[1], got {t_span!r}")
+    t0, t1 = validate.span(t_span)
     y = np.array(y0, dtype=float)
     if y.ndim != 2 or y.shape[0] == 0 or not np.all(np.isfinite(y)):
         raise ValueError("`y0` must be a finite array of shape (n, m), a state per column")

@@ -200,12 +200,7 @@ def integrate(fun, t_span, y0, method: str = "DOP853", *, rtol: float = 1e-10,
     if not callable(fun):
         raise ValueError(f"`fun` must be callable, got {fun!r}")
     m, step = method_and_step(method, step)
-    try:
-        t0, t1 = (float(t) for t in t_span)
-    except (TypeError, ValueError):
-        raise ValueError("`t_span` must be a pair of numbers (t0, t1)") from None
-    if not (np.isfinite(t0) and np.isfinite(t1) and t0 < t1):
-        raise ValueError(f"`t_span` must be finite with t_span[0] < t_span[1], got {t_span!r}")
+    t0, t1 = validate.span(t_span)
     try:
         y0 = np.array(y0, dtype=float)
     except (TypeError, ValueError):

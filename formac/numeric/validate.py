@@ -76,6 +76,17 @@ def callable_or_none(name: str, v):
     return v
 
 
+def span(t_span) -> tuple[float, float]:
+    """``(t0, t1)`` of ``t_span``: two finite numbers, ``t0 < t1``."""
+    try:
+        t0, t1 = (float(t) for t in t_span)
+    except (TypeError, ValueError):
+        raise ValueError("`t_span` must be a pair of numbers (t0, t1)") from None
+    if not (math.isfinite(t0) and math.isfinite(t1) and t0 < t1):
+        raise ValueError(f"`t_span` must be finite with t_span[0] < t_span[1], got {t_span!r}")
+    return t0, t1
+
+
 def atol_value(v, n: int):
     """``atol``: a non-negative finite scalar, or one per state."""
     try:

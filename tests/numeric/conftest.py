@@ -45,6 +45,15 @@ def rotor(tmp_path_factory):
             os.environ["FORMAC_CACHE"] = old
 
 
+@pytest.fixture
+def where(tmp_path):
+    """A scratch folder holding every system of :mod:`folders`, each in its
+    folder of that name (scenes there name them as models)."""
+    for name in folders.SYSTEMS:
+        folders.write(tmp_path / name, name)
+    return tmp_path
+
+
 @pytest.fixture(scope="session")
 def paper_rotor(tmp_path_factory):
     """The paper's rotor as a Model (:mod:`paper_rotor`), derived into a

@@ -169,6 +169,13 @@ SYSTEMS = {
 }
 
 
+def write_text(where, text: str, name: str = "s.toml") -> Path:
+    """The file ``name`` in ``where`` with ``text`` (a scene beside the folders)."""
+    path = Path(where) / name
+    path.write_text(text)
+    return path
+
+
 def write(folder, system: str, **changes) -> Path:
     """Write the model folder of ``system`` (metadata ``changes`` applied)."""
     source, meta = SYSTEMS[system]

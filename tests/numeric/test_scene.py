@@ -42,17 +42,7 @@ quantities = ["KE", "W"]
 """
 
 
-@pytest.fixture
-def where(tmp_path):
-    for name in ("pushed", "pair", "rigid_body"):
-        folders.write(tmp_path / name, name)
-    return tmp_path
-
-
-def _write(where, text, name="s.toml"):
-    path = where / name
-    path.write_text(text)
-    return path
+_write = folders.write_text
 
 
 def test_a_scene_runs_its_model(where):
@@ -179,7 +169,6 @@ def test_a_client_vocabulary_uses_the_same_checker():
 
 
 def test_math_of_the_oscillator_scene(where):
-    folders.write(where / "oscillator", "oscillator")
     text = ('[scene]\nmodel = "oscillator"\nt_end = 2.0\noutput_step = 0.25\n[parameters]\n'
             'K = 18.0\n[initial]\nQ = 0.5\n')
     r = load_scene(_write(where, text)).run()

@@ -57,17 +57,7 @@ drift = ["E"]
 """
 
 
-@pytest.fixture
-def where(tmp_path):
-    for name in ("oscillator", "threshold", "rigid_body", "pushed"):
-        folders.write(tmp_path / name, name)
-    return tmp_path
-
-
-def _write(where, text, name="s.toml"):
-    path = where / name
-    path.write_text(text)
-    return path
+_write = folders.write_text
 
 
 def _checked(where, text):
