@@ -113,7 +113,7 @@ def loop(model, n: int) -> dict:
     params = [k for k in r.varied if k in model.parameters]
     initial = [k for k in r.varied if k not in model.parameters]
     model.simulate(t_end=1.0)  # warm
-    t0 = time.perf_counter()
+    c0, t0 = time.process_time(), time.perf_counter()
     nfev = 0
     theta = []
     for i in range(n):
@@ -121,9 +121,10 @@ def loop(model, n: int) -> dict:
                            initial={k: r[k][i] for k in initial}, **OPTIONS)
         nfev += s.nfev
         theta.append(s.THETA[-1])
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     dtheta = float(np.abs(np.array(theta) - r["THETA.final"]).max())
-    return {"samples": n, "seconds": wall, "seconds_per_trajectory": wall / n, "nfev": nfev,
+    return {"samples": n, "seconds": wall, "seconds_per_trajectory": wall / n,
+            "cpu_seconds_per_trajectory": cpu / n, "nfev": nfev,
             "theta_final_max_difference_rad": dtheta}
 
 
@@ -191,6 +192,8 @@ def main(argv=None) -> int:
             e = row["evaluator"]
             row["seconds_per_trajectory"] = row["seconds"] / n
             row["speedup_over_loop"] = lp["seconds_per_trajectory"] / row["seconds_per_trajectory"]
+            row["cpu_speedup_over_loop"] = (lp["cpu_seconds_per_trajectory"] * n
+                                            / row["cpu_seconds"])
             row["rhs_per_trajectory"] = row["nfev"] / n
             row["us_per_rhs_per_state"] = row["seconds"] * used / row["nfev"] * 1e6
             row["ratio_to_evaluator"] = row["us_per_rhs_per_state"] / e["us_per_state"]
@@ -207,16 +210,20 @@ def main(argv=None) -> int:
     print()
     print("the paper's 100 s case, DOP853 rtol 1e-8, dispersed (benchmarks/sweep.py)")
     print(f"loop of Model.simulate: {lp['seconds_per_trajectory']:.3f} s per trajectory "
-          f"({lp['samples']} timed), {lp['nfev'] / lp['samples']:.0f} RHS per trajectory")
-    print("us/RHS/st: wall seconds x cores used / right-hand sides; CPU us: CPU seconds / "
-          "right-hand sides; eval: the evaluator's (wall, CPU) us per state at the chunk")
+          f"({lp['cpu_seconds_per_trajectory']:.3f} s CPU; {lp['samples']} timed), "
+          f"{lp['nfev'] / lp['samples']:.0f} RHS per trajectory")
+    print("x loop: wall time per trajectory of the loop / of the sweep; CPU x: the same in CPU "
+          "seconds; us/RHS/st: wall seconds x cores used / right-hand sides; CPU us: CPU "
+          "seconds / right-hand sides; eval: the evaluator's (wall, CPU) us per state at the "
+          "chunk")
     print(f"{'samples':>8} {'workers':>7} {'chunk':>6} {'seconds':>9} {'CPU s':>8} "
-          f"{'s/traj':>9} {'x loop':>7} {'RHS/traj':>8} {'us/RHS/st':>9} {'x eval':>6} "
-          f"{'CPU us':>7} {'x eval':>6} {'eval':>13} {'RSS MiB':>7} {'worker':>6}")
+          f"{'s/traj':>9} {'x loop':>7} {'CPU x':>6} {'RHS/traj':>8} {'us/RHS/st':>9} "
+          f"{'x eval':>6} {'CPU us':>7} {'x eval':>6} {'eval':>13} {'RSS MiB':>7} {'worker':>6}")
     for r in rows:
         print(f"{r['samples']:>8} {r['workers']:>7} {r['chunk']:>6} {r['seconds']:>9.2f} "
               f"{r['cpu_seconds']:>8.2f} {r['seconds_per_trajectory']:>9.4f} "
-              f"{r['speedup_over_loop']:>7.1f} {r['rhs_per_trajectory']:>8.0f} "
+              f"{r['speedup_over_loop']:>7.1f} {r['cpu_speedup_over_loop']:>6.1f} "
+              f"{r['rhs_per_trajectory']:>8.0f} "
               f"{r['us_per_rhs_per_state']:>9.3f} {r['ratio_to_evaluator']:>6.2f} "
               f"{r['cpu_us_per_rhs_per_state']:>7.3f} {r['cpu_ratio_to_evaluator']:>6.2f} "
               f"{r['evaluator']['us_per_state']:>6.3f},{r['evaluator']['cpu_us_per_state']:>6.3f} "
