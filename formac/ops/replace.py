@@ -17,6 +17,16 @@ turns ``A`` into ``C``).  What "occurrence" means depends on the target:
   contains the target (a fixpoint), at most ``max_count`` passes.  SymPy's
   ``subs`` leaves ``CQ**3`` alone; REDUCE's ``LET`` and Maxima's ``letsimp``
   behave like this rule.
+
+  Rational exponents follow the same rule, with exponents of the same sign
+  only: with the target ``X**(1/2)`` and the value ``L``, ``X**(1/2)`` is
+  ``L``, ``X**(3/2)`` is ``L**3``, ``X**(7/4)`` is ``L**3*X**(1/4)``, a bare
+  ``X`` (``X**1``, in a sum or a function's argument) is ``L**2``, while
+  ``X**(1/3)``, ``X**(-1/2)`` and ``X**A`` hold no whole ``X**(1/2)`` and
+  stay.  A power is matched as a whole, before anything inside it: the ``X``
+  of ``X**(3/2)`` is not rewritten on its own first (that gave
+  ``(L**2)**(3/2)``, which is not ``L**3`` when ``L`` is negative, and the
+  value may be any expression: ``SIN(Q)``).
 * a **sum** (``A+B``): literal sub-sums.  In every sum whose terms include all
   of the target's terms with one common ratio ``r`` (``2*A+2*B+C`` contains
   ``A+B`` with ``r = 2``), those terms are replaced by ``r*B1``.  A sum that
@@ -30,6 +40,8 @@ divisibility, no sub-sums): ``REPLACE(CQ**3, CQ**2, X, literal)`` leaves
 """
 
 from __future__ import annotations
+
+from functools import partial
 
 from formac.core import canon
 from formac.core.graph import children, postorder, rebuild_mapped
@@ -91,6 +103,12 @@ def _substitute(root: Term, f, bits: int, old: Term | None = None,
     return memo[root]
 
 
+def _as_power(base: Term, get, c: Term, default):
+    """A memo's ``get`` for rebuilding a power of ``base``, where ``base``
+    stands for itself (a partial, not a closure: no cell variables)."""
+    return c if c is base else get(c, default)
+
+
 # (old, new) -> {node: node with old replaced by new}, across calls: a script
 # replaces the same kernel in many values that share subterms (SQUISH's U(J).(T)
 # in every velocity, Y(J)'s UD(K) in every E(J)); emptied by sweep().
@@ -112,24 +130,43 @@ def _times(have, want) -> int:
 
 
 def _replace_monomial(t: Term, old: Term, new: Term) -> Term:
-    target = list(old.args[1])
+    target = old.args[1]
+    # a bare occurrence of a base can hold a whole target only when that is a
+    # lone base to a power in (0, 1): X holds X**(1/2) twice, never CQ**2 or A*B
+    memo = None
+    base = None
+    if len(target) == 1 and 0 < target[0][1] < 1:
+        base = target[0][0]
+        memo = {}
+        as_power = partial(_as_power, base, memo.get)
 
     def f(node, rebuilt):
+        # a power is matched as a whole: where the target's base is a factor of a
+        # product or the base of a power, that power of it is what counts, not
+        # the base rewritten on its own (memo has a bare X as L**2 for X**(1/2));
+        # None: rebuilt as it is
+        kept = None
+        if base is not None:
+            h = node.head
+            if h is MUL and any(b is base for b, _ in node.args[1]):
+                rebuilt = kept = rebuild_mapped(node, as_power)
+            elif h is POW and node.args[0] is base:
+                return rebuild_mapped(node, as_power)  # (a symbolic power holds none)
         if rebuilt.head is MUL:
             fac = dict(rebuilt.args[1])
-        elif rebuilt.head in (SYM, FN, IMPL, POW):
+        elif rebuilt.head in (SYM, FN, IMPL, POW) or rebuilt is base:
             fac = {rebuilt: 1}
         else:
-            return None
+            return kept
         k = None
         for b, e in target:
             have = fac.get(b)
             if have is None:
-                return None
+                return kept
             n = _times(have, e)
             k = n if k is None else min(k, n)
             if k <= 0:
-                return None
+                return kept
         divided = canon.mul_seq([rebuilt] + [canon.power(b, canon.num(-e * k)) for b, e in target])
         return canon.mul(divided, canon.power(new, canon.num(k)))
 
@@ -137,7 +174,7 @@ def _replace_monomial(t: Term, old: Term, new: Term) -> Term:
         r = _replace_power_in_sum(t, target[0], f)
         if r is not None:
             return r
-    return _substitute(t, f, old.mask)
+    return _substitute(t, f, old.mask, memo=memo)
 
 
 def _replace_power_in_sum(t: Term, target: tuple, f) -> Term | None:
