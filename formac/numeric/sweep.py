@@ -485,6 +485,8 @@ def _sweep_tables(c: Checker, doc: dict) -> Sweep | None:
     for k in ("samples", "chunk"):
         if s[k] is not INVALID and s[k] is not None and s[k] < 1:
             c.note(("sweep", k), f"`{k}` must be at least 1, got {s[k]}")
+    if s["seed"] is not INVALID and s["seed"] < 0:
+        c.note(("sweep", "seed"), f"`seed` must be 0 or more, got {s['seed']}")
     varied = []
     given = False
     for table in _TABLES:

@@ -215,6 +215,9 @@ BAD = [
       (13, 55, "`max` must be above `min`, got the truncation [3, 2]"),
       (13, 58, "unknown key `mode` in [sweep.parameters.F]")]),
     ('[scene]\nmodel = "m"\n', [(1, 1, "a sweep needs a [sweep] table")]),
+    ('[scene]\nmodel = "m"\n[sweep]\nsamples = 3\nseed = -2\n[sweep.parameters]\n'
+     'K = {distribution = "uniform", low = 1, high = 2}\n',
+     [(5, 8, "`seed` must be 0 or more, got -2")]),
     ('[scene]\nmodel = "m"\n[sweep]\nsamples = 3\n[sweep.collect]\nmean = ["X"]\n',
      [(3, 1, "[sweep] varies nothing"), (6, 1, "unknown key `mean` in [sweep.collect]")]),
 ]
