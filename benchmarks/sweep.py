@@ -1,6 +1,6 @@
 """Monte-Carlo sweeps of the paper's 100 s case: the batched integrator against the loop.
 
-The paper's rotor (tests/numeric/rotor_folder.py), DOP853 at rtol 1e-8 (atol
+The paper's rotor (tests/numeric/paper_rotor.py), DOP853 at rtol 1e-8 (atol
 1e-12) to t = 100 s, outputs every 1 s, dispersed over its masses, inertias
 and initial rates (:data:`VARY`, :data:`VARY_INITIAL`); collected per
 trajectory: theta at the end, its maximum and minimum, the drift of K and |H|.
@@ -71,10 +71,11 @@ def _model(folder: Path) -> Model:
 
 
 def paper_rotor_folder(where: Path) -> Path:
-    """The paper's rotor as a model folder (the one the numeric tests use)."""
-    from tests.numeric.paper_rotor import paper_rotor_folder
+    """The paper's rotor derived into the model folder ``where`` (the model the
+    numeric tests use)."""
+    from tests.numeric.paper_rotor import paper_rotor
 
-    return paper_rotor_folder(where)
+    return paper_rotor(where).folder
 
 
 def _sweep(model, n, workers, chunk):

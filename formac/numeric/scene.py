@@ -42,8 +42,8 @@ from formac.numeric.schedule import Schedule
 from formac.numeric.tomlpos import positions
 
 __all__ = ["GENERAL", "INVALID", "REQUIRED", "Checker", "Field", "Free", "Issue", "Scene",
-           "SceneError", "kind_of", "load_scene", "parse_scene", "read_document",
-           "scene_from_tables"]
+           "SceneError", "kind_of", "load_scene", "parameters_file", "parse_scene",
+           "read_document", "read_text", "scene_from_tables"]
 
 REQUIRED = object()
 INVALID = object()  # the value of a field that failed its check
@@ -242,9 +242,18 @@ class Checker:
         s = self.table(path, value, _SCHEDULE)
         if INVALID in s.values():
             raise _Invalid
+        self.schedule_keys(path, s, f"the schedule of {path[-1]}")
+        try:
+            return Schedule(s["value"], s["times"], s["values"], s["interpolation"], s["on"])
+        except ValueError as e:
+            self.fail(path, str(e), key=True)
+
+    def schedule_keys(self, path, s: dict, what: str) -> None:
+        """The rules that tie a schedule's keys together (``s`` read by
+        :meth:`table`): ``value`` or ``times`` with ``values``, the times
+        increasing, one value per time; ``what`` names the schedule."""
         if (s["value"] is None) == (s["times"] is None):
-            self.fail(path, f"the schedule of {path[-1]} needs either `value` or `times` and "
-                      "`values`", key=True)
+            self.fail(path, f"{what} needs either `value` or `times` and `values`", key=True)
         if (s["times"] is None) != (s["values"] is None):
             self.fail((*path, "times" if s["times"] is not None else "values"),
                       "`times` and `values` go together", key=True)
@@ -256,10 +265,6 @@ class Checker:
             if len(s["values"]) != len(ts):
                 self.fail((*path, "values"), f"`values` must have one entry per time "
                           f"({len(ts)}), got {len(s['values'])}")
-        try:
-            return Schedule(s["value"], s["times"], s["values"], s["interpolation"], s["on"])
-        except ValueError as e:
-            self.fail(path, str(e), key=True)
 
     # -- values --------------------------------------------------------------------------
     def check(self, path, v, f: Field):
@@ -372,18 +377,20 @@ def read_document(text: str, source: str):
     return doc, Checker(source, positions(text))
 
 
-def _read(path) -> tuple[str, str]:
+def read_text(path, what: str = "the scene") -> tuple[str, str]:
+    """``(text, source)`` of a TOML file; a :class:`SceneError` if it cannot be
+    read or is not UTF-8."""
     p = Path(path)
     try:
         data = p.read_bytes()
     except OSError as e:
-        raise SceneError([Issue(0, 0, f"cannot read the scene: {e.strerror or e}",
+        raise SceneError([Issue(0, 0, f"cannot read {what}: {e.strerror or e}",
                                 str(path))]) from None
     try:
         return data.decode("utf-8"), str(path)
     except UnicodeDecodeError as e:
         line = data[: e.start].count(b"\n") + 1
-        raise SceneError([Issue(line, 1, "the scene is not UTF-8 text", str(path))]) from None
+        raise SceneError([Issue(line, 1, f"{what} is not UTF-8 text", str(path))]) from None
 
 
 @dataclass
@@ -562,5 +569,33 @@ def scene_from_tables(doc: dict, c: Checker, base=None, schema=GENERAL, extra=()
 
 def load_scene(path) -> Scene:
     """Read and check a scene file (paths in it are relative to its folder)."""
-    text, source = _read(path)
+    text, source = read_text(path)
     return parse_scene(text, source, Path(path).parent)
+
+
+class _Within:
+    """The positions of a document read as the table ``name`` of a scene."""
+
+    def __init__(self, pos, name: str) -> None:
+        self.pos, self.name = pos, name
+
+    def key(self, path):
+        return self.pos.key(path[1:]) if path[1:] else (1, 1)
+
+    def value(self, path):
+        return self.pos.value(path[1:]) if path[1:] else (1, 1)
+
+
+def parameters_file(path) -> Scene:
+    """A file of parameter values (``formac simulate --params FILE.toml``): its
+    keys are those of a scene's ``[parameters]`` table (``MB = 450``, ``BETA =
+    [110, 100, 90]``, a schedule), checked like them; :meth:`Scene.check` it
+    against the model."""
+    text, source = read_text(path, "the parameters file")
+    doc, c = read_document(text, source)
+    c.pos = _Within(c.pos, "parameters")
+    t = c.document({"parameters": doc}, {"parameters": GENERAL["parameters"]})
+    c.raise_errors()
+    integrator = {f.name: f.default for f in GENERAL["integrator"]}
+    return Scene(source, "", "", Path(source), (), None, None, {}, t["parameters"], {},
+                 integrator, None, c)

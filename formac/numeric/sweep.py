@@ -77,7 +77,7 @@ import io
 import json
 import math
 import zipfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -95,9 +95,9 @@ from formac.numeric.scene import (
     SceneError,
     _Invalid,
     _Nowhere,
-    _read,
     kind_of,
     read_document,
+    read_text,
     scene_from_tables,
 )
 from formac.numeric.schedule import Schedule
@@ -521,16 +521,19 @@ class SweepScene:
     def load_model(self, use_cache: bool = True, folder=None):
         return self.scene.load_model(use_cache, folder)
 
-    def run(self, model=None, *, samples=None, workers: int = 1, dask=None, chunk=None,
-            progress=None, use_cache: bool = True) -> SweepResult:
+    def run(self, model=None, *, samples=None, seed=None, workers: int = 1, dask=None,
+            chunk=None, progress=None, use_cache: bool = True) -> SweepResult:
         """Check the scene and its sweep against the model and run it;
-        ``samples`` overrides the table's."""
+        ``samples`` and ``seed`` override the table's."""
         model = self.load_model(use_cache) if model is None else model
         self.scene.check(model)
         sw = self.sweep
         if samples is not None:
-            sw = Sweep(_positive("samples", samples), sw.seed, sw.chunk, sw.varied, sw.collect,
-                       sw.checker)
+            sw = replace(sw, samples=_positive("samples", samples))
+        if seed is not None:
+            if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+                raise ValueError(f"`seed` must be an integer, 0 or more, got {seed!r}")
+            sw = replace(sw, seed=seed)
         return run_sweep(model, sw, self.scene, workers=workers, dask=dask,
                          chunk=chunk, progress=progress)
 
@@ -555,7 +558,7 @@ def parse_sweep(text: str, source: str = "<sweep>", base=None) -> SweepScene:
 
 def load_sweep(path) -> SweepScene:
     """Read and check a sweep scene file (paths in it relative to its folder)."""
-    text, source = _read(path)
+    text, source = read_text(path, "the sweep")
     return parse_sweep(text, source, Path(path).parent)
 
 

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import os
-
 import pytest
 
 from formac.numeric.model import Model
@@ -25,26 +23,6 @@ def system(tmp_path_factory):
     return make
 
 
-@pytest.fixture(scope="session")
-def rotor(tmp_path_factory):
-    """The paper's rotor as a model folder (:mod:`rotor_folder`) and today's
-    rotor_example model it was made from, derived into a temporary cache."""
-    from rotor_example import load_model
-    from tests.numeric.rotor_folder import write_rotor_folder
-
-    old = os.environ.get("FORMAC_CACHE")
-    os.environ["FORMAC_CACHE"] = str(tmp_path_factory.mktemp("formac-cache"))
-    try:
-        legacy = load_model()
-        folder = write_rotor_folder(tmp_path_factory.mktemp("rotor"), legacy)
-        yield Model.load(folder), legacy
-    finally:
-        if old is None:
-            os.environ.pop("FORMAC_CACHE", None)
-        else:
-            os.environ["FORMAC_CACHE"] = old
-
-
 @pytest.fixture
 def where(tmp_path):
     """A scratch folder holding every system of :mod:`folders`, each in its
@@ -56,16 +34,7 @@ def where(tmp_path):
 
 @pytest.fixture(scope="session")
 def paper_rotor(tmp_path_factory):
-    """The paper's rotor as a Model (:mod:`paper_rotor`), derived into a
-    temporary cache."""
-    from tests.numeric.paper_rotor import paper_rotor_folder
+    """The paper's rotor (:mod:`paper_rotor`), derived into a scratch folder."""
+    from tests.numeric.paper_rotor import paper_rotor
 
-    old = os.environ.get("FORMAC_CACHE")
-    os.environ["FORMAC_CACHE"] = str(tmp_path_factory.mktemp("formac-cache"))
-    try:
-        yield Model.load(paper_rotor_folder(tmp_path_factory.mktemp("paper-rotor")))
-    finally:
-        if old is None:
-            os.environ.pop("FORMAC_CACHE", None)
-        else:
-            os.environ["FORMAC_CACHE"] = old
+    return paper_rotor(tmp_path_factory.mktemp("paper-rotor"))
