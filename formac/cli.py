@@ -14,17 +14,22 @@
                 [--json F] [--csv F] [--plot F.png] [--no-cache]
     formac accuracy SCRIPT.formac [the model options] [--methods M,...] [--error OUTPUT]
                 [--repeats N] [--quick] [--json F] [--plot DIR]
+    formac sweep SCENE.toml [--samples N] [--seed S] [--workers W] [--dask ADDRESS]
+                [--chunk N] [--csv F] [--json F] [--npz F] [--plot F.png] [--no-cache]
     formac --version
 
 ``run`` and ``emit`` end the run as :func:`formac.lang.interp.run_script`
 does (:meth:`~formac.lang.interp.Interpreter.finish`): a script with model
 statements (``DYNAMICS``, ...) is resolved as a model, so its model errors
 are errors of the command.
-``simulate`` and ``accuracy`` derive a model script (docs/model.md) or read
-it from the cache, and simulate it (:mod:`formac.numeric.command`; numpy is
-imported only by them).  Their errors are one line each, ``FILE:LINE:COLUMN:
-message`` where there is a place (a script's statement, a key of a TOML file),
-with exit status 2; a run that stops with a failure status exits with 1.
+``simulate``, ``accuracy`` and ``sweep`` derive a model script (docs/model.md)
+or read it from the cache, and simulate it (:mod:`formac.numeric.command`;
+numpy is imported only by them); ``sweep`` runs a scene's Monte-Carlo sweep
+(its ``[sweep]`` table: :mod:`formac.numeric.sweep`) and prints its summary.
+Their errors are one line each, ``FILE:LINE:COLUMN: message`` where there is
+a place (a script's statement, a key of a TOML file), with exit status 2; a
+run that stops with a failure status exits with 1 (a sweep exits with 0 once
+it has run: its failed trajectories are in its summary).
 ``--debug`` (before or after the command) shows Python tracebacks.  Every
 error is ``FILE:LINE:COLUMN: message`` on stderr, then the source line with a
 caret under the column (and, for an error inside an F_PROCEDURE, each call
@@ -47,7 +52,7 @@ from formac.errors import FormacError
 from formac.numeric.files import write_atomic as write_atomically
 
 __all__ = ["file_options", "main", "model_command", "model_options", "routine_name",
-           "run_options", "write_atomically"]
+           "run_options", "sweep_options", "write_atomically"]
 
 EXIT_OK = 0
 EXIT_ERROR = 2
@@ -152,7 +157,40 @@ def _parser() -> argparse.ArgumentParser:
     a.add_argument("--quiet", action="store_true", help="no progress on stderr")
     a.add_argument("--json", metavar="F", help="write the results as JSON")
     a.add_argument("--plot", metavar="DIR", help="write PNG plots into DIR (needs matplotlib)")
+
+    w = sub.add_parser("sweep", parents=[debug],
+                       help="a Monte-Carlo sweep: a scene run over the distributions of its "
+                            "[sweep] table, many trajectories at once")
+    sweep_options(w)
     return p
+
+
+def sweep_options(p: argparse.ArgumentParser, default: str | None = None) -> None:
+    """The options of a sweep (formac sweep; a client's sweep command with a
+    ``default`` scene)."""
+    what = ("a scene with a [sweep] table: samples, seed, the distributions of parameters "
+            "and initial values, what to collect")
+    if default is None:
+        p.add_argument("scene", metavar="SCENE.toml", help=what)
+    else:
+        p.add_argument("scene", metavar="SCENE.toml", nargs="?", help=f"{what} (default "
+                       f"{default})")
+    p.add_argument("--samples", type=_positive, help="trajectories (default the scene's)")
+    p.add_argument("--seed", type=int, help="the seed of the draws (default the scene's)")
+    p.add_argument("--workers", type=_positive, default=1,
+                   help="local processes running chunks of trajectories (default 1)")
+    p.add_argument("--dask", metavar="ADDRESS",
+                   help="run the chunks on the Dask scheduler at ADDRESS (tcp://host:8786; "
+                        "needs the cluster extra: pip install 'formac[cluster]')")
+    p.add_argument("--chunk", type=_positive,
+                   help="trajectories integrated together (memory and speed, never the "
+                        "results; default the samples shared out, 1000 to 5000 together)")
+    p.add_argument("--csv", metavar="F", help="write the per-trajectory table as CSV")
+    p.add_argument("--json", metavar="F", help="write the table and its summary as JSON")
+    p.add_argument("--npz", metavar="F", help="write the table as a numpy .npz archive")
+    p.add_argument("--plot", metavar="F.png",
+                   help="histograms of the collected quantities (PNG; needs matplotlib)")
+    p.add_argument("--no-cache", action="store_true", help="derive again, do not use the cache")
 
 
 def model_options(p: argparse.ArgumentParser) -> None:
@@ -400,11 +438,11 @@ def main(argv=None) -> int:
             return _cmd_check(args)
         if args.command == "emit":
             return _cmd_emit(args)
-        if args.command in ("simulate", "accuracy"):
+        if args.command in ("simulate", "accuracy", "sweep"):
             from formac.numeric import command
 
-            run = command.simulate_command if args.command == "simulate" else \
-                command.accuracy_command
+            run = {"simulate": command.simulate_command, "accuracy": command.accuracy_command,
+                   "sweep": command.sweep_command}[args.command]
             return model_command(run, args)
         return _cmd_repl(args)
     except KeyboardInterrupt:

@@ -1,11 +1,15 @@
-"""``python -m rotor_example``: derive, simulate, run (both), accuracy.
+"""``python -m rotor_example``: derive, simulate, run (both), accuracy, sweep.
 
 Shortcuts to the general commands (``formac simulate``, ``formac accuracy``,
 :mod:`formac.numeric.command`) for the rotor: ``simulate`` and ``run`` run a
 rotor scene (``--scene FILE.toml``, :mod:`rotor_example.scene`; without it
 the paper's, ``scenes/paper.toml``), with ``--t-end``, ``--method``,
 ``--rtol``, ``--atol`` and ``--step`` over the scene's; ``derive`` writes the
-model folder of a scene; ``accuracy`` is :func:`rotor_example.accuracy.accuracy_main`.
+model folder of a scene; ``accuracy`` is :func:`rotor_example.accuracy.accuracy_main`;
+``sweep`` is ``formac sweep`` of a rotor sweep scene (default the shipped
+dispersion of the paper's case, ``scenes/dispersion.toml``; a bare name is
+looked up in ``scenes/``) with the rotor's physics among the checks of every
+draw.
 
 What the rotor adds is presentation: the report names the script's ``KE``
 and ``HABS`` K and H, in SI units, shows theta in degrees every 10 s, and
@@ -28,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from formac import __version__
-from formac.cli import model_command, run_options
+from formac.cli import model_command, run_options, sweep_options
 from formac.numeric.files import write_atomic
 from formac.numeric.report import Column, Presentation, write_plot
 from formac.numeric.result import csv_text
@@ -183,6 +187,18 @@ def cmd_accuracy(args) -> int:
     return int(accuracy_main(list(args.rest)) or 0)
 
 
+def cmd_sweep(args) -> int:
+    from formac.numeric.command import sweep_command
+    from rotor_example.params import physics
+    from rotor_example.scene import SCENES
+
+    path = Path(args.scene or "dispersion.toml")
+    if not path.is_file() and not path.parent.name and (SCENES / path.name).is_file():
+        path = SCENES / path.name
+    args.scene = str(path)
+    return sweep_command(args, checks=(physics,))
+
+
 def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scene", metavar="FILE.toml",
                    help="a scene file (rotor_example/scenes/*.toml; a bare name such as "
@@ -214,6 +230,10 @@ def build_parser() -> argparse.ArgumentParser:
     a = sub.add_parser("accuracy", help="accuracy versus cost of the integrators (its options "
                        "are its own: accuracy --help)", add_help=False)
     a.set_defaults(func=cmd_accuracy, rest=())
+    w = sub.add_parser("sweep", help="a Monte-Carlo sweep of a rotor scene with a [sweep] table "
+                                     "(default the dispersion of the paper's case)")
+    sweep_options(w, "scenes/dispersion.toml")
+    w.set_defaults(func=cmd_sweep)
     return ap
 
 

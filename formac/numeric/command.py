@@ -42,7 +42,8 @@ from formac.numeric.model import load_model
 from formac.numeric.report import check_plot_path, report, write_csv, write_json, write_plot
 from formac.numeric.scene import Scene, load_scene, parameters_file
 
-__all__ = ["Progress", "Run", "accuracy_command", "prepare", "simulate_command", "split_sets"]
+__all__ = ["Progress", "Run", "accuracy_command", "prepare", "simulate_command", "split_sets",
+           "sweep_command"]
 
 #: The options of a run the command line may give (argument -> simulate's keyword).
 RUN_OPTIONS = {"t_end": "t_end", "method": "method", "rtol": "rtol", "atol": "atol",
@@ -51,10 +52,12 @@ RUN_OPTIONS = {"t_end": "t_end", "method": "method", "rtol": "rtol", "atol": "at
 
 class Progress:
     """A progress bar on stderr, shown once a run has lasted a second (and
-    only on a terminal, or when ``FORMAC_PROGRESS=1``)."""
+    only on a terminal, or when ``FORMAC_PROGRESS=1``): of the time ``t`` up
+    to ``t_end``, or, with a ``unit``, of a count (``12/100 trajectories``)."""
 
-    def __init__(self, t_end: float, stream=None) -> None:
+    def __init__(self, t_end: float, stream=None, unit: str | None = None) -> None:
         self.t_end = t_end
+        self.unit = unit
         self.stream = stream or sys.stderr
         self.start = time.perf_counter()
         self.shown = False
@@ -62,14 +65,17 @@ class Progress:
             hasattr(self.stream, "isatty") and self.stream.isatty())
         self._last = 0.0
 
-    def __call__(self, t: float) -> None:
+    def __call__(self, t: float, total: float | None = None) -> None:
         now = time.perf_counter()
-        if not self.enabled or now - self.start < 1.0 or now - self._last < 0.1:
+        end = t >= (self.t_end if total is None else total)
+        if not self.enabled or now - self.start < 1.0 or (now - self._last < 0.1 and not end):
             return
         self._last = now
         frac = min(max(t / self.t_end, 0.0), 1.0)
         n = int(frac * 30)
-        self.stream.write(f"\r[{'#' * n}{'.' * (30 - n)}] {100 * frac:5.1f}%  t = {t:8.2f}")
+        where = f"t = {t:8.2f}" if self.unit is None else \
+            f"{int(t)}/{int(self.t_end)} {self.unit}"
+        self.stream.write(f"\r[{'#' * n}{'.' * (30 - n)}] {100 * frac:5.1f}%  {where}")
         self.stream.flush()
         self.shown = True
 
@@ -229,6 +235,42 @@ def simulate_command(args, presentation=None, scene: Scene | None = None, files=
     for path in written:
         print(f"wrote {path}", file=out)
     return 0 if res["success"] else 1
+
+
+def sweep_command(args, checks=(), out=None) -> int:
+    """``formac sweep SCENE.toml``: the scene's sweep (:mod:`formac.numeric.sweep`)
+    run, its summary printed and its per-trajectory table written (``--csv``,
+    ``--json`` with the summary, ``--npz``), histograms with ``--plot``;
+    ``--samples`` and ``--seed`` override the scene's.  ``checks`` are added
+    to the model's checks of its parameters (a client's physics).  Returns 0
+    once the sweep has run: its failed trajectories are in the summary and the
+    table, with their statuses."""
+    from formac.numeric.sweep import load_sweep
+
+    if args.plot:
+        check_plot_path(args.plot)
+    s = load_sweep(args.scene)
+    model = s.load_model(use_cache=not args.no_cache)
+    model.checks.extend(checks)
+    total = args.samples if args.samples is not None else s.sweep.count()
+    progress = Progress(total, unit="trajectories")
+    try:
+        r = s.run(model, samples=args.samples, seed=args.seed, workers=args.workers,
+                  dask=args.dask, chunk=args.chunk, progress=progress)
+    finally:
+        progress.close()
+    written = []
+    for path in (args.csv, args.json, args.npz):
+        if path:
+            r.write(path)
+            written.append(path)
+    if args.plot:
+        r.plot(args.plot)
+        written.append(args.plot)
+    print(f"sweep {s.scene.name or model.name}: {r.summary_text()}", end="", file=out)
+    for path in written:
+        print(f"wrote {path}", file=out)
+    return 0
 
 
 def write_files(res, args, model, presentation=None) -> list:

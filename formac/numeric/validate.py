@@ -52,7 +52,9 @@ def numbers(name: str, v, size: int | None = None) -> np.ndarray:
         a = np.array(v, dtype=float)
     except (TypeError, ValueError):
         raise ValueError(f"`{name}` must be numbers, got {v!r}") from None
-    if a.ndim != 1 or any(isinstance(x, bool) for x in np.ravel(np.array(v, dtype=object))):
+    floats = isinstance(v, np.ndarray) and v.dtype.kind == "f"  # (no bools in them)
+    if a.ndim != 1 or (not floats and any(isinstance(x, bool)
+                                          for x in np.ravel(np.array(v, dtype=object)))):
         raise ValueError(f"`{name}` must be a sequence of numbers, got {v!r}")
     if size is not None and a.size != size:
         raise ValueError(f"`{name}` must have {size} numbers, got {a.size}")
@@ -72,6 +74,17 @@ def callable_or_none(name: str, v):
     if v is not None and not callable(v):
         raise ValueError(f"`{name}` must be callable or None, got {v!r}")
     return v
+
+
+def span(t_span) -> tuple[float, float]:
+    """``(t0, t1)`` of ``t_span``: two finite numbers, ``t0 < t1``."""
+    try:
+        t0, t1 = (float(t) for t in t_span)
+    except (TypeError, ValueError):
+        raise ValueError("`t_span` must be a pair of numbers (t0, t1)") from None
+    if not (math.isfinite(t0) and math.isfinite(t1) and t0 < t1):
+        raise ValueError(f"`t_span` must be finite with t_span[0] < t_span[1], got {t_span!r}")
+    return t0, t1
 
 
 def atol_value(v, n: int):

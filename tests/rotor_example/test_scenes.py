@@ -17,6 +17,7 @@ import pytest
 from scipy.integrate import cumulative_simpson, simpson, solve_ivp
 
 import formac
+from formac.numeric.sweep import load_sweep
 from rotor_example import effects as fx
 from rotor_example.model import load_model
 from rotor_example.params import PAPER_PARAMS
@@ -512,8 +513,13 @@ quantities = ["q"]
 
 def test_shipped_scenes_are_valid():
     names = sorted(p.name for p in SCENES.glob("*.toml"))
-    assert names == ["damped_rotor.toml", "gravity_gradient.toml", "paper.toml", "spin_up.toml"]
-    effects = {n: load_scene(n).effect_names for n in names}
+    assert names == ["damped_rotor.toml", "dispersion.toml", "gravity_gradient.toml",
+                     "paper.toml", "spin_up.toml"]
+    sweeps = ["dispersion.toml"]  # general scenes with a [sweep] table (formac sweep)
+    for n in sweeps:
+        s = load_sweep(SCENES / n)
+        s.sweep.check(s.load_model(), s.scene)
+    effects = {n: load_scene(n).effect_names for n in names if n not in sweeps}
     assert effects["spin_up.toml"] == ("hinge_motor",)
     assert effects["damped_rotor.toml"] == ("hinge_friction",)
     assert effects["gravity_gradient.toml"] == ("gravity_gradient",)
