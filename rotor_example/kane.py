@@ -16,16 +16,19 @@ the script is Kane's method the way Appendix A of Levinson (1977) does it:
 * the model statements of ``docs/model.md``: the coordinates and their
   kinematical equations, the speeds, ``DYNAMICS(X, Y, SPD)``, the parameters
   with their standard values, ``INITIAL``, a ``QUATERNION`` for a free base
-  body, the outputs ``KE`` and ``H(1..3)``, ``CONSERVED(KE; HABS)`` and
-  ``TIME``.  So the script runs with ``formac run`` and, as a model, with
+  body, the outputs ``KE``, ``H(1..3)`` and ``HABS``, ``CONSERVED(KE; HABS)``
+  (``CONSERVED(KE; H(A))`` for a chain on a fixed base, ``A`` the fixed axis
+  of its first joint) and ``TIME``.  So the script runs with ``formac run`` and, as a model, with
   :func:`formac.derivation.derive_model`.
 
 Two forms of every script (``form=``):
 
 * ``"explicit"``: ``X`` and ``Y`` written out in the state and the parameters,
-  as the paper prints them (``X`` expanded, ``Y`` as ``-E`` with the ``UD``'s at
-  0), the sines and cosines of the angles named as atoms (``SQ(1)``, ``CQ(1)``,
-  defined from the coordinates) as the paper's ``SQ`` and ``CQ`` are;
+  as the paper prints them, both expanded (``Y`` is the part of the expanded
+  ``-E`` free of the ``UD``'s: what the paper's ``REPLACE(Y, UD(K), 0)``
+  gives, expanded), the sines and cosines of the angles named as atoms
+  (``SQ(1)``, ``CQ(1)``, defined from the coordinates) as the paper's ``SQ``
+  and ``CQ`` are;
 * ``"abbreviated"``: named intermediate quantities, each ``ATOMIZE``d once its
   value is computed (so the model computes it once, before ``X`` and ``Y``):
   direction cosines, positions, angular velocities and velocities with
@@ -64,7 +67,8 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 
 __all__ = ["FORMS", "LIBRARY", "Chain", "Gyrostat", "KaneError", "Link", "Rotor",
-           "boom", "gyrostat_family", "program", "universal_chain"]
+           "boom", "dual_spin", "gyrostat_family", "program", "reaction_wheels",
+           "universal_chain"]
 
 FORMS = ("explicit", "abbreviated")
 COSINES = ("atoms", "sincos")
@@ -232,9 +236,9 @@ class Link:
 
 @dataclass(frozen=True)
 class Chain:
-    """A chain of ``links``: link 1 hangs from the base at ``attach`` (in the
-    base's basis, from the fixed point O or from B*), link j from the end of
-    link j-1.
+    """A chain of ``links``: link 1 hangs from the base, link j from the end
+    of link j-1.  On a fixed base link 1 hangs from the fixed point O; on a
+    body from the point ``attach`` of B (from B*, in b).
 
     ``base``: ``"fixed"`` (a point fixed in the Newtonian frame N, the base's
     basis N's) or ``"body"`` (a main body B free in space, mass ``base_mass``,
@@ -348,22 +352,18 @@ def _entry(w: _Writer, j, k, squares=(), square_loops=(), masses=()) -> None:
     w(f"PUNCH_F({x});")
 
 
-def _y(w: _Writer, j, speeds, how: str = "replace") -> None:
+def _y(w: _Writer, j, speeds, how: str) -> None:
     """Y(j) = -E(j) with UD(K) = 0 for the speeds ``speeds`` (``(first,
-    last)`` runs, a run of one may be a text): ``how`` is ``"replace"``
-    (REPLACE(Y, UD(K), 0) on -E(j), as the paper), ``"coeff"`` (the part of
-    -XE(j) free of each UD(K) in turn, COEFF(Y, UD(K), 0): Y expanded too) or
-    ``"built"`` (Y(j) was summed with the accelerations and inertia torques
-    without their UD terms, which is what REPLACE gives).  Then PUNCH_F, and
-    the work arrays are dropped."""
-    if how != "built":
-        w(f"LET(Y({j}) = -{'XE' if how == 'coeff' else 'E'}({j}));")
+    last)`` runs, a run of one may be a text): ``how`` is ``"coeff"`` (the
+    part of -XE(j) free of each UD(K) in turn, COEFF(Y, UD(K), 0): what the
+    paper's REPLACE(Y, UD(K), 0) gives, expanded) or ``"built"`` (Y(j) was
+    summed with the accelerations and inertia torques without their UD
+    terms).  Then PUNCH_F, and the work arrays are dropped."""
+    if how == "coeff":
+        w(f"LET(Y({j}) = -XE({j}));")
         for a, b in speeds:
             with _maybe_do(w, "K", a, b) as k:
-                if how == "coeff":
-                    w(f"LET(Y({j}) = COEFF(Y({j}), UD({k}), 0));")
-                else:
-                    w(f"LET(Y({j}) = REPLACE(Y({j}), UD({k}), 0));")
+                w(f"LET(Y({j}) = COEFF(Y({j}), UD({k}), 0));")
     w(f"PUNCH_F(Y({j}));", f"ATOMIZE(XE({j}); E({j}));")
 
 
@@ -437,9 +437,14 @@ def _parameters(w: _Writer, pairs: list[tuple[str, object]], per_line: int = 3) 
         w("PARAMETER(" + _items([f"{n} = {_text(v)}" for n, v in pairs], per_line) + ");")
 
 
-def _outputs(w: _Writer) -> None:
-    w("OUTPUT(KE; H(1); H(2); H(3));",
-      "CONSERVED(KE; HABS = SQRT(H(1)**2+H(2)**2+H(3)**2));")
+def _outputs(w: _Writer, axis: int | None = None) -> None:
+    """The outputs KE, H(1..3) and HABS = |H|, and what is conserved when no
+    load acts: KE and HABS for a system free in space; KE and H(axis) for a
+    chain on a fixed base, whose first joint turns about the fixed axis
+    ``axis`` (a revolute or universal joint at O exerts a torque normal to
+    that axis, so |H| is not conserved, its component along the axis is)."""
+    w("OUTPUT(KE; H(1); H(2); H(3); HABS = SQRT(H(1)**2+H(2)**2+H(3)**2));",
+      f"CONSERVED(KE; {'HABS' if axis is None else f'H({axis})'});")
 
 
 def _initial(w: _Writer, values: dict) -> None:
@@ -595,7 +600,7 @@ def _gyrostat(g: Gyrostat, form: str) -> str:
     _equations_comment(w)
     if n > 1:
         _zeros(w, nu)
-    how = "built" if abbreviated else "replace"
+    how = "built" if abbreviated else "coeff"
 
     def y(name):
         return name if abbreviated else None
@@ -742,6 +747,7 @@ def _gyrostat_invariants(w: _Writer, groups, n: int) -> None:
           "    MP(J) = " + _sum([f"MR({i})*P({i},J)" for i in rotors], 4) + ";\n"
           "    MV(J) = " + _sum(["MB*VB(J)"] + [f"MR({i})*VR({i},J)" for i in rotors], 4)
           + ");")
+        _name(w, ["MP(J)", "MV(J)"])
     w("LET(KE = (" + _sum(["KE"] + [f"KR({i})" for i in rotors], 8) + ")/2);")
     with w.do("J", 1, 3):
         w("LET(H(J) = " + _sum(["BETA(J)*OB(J)"] + [f"HR({i},J)" for i in rotors], 6)
@@ -859,9 +865,12 @@ def _chain(c: Chain, form: str, cosines: str) -> str:
     for j, link in enumerate(c.links, 1):
         link.check(j)
     body = c.base == "body"
+    attach = _vector(c.attach, "the attachment point")
     if body:
         _vector(c.base_inertia, "the inertia of B")
-        _vector(c.attach, "the attachment point")
+    elif any(attach):
+        raise KaneError(f"a chain on a fixed base hangs from the fixed point O itself: the "
+                        f"attachment point must be (0, 0, 0), got {c.attach!r}")
     links, base_w, base_v, off = _chain_structure(c)
     m, nu = c.joints, c.speeds
     abbreviated = form == "abbreviated"
@@ -918,7 +927,7 @@ def _chain(c: Chain, form: str, cosines: str) -> str:
         _parameters(w, [(f"F({k})", 0) for k in (1, 2, 3)] + [(f"T({k})", 0) for k in (1, 2, 3)],
                     6)
     _initial(w, _chain_initial(c, off))
-    _outputs(w)
+    _outputs(w, None if body else c.links[0].axes[0])
     _cross_subscripts(w)
     _speed_rules(w, nu)
     with w.do("K", 1, m):
@@ -1233,4 +1242,33 @@ def boom(n: int) -> Chain:
                  base_inertia=(110, 100, 90), name=f"BOOM{n}")
 
 
-LIBRARY: dict = {}
+def dual_spin() -> Gyrostat:
+    """A dual-spin spacecraft: a slowly turning platform B and a large
+    balanced rotor spinning fast about b3 through B*."""
+    rotor = Rotor(axis=(0, 0, 1), point=(0, 0, 0), mass=100, inertia=(40, 25))
+    return Gyrostat(rotors=(rotor,), mass=400, inertia=(150, 140, 60), name="DUALSPIN",
+                    initial={1: Fraction(1, 100), 2: Fraction(-1, 50), 3: Fraction(1, 20),
+                             4: 10}, t_end=100)
+
+
+def reaction_wheels() -> Gyrostat:
+    """Three orthogonal reaction wheels, along b1, b2 and b3, each at its
+    own point of B, spinning at different rates."""
+    wheels = tuple(Rotor(axis=axis, point=point, mass=5, inertia=(Fraction(1, 20), Fraction(1, 40)))
+                   for axis, point in (((1, 0, 0), (Fraction(1, 2), 0, 0)),
+                                       ((0, 1, 0), (0, Fraction(1, 2), 0)),
+                                       ((0, 0, 1), (0, 0, Fraction(1, 2)))))
+    return Gyrostat(rotors=wheels, mass=300, inertia=(60, 50, 40), name="WHEELS3",
+                    initial={1: Fraction(1, 20), 3: Fraction(-1, 10), 4: 30, 5: -20, 6: 10},
+                    t_end=100)
+
+
+#: The configurations of the library of decks, by name: each a system for
+#: :func:`program`.
+LIBRARY: dict = {
+    "paper_rotor": PAPER,
+    "dual_spin": dual_spin(),
+    "reaction_wheels": reaction_wheels(),
+    "boom2": boom(2),
+    "boom5": boom(5),
+}

@@ -5,8 +5,10 @@ the generator writes its own program for a gyrostat with one rotor about b1
 (``kane.PAPER``).  Run both through formac: every entry of ``X`` and ``Y``
 must be the same term, once the generator's per-rotor names (``MR(1)``,
 ``RHO(1,J)``, ``SQ(1)``, ...) are renamed to the rotor's (``MR``, ``RHO(J)``,
-``SQ``, ...).  The terms are compared as formac terms: the same monomials with
-the same coefficients, not merely equal numbers.
+``SQ``, ...).  The rotor example leaves ``Y`` as ``REPLACE`` gives it; the
+generator's explicit form writes ``Y`` out, so ``Y`` is compared with the
+rotor's ``Y`` expanded.  The terms are compared as formac terms: the same
+monomials with the same coefficients, not merely equal numbers.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ from pathlib import Path
 
 import pytest
 
-from formac import parse, replace
+from formac import expand, parse, replace
 from formac.lang.interp import run_script
 from rotor_example import kane
 
@@ -45,8 +47,10 @@ def _renamed(term):
 
 def test_one_rotor_gyrostat_is_the_rotor_example_entry_by_entry(rotor):
     generated = _values(kane.program(kane.PAPER, form="explicit"), "paper_gyrostat.formac")
-    different = [(label, str(rotor[label]), str(_renamed(generated[label])))
-                 for label in LABELS if _renamed(generated[label]) != rotor[label]]
+    expected = {label: expand(rotor[label]) if label[0] == "Y" else rotor[label]
+                for label in LABELS}
+    different = [(label, str(expected[label]), str(_renamed(generated[label])))
+                 for label in LABELS if _renamed(generated[label]) != expected[label]]
     assert not different, different[:3]
     # the comparison has something to compare: the paper's X(1,1) and a Y
     # with the rotor's mass and its offset in it
