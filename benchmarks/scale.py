@@ -1,0 +1,585 @@
+"""Benchmark: how Kane's-method derivations grow with the number of bodies.
+
+For the programs that ``rotor_example.kane`` writes:
+
+* the gyrostat ``kane.gyrostat_family(N)`` (B with N balanced rotors on
+  oblique axes), N = 1, 2, 4, 8, 16, 32, 50;
+* the 3-D chain ``kane.universal_chain(n)`` (n rods on universal joints
+  hanging from a fixed point), n = 1, 2, 3, 4, 6, 8, 12, 20;
+
+each in its explicit and its abbreviated form, it measures in a fresh child
+process (killed at ``--limit`` seconds; the limit is reported when hit):
+
+* the derivation: parsing and running the program to its resolved model
+  (``run_script`` and the model's resolution), from a swept intern table;
+* the tracemalloc peak of a second run (when the first took under a quarter
+  of the limit);
+* the operation counts of the generated numpy ``rhs`` (X, Y, the rates and
+  the intermediates it computes) without and with shared subexpressions
+  (formac's own counter), and the time of the code generation; the same
+  counts for X and Y alone (with the intermediates they use), which is what
+  compares with SymPy's mass matrix and forcing;
+* the time of one evaluation of ``rhs`` on one state (median; the state as a
+  numpy array and as a list of floats, the faster shown).
+
+With SymPy installed, ``sympy.physics.mechanics.KanesMethod`` derives the same
+systems in the same run (a child process per size, killed at
+``--sympy-limit``): its time (the frames, points and bodies built and
+``kanes_equations``), and the operation count of ``sympy.cse`` of its mass
+matrix and forcing, read back into formac and counted by formac's counter
+(one cost model for both).  Before any SymPy number is reported its
+equations are checked numerically against formac's at a random state and
+random parameters: ``X = -M`` and ``Y = -forcing``.  A size whose smaller
+size hit the limit is not run.
+
+It fits the growth exponents (time and CSE operation count against the size,
+log-log least squares over the sizes that took 0.05 s or more) and checks
+the targets:
+
+* the 50-rotor gyrostat derives in <= 2 s;
+* the abbreviated 20-link chain derives in <= 2 s and its CSE operation
+  count grows no faster than n**3;
+* the explicit 6-link chain derives in <= 2 s;
+* the 3-link chain derives >= 20x faster than KanesMethod;
+* at every size SymPy finishes, formac's CSE operation count is <= that of
+  SymPy's cse of the mass matrix and forcing;
+* one evaluation of the 20-link chain's rhs takes <= 100 us.
+
+Prints a table and writes ``benchmarks/results/scale.json``.
+
+Usage::
+
+    python benchmarks/scale.py [--limit 120] [--sympy-limit 120] [--no-sympy]
+                               [--gyrostat 1 2 4 ...] [--chain 1 2 3 ...]
+                               [--forms explicit abbreviated]
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import io
+import json
+import math
+import os
+import platform
+import re
+import statistics
+import subprocess
+import sys
+import time
+import tracemalloc
+from fractions import Fraction
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parent
+sys.path.insert(0, str(REPO))
+
+import numpy as np  # noqa: E402
+
+GYROSTAT = (1, 2, 4, 8, 16, 32, 50)
+CHAIN = (1, 2, 3, 4, 6, 8, 12, 20)
+FORMS = ("explicit", "abbreviated")
+SOURCE = "kane_model.formac"
+
+
+def system(kind: str, n: int):
+    from rotor_example import kane
+
+    return kane.gyrostat_family(n) if kind == "gyrostat" else kane.universal_chain(n)
+
+
+def sympy_name(label: str) -> str:
+    """A parameter's label as the SymPy peer names its symbol: ``IL(2,3)`` is
+    ``IL_2_3``."""
+    return re.sub(r"\((.*)\)", lambda m: "_" + m.group(1).replace(",", "_"), label)
+
+
+# -- the children ----------------------------------------------------------------------
+def emit(**record) -> None:
+    """One stage's result, a JSON line (a child killed later keeps these)."""
+    print(json.dumps(record), flush=True)
+
+
+def child_formac(kind: str, n: int, form: str, state: dict, limit: float) -> None:
+    from formac.core.term import ADD, sweep
+    from formac.derivation import model_code
+    from formac.lang.interp import run_script
+    from rotor_example import kane
+
+    text = kane.program(system(kind, n), form=form)
+
+    def derive():
+        return run_script(text, SOURCE, out=io.StringIO()).model_spec()
+
+    sweep()
+    gc.collect()
+    t0 = time.perf_counter()
+    spec = derive()
+    seconds = time.perf_counter() - t0
+    terms = sum(len(v.args[1]) + (v.args[0] != 0) if v.head is ADD else 1
+                for v in (*spec.x.values(), *spec.y.values()))
+    emit(stage="derive", seconds=seconds, lines=text.count("\n"), xy_terms=terms,
+         intermediates=len(spec.intermediates))
+    if seconds < limit / 4:
+        del spec
+        sweep()
+        gc.collect()
+        tracemalloc.start()
+        spec = derive()
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+        emit(stage="memory", peak_bytes=peak)
+    t0 = time.perf_counter()
+    code = model_code(spec)
+    cse, plain = code.ops["rhs"]
+    emit(stage="codegen", seconds=time.perf_counter() - t0, ops_plain=plain.operations,
+         ops_cse=cse.operations)
+    namespace: dict = {}
+    exec(compile(code.source, "model.py", "exec"), namespace)
+    rhs = namespace["rhs"]
+    names = [str(x) for x in spec.state]
+    y = np.zeros(len(names))
+    for k, name in enumerate(names):
+        y[k] = state["y"].get(name, 0.0)
+    if "EPS(4)" in names:  # B's orientation: the Euler parameters of no turn
+        y[names.index("EPS(4)")] = 1.0
+    p = [state["p"].get(str(label), float(value)) for label, value in spec.parameters]
+    x, yy, _, _ = rhs(0.0, y, p)
+    # one state: y as a numpy array, and as a list of floats (numpy's scalars
+    # are slower than Python's floats in the generated arithmetic)
+    emit(stage="evaluate", rhs_seconds=per_call(rhs, y, p),
+         rhs_list_seconds=per_call(rhs, y.tolist(), p), X=np.asarray(x).tolist(),
+         Y=np.asarray(yy).tolist())
+    cse, plain = xy_ops(spec)
+    emit(stage="xy", ops_plain=plain.operations, ops_cse=cse.operations)
+
+
+def per_call(rhs, y, p) -> float:
+    """The median time of one call of ``rhs(0, y, p)``."""
+    per = []
+    for _ in range(7):
+        k, t0 = 0, time.perf_counter()
+        while k < 20 or time.perf_counter() - t0 < 0.05:
+            rhs(0.0, y, p)
+            k += 1
+        per.append((time.perf_counter() - t0) / k)
+    return statistics.median(per)
+
+
+def xy_ops(spec):
+    """The operation counts (with CSE, without) of X and Y alone, with the
+    intermediates they use: what compares with SymPy's mass matrix and
+    forcing (the rhs adds the kinematical equations)."""
+    from formac.printing.numpy_code import Function, Result, module
+
+    names = {x: f"y[{i}]" for i, x in enumerate(spec.state)}
+    names |= {x: f"p[{k}]" for k, (x, _) in enumerate(spec.parameters)}
+    if spec.time is not None:
+        names[spec.time] = "t"
+    n = len(spec.speeds)
+    results = (Result("X", (n, n), dict(spec.x)),
+               Result("Y", (n,), {(i,): v for i, v in spec.y.items()}))
+    code = module([Function("xy", ("t", "y", "p"), results, batch="y[0]", doc="X and Y")],
+                  names, spec.computed, cse=True)
+    return code.ops["xy"]
+
+
+def child_sympy(kind: str, n: int, state: dict) -> None:
+    import sympy as sp
+    from sympy.physics.mechanics import msubs
+
+    from rotor_example import kane
+
+    t0 = time.perf_counter()
+    if kind == "gyrostat":
+        m, f, q, u = sympy_gyrostat([r.axis for r in kane.gyrostat_family(n).rotors])
+    else:
+        m, f, q, u = sympy_chain(n)
+    emit(stage="derive", seconds=time.perf_counter() - t0)
+    qs = sp.symbols(f"q1:{len(q) + 1}")
+    us = sp.symbols(f"u1:{len(u) + 1}")
+    plain = dict(zip(q, qs, strict=True)) | dict(zip(u, us, strict=True))
+    m, f = msubs(m, plain), msubs(f, plain)
+    values = {s: state["y"][f"Q({k})"] for k, s in enumerate(qs, 1)}
+    values |= {s: state["y"][f"U({k})"] for k, s in enumerate(us, 1)}
+    symbols = set(m.free_symbols) | set(f.free_symbols)
+    values |= {s: state["p"][label] for label in state["p"]
+               for s in symbols if s.name == sympy_name(label)}
+    missing = sorted(str(s) for s in symbols if s not in values)
+    if missing:
+        raise SystemExit(f"the SymPy peer's symbols {missing} have no value")
+    args = sorted(values, key=str)
+    fm = sp.lambdify(args, m, modules="numpy")
+    ff = sp.lambdify(args, f, modules="numpy")
+    point = [values[s] for s in args]
+    emit(stage="evaluate", X=(-np.asarray(fm(*point), dtype=float)).tolist(),
+         Y=(-np.asarray(ff(*point), dtype=float).reshape(-1)).tolist())
+    t0 = time.perf_counter()
+    repl, reduced = sp.cse(list(m) + list(f))
+    seconds = time.perf_counter() - t0
+    emit(stage="cse", seconds=seconds, ops_cse=sympy_ops(repl, reduced))
+
+
+def sympy_ops(repl, reduced) -> int:
+    """formac's operation count of SymPy's cse output: each replacement and
+    each reduced entry one assignment, read back into formac (names in upper
+    case, SymPy's sin and cos as SIN and COS)."""
+    import formac
+    from formac.printing import cse as cse_mod
+    from formac.printing import fortran
+    from formac.printing.infix import Renderer
+    from formac.printing.names import Namer
+
+    def text(e) -> str:
+        return re.sub(r"[A-Za-z_][A-Za-z_0-9]*", lambda w: w.group(0).upper(), str(e))
+
+    d = fortran.dialect(Namer("fortran"))
+    total = cse_mod.OpCount()
+    for e in [e for _, e in repl] + list(reduced):
+        r = Renderer(d)
+        r.tokens(formac.parse(text(e)))
+        total = total + r.ops
+        total.assigns += 1
+    return total.operations
+
+
+def sympy_chain(n: int):
+    """The universal-joint chain in SymPy: link j turns about axis 1 of the
+    body above by q(2j-1), then about its own axis 2 by q(2j); the speeds are
+    the angle rates."""
+    import sympy as sp
+    from sympy.physics.mechanics import (
+        KanesMethod,
+        Point,
+        ReferenceFrame,
+        RigidBody,
+        dynamicsymbols,
+        inertia,
+    )
+
+    q = dynamicsymbols(f"q1:{2 * n + 1}")
+    u = dynamicsymbols(f"u1:{2 * n + 1}")
+    frame_n = ReferenceFrame("N")
+    joint = Point("O")
+    joint.set_vel(frame_n, 0)
+    parent, bodies = frame_n, []
+    for j in range(1, n + 1):
+        m, length, lc = sp.symbols(f"M_{j} L_{j} LC_{j}")
+        moments = sp.symbols(f"IL_{j}_1 IL_{j}_2 IL_{j}_3")
+        a = ReferenceFrame(f"A{j}")
+        a.orient_axis(parent, parent.x, q[2 * j - 2])
+        a.set_ang_vel(parent, u[2 * j - 2] * parent.x)
+        link = ReferenceFrame(f"L{j}")
+        link.orient_axis(a, a.y, q[2 * j - 1])
+        link.set_ang_vel(a, u[2 * j - 1] * a.y)
+        centre = joint.locatenew(f"C{j}", lc * link.z)
+        centre.v2pt_theory(joint, frame_n, link)
+        bodies.append(RigidBody(f"B{j}", centre, link, m, (inertia(link, *moments), centre)))
+        nxt = joint.locatenew(f"O{j + 1}", length * link.z)
+        nxt.v2pt_theory(joint, frame_n, link)
+        parent, joint = link, nxt
+    km = KanesMethod(frame_n, q_ind=q, u_ind=u, kd_eqs=[a.diff() - b for a, b in zip(q, u,
+                                                                                     strict=True)])
+    km.kanes_equations(bodies, [])
+    return km.mass_matrix, km.forcing, q, u
+
+
+def sympy_gyrostat(axes):
+    """The gyrostat in SymPy: B's angular velocity U(1..3) in b, the rotors'
+    rates, B*'s velocity in b; balanced axisymmetric rotors at the points
+    B(i,1..3); a force F at B* and a torque T on B."""
+    import sympy as sp
+    from sympy.physics.mechanics import (
+        KanesMethod,
+        Point,
+        ReferenceFrame,
+        RigidBody,
+        dynamicsymbols,
+        inertia,
+    )
+    from sympy.physics.vector import outer
+
+    n = len(axes)
+    u = dynamicsymbols(f"u1:{n + 7}")
+    q = dynamicsymbols(f"q1:{n + 1}")
+    frame_n, b = ReferenceFrame("N"), ReferenceFrame("B")
+    b.set_ang_vel(frame_n, u[0] * b.x + u[1] * b.y + u[2] * b.z)
+    bstar = Point("Bs")
+    bstar.set_vel(frame_n, u[n + 3] * b.x + u[n + 4] * b.y + u[n + 5] * b.z)
+    beta = sp.symbols("BETA_1 BETA_2 BETA_3")
+    bodies = [RigidBody("B", bstar, b, sp.Symbol("MB"), (inertia(b, *beta), bstar))]
+    force = sp.symbols("F_1 F_2 F_3")
+    torque = sp.symbols("T_1 T_2 T_3")
+    loads = [(bstar, force[0] * b.x + force[1] * b.y + force[2] * b.z),
+             (b, torque[0] * b.x + torque[1] * b.y + torque[2] * b.z)]
+    unit = outer(b.x, b.x) + outer(b.y, b.y) + outer(b.z, b.z)
+    for i, axis in enumerate(axes, 1):
+        av = sum((sp.Rational(x) * e for x, e in zip(axis, (b.x, b.y, b.z), strict=True)),
+                 0 * b.x)
+        rotor = ReferenceFrame(f"R{i}")
+        rotor.orient_axis(b, av, q[i - 1])
+        rotor.set_ang_vel(b, u[2 + i] * av)
+        rho1, rho2 = sp.symbols(f"RHO_{i}_1 RHO_{i}_2")
+        point = sp.symbols(f"B_{i}_1 B_{i}_2 B_{i}_3")
+        hinge = bstar.locatenew(f"P{i}", point[0] * b.x + point[1] * b.y + point[2] * b.z)
+        hinge.v2pt_theory(bstar, frame_n, b)
+        dyadic = (rho1 - rho2) * outer(av, av) + rho2 * unit
+        bodies.append(RigidBody(f"R{i}", hinge, rotor, sp.Symbol(f"MR_{i}"), (dyadic, hinge)))
+    km = KanesMethod(frame_n, q_ind=q, u_ind=u,
+                     kd_eqs=[a.diff() - u[2 + i] for i, a in enumerate(q, 1)])
+    km.kanes_equations(bodies, loads)
+    return km.mass_matrix, km.forcing, q, u
+
+
+# -- the parent ------------------------------------------------------------------------
+def run_child(args: list[str], limit: float) -> tuple[dict, str | None]:
+    """Run a child; its stages by name, and None or why it stopped early."""
+    cmd = [sys.executable, str(Path(__file__).resolve()), "--child", *args]
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    try:
+        done = subprocess.run(cmd, capture_output=True, text=True, timeout=limit, env=env)
+        out, status = done.stdout, None if done.returncode == 0 else (
+            f"failed: {done.stderr.strip().splitlines()[-1] if done.stderr.strip() else ''}")
+    except subprocess.TimeoutExpired as e:
+        out = e.stdout.decode() if isinstance(e.stdout, bytes) else (e.stdout or "")
+        status = f"limit {limit:g} s hit"
+    stages = {}
+    for line in out.splitlines():
+        if line.startswith("{"):
+            record = json.loads(line)
+            stages[record.pop("stage")] = record
+    return stages, status
+
+
+def random_state(kind: str, n: int) -> dict:
+    """A random state and random parameters (the family's values scaled by a
+    factor in [1/2, 3/2], random loads) by label, the same in every child."""
+    from rotor_example import kane
+
+    rng = np.random.default_rng(1000 * (kind == "gyrostat") + n)
+    s = system(kind, n)
+    text = kane.program(s, form="abbreviated")
+    params = {}
+    for group in re.findall(r"PARAMETER\((.*?)\);", text, re.S):
+        for item in group.split(";"):
+            label, value = (x.strip() for x in item.split("="))
+            params[label] = float(rng.normal()) if label[:2] in ("F(", "T(") else (
+                float(Fraction(value)) * float(rng.uniform(0.5, 1.5)))
+    y = {f"U({k})": float(rng.normal()) for k in range(1, s.speeds + 1)}
+    angles = len(s.rotors) if kind == "gyrostat" else s.joints
+    y |= {f"Q({k})": float(rng.uniform(-3, 3)) for k in range(1, angles + 1)}
+    return {"y": y, "p": params}
+
+
+def agree(a, b) -> bool:
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return a.shape == b.shape and bool(np.abs(a - b).max() <= 1e-9 * max(1.0, np.abs(b).max()))
+
+
+def fit(points) -> float | None:
+    """The exponent of ``value ~ size**k``, log-log least squares."""
+    pts = [(math.log(s), math.log(v)) for s, v in points if v and s > 1]
+    if len(pts) < 2:
+        return None
+    xs, ys = zip(*pts, strict=True)
+    mx, my = statistics.fmean(xs), statistics.fmean(ys)
+    den = sum((x - mx) ** 2 for x in xs)
+    return sum((x - mx) * (y - my) for x, y in zip(xs, ys, strict=True)) / den if den else None
+
+
+def measure(kinds: dict, forms, limit: float, sympy_limit: float | None) -> list[dict]:
+    rows = []
+    for kind, sizes in kinds.items():
+        for form in forms:
+            stopped = None
+            for n in sizes:
+                row = {"system": kind, "form": form, "n": n}
+                rows.append(row)
+                if stopped:
+                    row["status"] = f"not run: size {stopped} hit the limit"
+                    continue
+                state = random_state(kind, n)
+                stages, status = run_child(["formac", kind, str(n), form, json.dumps(state),
+                                            str(limit)], limit)
+                row.update(stages=stages, status=status)
+                if status and "derive" not in stages:
+                    stopped = n
+                print(line(row), flush=True)
+        if sympy_limit is None:
+            continue
+        stopped = None
+        for n in sizes:
+            row = {"system": kind, "form": "sympy", "n": n}
+            rows.append(row)
+            if stopped:
+                row["status"] = f"not run: size {stopped} hit the limit"
+                continue
+            state = random_state(kind, n)
+            stages, status = run_child(["sympy", kind, str(n), json.dumps(state)], sympy_limit)
+            row.update(stages=stages, status=status)
+            if status and "derive" not in stages:
+                stopped = n
+            ours = [r["stages"]["evaluate"] for r in rows if r["system"] == kind
+                    and r["n"] == n and r["form"] != "sympy" and "evaluate" in r.get("stages", {})]
+            if "evaluate" in stages and ours:
+                theirs = stages["evaluate"]
+                row["agrees"] = all(agree(mine["X"], theirs["X"]) and agree(mine["Y"], theirs["Y"])
+                                    for mine in ours)
+            print(line(row), flush=True)
+    return rows
+
+
+def line(row) -> str:
+    st = row.get("stages", {})
+    d, m, c, e, xy = (st.get(k, {}) for k in ("derive", "memory", "codegen", "evaluate", "xy"))
+
+    def num(v, fmt):
+        return format(v, fmt) if v is not None else "-"
+
+    if row["form"] == "sympy":
+        cse = st.get("cse", {})
+        text = (f"{row['system']:9} {'KanesMethod':12} {row['n']:3} {num(d.get('seconds'), '9.3f')}"
+                f" {'':>8} {'':>9} {'':>9} {'':>9} {num(cse.get('ops_cse'), '9d')}"
+                f"  agrees={row.get('agrees', '-')}")
+    else:
+        rhs = min((v for v in (e.get("rhs_seconds"), e.get("rhs_list_seconds")) if v),
+                  default=None)
+        text = (f"{row['system']:9} {row['form']:12} {row['n']:3} {num(d.get('seconds'), '9.3f')}"
+                f" {num(m.get('peak_bytes') and m['peak_bytes'] / 2**20, '8.1f')}"
+                f" {num(c.get('ops_plain'), '9d')} {num(c.get('ops_cse'), '9d')}"
+                f" {num(rhs and rhs * 1e6, '9.1f')} {num(xy.get('ops_cse'), '9d')}")
+    return text + (f"  [{row['status']}]" if row.get("status") else "")
+
+
+HEADER = (f"{'system':9} {'form':12} {'n':>3} {'derive s':>9} {'peak MB':>8} {'rhs ops':>9} "
+          f"{'CSE':>9} {'rhs us':>9} {'X,Y CSE':>9}")
+
+
+def summary(rows) -> dict:
+    def get(kind, form, n, stage, key):
+        for r in rows:
+            if (r["system"], r["form"], r["n"]) == (kind, form, n):
+                return r.get("stages", {}).get(stage, {}).get(key)
+        return None
+
+    growth = {}
+    for kind in ("gyrostat", "chain"):
+        for form in (*FORMS, "sympy"):
+            pts = [(r["n"], r["stages"]["derive"]["seconds"]) for r in rows
+                   if (r["system"], r["form"]) == (kind, form)
+                   and "derive" in r.get("stages", {})
+                   and r["stages"]["derive"]["seconds"] >= 0.05]
+            ops = [(r["n"], r["stages"][s]["ops_cse"]) for r in rows
+                   if (r["system"], r["form"]) == (kind, form)
+                   for s in ("xy", "cse") if s in r.get("stages", {})]
+            growth[f"{kind}/{form}"] = {"time": fit(pts), "ops_cse": fit(
+                [p for p in ops if p[0] >= 4])}
+    targets = {}
+
+    def target(name, value, limit, met):
+        targets[name] = {"value": value, "limit": limit,
+                         "met": None if value is None else bool(met(value))}
+
+    target("gyrostat N=50 derives <= 2 s", get("gyrostat", "abbreviated", 50, "derive",
+                                                "seconds"), 2.0, lambda v: v <= 2)
+    target("gyrostat N=50 explicit derives <= 2 s", get("gyrostat", "explicit", 50, "derive",
+                                                         "seconds"), 2.0, lambda v: v <= 2)
+    target("abbreviated chain n=20 derives <= 2 s",
+           get("chain", "abbreviated", 20, "derive", "seconds"), 2.0, lambda v: v <= 2)
+    k = growth["chain/abbreviated"]["ops_cse"]
+    target("abbreviated chain CSE ops grow <= n**3", k, 3.0, lambda v: v <= 3)
+    target("explicit chain n=6 derives <= 2 s", get("chain", "explicit", 6, "derive",
+                                                    "seconds"), 2.0, lambda v: v <= 2)
+    theirs = get("chain", "sympy", 3, "derive", "seconds")
+    for form in FORMS:
+        ours = get("chain", form, 3, "derive", "seconds")
+        ratio = theirs / ours if theirs and ours else None
+        target(f"chain n=3 {form} >= 20x faster than KanesMethod", ratio, 20.0,
+               lambda v: v >= 20)
+    worst = []
+    for r in rows:
+        if r["form"] != "sympy" or "cse" not in r.get("stages", {}):
+            continue
+        best = min((v for v in (get(r["system"], f, r["n"], "xy", "ops_cse")
+                                for f in FORMS) if v is not None), default=None)
+        if best is not None:
+            worst.append(best / r["stages"]["cse"]["ops_cse"])
+    target("CSE ops <= SymPy cse of KanesMethod (worst ratio, best form)",
+           max(worst) if worst else None, 1.0, lambda v: v <= 1)
+    rhs = [get("chain", "abbreviated", 20, "evaluate", k)
+           for k in ("rhs_seconds", "rhs_list_seconds")]
+    best = min((v for v in rhs if v is not None), default=None)
+    target("chain n=20 rhs one evaluation <= 100 us", best and best * 1e6, 100.0,
+           lambda v: v <= 100)
+    return {"growth": growth, "targets": targets}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--child", nargs="+", help=argparse.SUPPRESS)
+    ap.add_argument("--limit", type=float, default=120.0,
+                    help="seconds per formac size (default 120)")
+    ap.add_argument("--sympy-limit", type=float, default=120.0,
+                    help="seconds per KanesMethod size (default 120)")
+    ap.add_argument("--no-sympy", action="store_true")
+    ap.add_argument("--gyrostat", type=int, nargs="*", default=list(GYROSTAT))
+    ap.add_argument("--chain", type=int, nargs="*", default=list(CHAIN))
+    ap.add_argument("--forms", nargs="+", default=list(FORMS), choices=FORMS)
+    ap.add_argument("--output", type=Path, default=HERE / "results" / "scale.json")
+    args = ap.parse_args(argv)
+    if args.child:
+        what, kind, n, *rest = args.child
+        if what == "formac":
+            child_formac(kind, int(n), rest[0], json.loads(rest[1]), float(rest[2]))
+        else:
+            child_sympy(kind, int(n), json.loads(rest[0]))
+        return 0
+    sympy_limit = None
+    if not args.no_sympy:
+        try:
+            import sympy
+
+            sympy_version = sympy.__version__
+            sympy_limit = args.sympy_limit
+        except ImportError:
+            sympy_version = None
+            print("SymPy is not installed: no KanesMethod peer")
+    print(HEADER)
+    rows = measure({"gyrostat": args.gyrostat, "chain": args.chain}, args.forms, args.limit,
+                   sympy_limit)
+    for r in rows:
+        if r["form"] == "sympy" and r.get("agrees") is False:
+            print(f"SymPy's equations differ from formac's: {r['system']} n={r['n']}")
+            return 1
+    result = summary(rows)
+    print("\ngrowth exponents (time; CSE ops, n >= 4):")
+    for key, g in result["growth"].items():
+        print(f"  {key:22} time n^{g['time'] and round(g['time'], 2)}  "
+              f"ops n^{g['ops_cse'] and round(g['ops_cse'], 2)}")
+    print("\ntargets:")
+    for name, t in result["targets"].items():
+        value = "-" if t["value"] is None else f"{t['value']:.4g}"
+        met = {True: "met", False: "MISSED", None: "not measured"}[t["met"]]
+        print(f"  {name:62} {value:>10}  (limit {t['limit']:g})  {met}")
+    for r in rows:
+        r.get("stages", {}).get("evaluate", {}).pop("X", None)
+        r.get("stages", {}).get("evaluate", {}).pop("Y", None)
+    report = {"machine": platform.platform(), "python": platform.python_version(),
+              "sympy": None if sympy_limit is None else sympy_version,
+              "limit_s": args.limit, "sympy_limit_s": sympy_limit, "rows": rows} | result
+    args.output.parent.mkdir(parents=True, exist_ok=True)
+    tmp = args.output.with_suffix(".tmp")
+    tmp.write_text(json.dumps(report, indent=2) + "\n")
+    tmp.replace(args.output)
+    print(f"\nwrote {args.output}")
+    return 0
+
+
+if __name__ == "__main__":
+    try:
+        sys.exit(main())
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        sys.exit(130)
