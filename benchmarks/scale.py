@@ -11,7 +11,10 @@ each in its explicit and its abbreviated form, it measures in a fresh child
 process (killed at ``--limit`` seconds; the limit is reported when hit):
 
 * the derivation: parsing and running the program to its resolved model
-  (``run_script`` and the model's resolution), from a swept intern table;
+  (``run_script`` and the model's resolution), from a swept intern table:
+  the median CPU time (``time.process_time``) of up to three runs, and
+  their wall time (the machine is shared: CPU time is what the derivation
+  costs, wall time what waiting cost);
 * the tracemalloc peak of a second run (when the first took under a quarter
   of the limit);
 * the operation counts of the generated numpy ``rhs`` (X, Y, the rates and
@@ -24,8 +27,8 @@ process (killed at ``--limit`` seconds; the limit is reported when hit):
 
 With SymPy installed, ``sympy.physics.mechanics.KanesMethod`` derives the same
 systems in the same run (a child process per size, killed at
-``--sympy-limit``): its time (the frames, points and bodies built and
-``kanes_equations``), and the operation count of ``sympy.cse`` of its mass
+``--sympy-limit``): its CPU and wall time (the frames, points and bodies
+built and ``kanes_equations``, once), and the operation count of ``sympy.cse`` of its mass
 matrix and forcing, read back into formac and counted by formac's counter
 (one cost model for both).  Before any SymPy number is reported its
 equations are checked numerically against formac's at a random state and
@@ -113,16 +116,20 @@ def child_formac(kind: str, n: int, form: str, state: dict, limit: float) -> Non
     def derive():
         return run_script(text, SOURCE, out=io.StringIO()).model_spec()
 
-    sweep()
-    gc.collect()
-    t0 = time.perf_counter()
-    spec = derive()
-    seconds = time.perf_counter() - t0
+    cpu, wall = [], []
+    while not cpu or (len(cpu) < 3 and sum(wall) < limit / 8):
+        sweep()
+        gc.collect()
+        t0, c0 = time.perf_counter(), time.process_time()
+        spec = derive()
+        cpu.append(time.process_time() - c0)
+        wall.append(time.perf_counter() - t0)
+    seconds = statistics.median(cpu)
     terms = sum(len(v.args[1]) + (v.args[0] != 0) if v.head is ADD else 1
                 for v in (*spec.x.values(), *spec.y.values()))
-    emit(stage="derive", seconds=seconds, lines=text.count("\n"), xy_terms=terms,
-         intermediates=len(spec.intermediates))
-    if seconds < limit / 4:
+    emit(stage="derive", seconds=seconds, wall_seconds=statistics.median(wall), runs=len(cpu),
+         lines=text.count("\n"), xy_terms=terms, intermediates=len(spec.intermediates))
+    if sum(wall) < limit / 4:
         del spec
         sweep()
         gc.collect()
@@ -192,12 +199,12 @@ def child_sympy(kind: str, n: int, state: dict) -> None:
 
     from rotor_example import kane
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     if kind == "gyrostat":
         m, f, q, u = sympy_gyrostat([r.axis for r in kane.gyrostat_family(n).rotors])
     else:
         m, f, q, u = sympy_chain(n)
-    emit(stage="derive", seconds=time.perf_counter() - t0)
+    emit(stage="derive", seconds=time.process_time() - c0, wall_seconds=time.perf_counter() - t0)
     qs = sp.symbols(f"q1:{len(q) + 1}")
     us = sp.symbols(f"u1:{len(u) + 1}")
     plain = dict(zip(q, qs, strict=True)) | dict(zip(u, us, strict=True))

@@ -1,0 +1,110 @@
+"""The generator's programs: what they declare, the two forms, the library's
+configurations, and the errors for systems it cannot write."""
+
+from __future__ import annotations
+
+import io
+from fractions import Fraction
+
+import pytest
+
+from formac.core.graph import leaves
+from formac.lang.interp import run_script
+from rotor_example import kane
+from rotor_example.kane import Chain, Gyrostat, KaneError, Link, Rotor
+
+
+def _spec(system, form="abbreviated", cosines="atoms"):
+    text = kane.program(system, form=form, cosines=cosines)
+    return run_script(text, "kane_model.formac", out=io.StringIO()).model_spec()
+
+
+def test_the_program_is_the_same_text_every_time():
+    for system in (kane.PAPER, kane.universal_chain(2, base="body")):
+        for form in kane.FORMS:
+            assert kane.program(system, form=form) == kane.program(system, form=form)
+
+
+@pytest.mark.parametrize("name", sorted(kane.LIBRARY))
+def test_every_library_configuration_is_a_model(name):
+    system = kane.LIBRARY[name]
+    spec = _spec(system)
+    assert len(spec.speeds) == system.speeds
+    assert [str(o) for o, _ in spec.outputs] == ["KE", "H(1)", "H(2)", "H(3)", "HABS"]
+    assert [str(c) for c in spec.conserved] == ["KE", "HABS"]  # every one is free in space
+    assert spec.spd and len(spec.quaternions) == 1 and spec.t_end > 0
+    assert len(spec.x) == system.speeds ** 2 and len(spec.y) == system.speeds
+
+
+def test_a_chain_on_a_fixed_point_keeps_k_and_h_about_its_first_axis():
+    spec = _spec(Chain(links=(Link("universal", (3, 1)), Link("revolute", (2,)))))
+    assert [str(c) for c in spec.conserved] == ["KE", "H(3)"]
+    assert spec.quaternions == () and len(spec.speeds) == 3
+
+
+def test_x_and_y_of_the_explicit_form_use_no_intermediates_the_abbreviated_ones_do():
+    used = {}
+    for form in kane.FORMS:
+        spec = _spec(kane.universal_chain(3), form=form)
+        named = {str(m) for m, _ in spec.intermediates}
+        allowed = ({str(q) for q, _ in spec.coordinates} | {str(u) for u in spec.speeds}
+                   | {str(p) for p, _ in spec.parameters} | {str(d) for d, _ in spec.defines}
+                   | named)
+        leaves_xy = {str(a) for v in (*spec.x.values(), *spec.y.values()) for a in leaves(v)}
+        assert leaves_xy <= allowed, leaves_xy - allowed
+        values = dict((str(m), v) for m, v in spec.intermediates)
+        used[form], todo = set(), leaves_xy & named
+        while todo:  # what X and Y use, and what that uses
+            name = todo.pop()
+            used[form].add(name)
+            todo |= {str(a) for a in leaves(values[name])} & named - used[form]
+    # (the explicit form names intermediates of the outputs KE and H only)
+    assert used["explicit"] == set()
+    # X and Y use the partial velocities, the accelerations and inertia torques
+    # without their UD terms, and through them the direction cosines and the
+    # angular velocities
+    for prefix in ("CJ(2,", "W(2,", "WP(3,", "VCP(3,", "ACT(3,", "TST(3,"):
+        assert any(n.startswith(prefix) for n in used["abbreviated"]), prefix
+
+
+def test_the_sines_written_out_have_no_sine_atoms():
+    text = kane.program(kane.universal_chain(2), cosines="sincos")
+    assert "SIN(Q(1))" in text and "SQ(" not in text
+    assert "DEFINE(SQ(K) = SIN(Q(K)); CQ(K) = COS(Q(K)))" in kane.program(kane.universal_chain(2))
+
+
+BAD = [
+    (lambda: Gyrostat(rotors=()), "at least one rotor"),
+    (lambda: Gyrostat(rotors=(Rotor(axis=(1, 1, 0)),)), "must be a unit vector"),
+    (lambda: Gyrostat(rotors=(Rotor(axis=(1, 0)),)), "three components"),
+    (lambda: Gyrostat(rotors=(Rotor(inertia=(1, 2, 3)),)), "needs a reference"),
+    (lambda: Gyrostat(rotors=(Rotor(inertia=(1, 2, 3), reference=(1, 0, 0)),)),
+     "must be perpendicular"),
+    (lambda: Gyrostat(rotors=(Rotor(mass="ten"),)), "mass must be a number"),
+    (lambda: Gyrostat(rotors=(Rotor(mass=float("nan")),)), "must be finite"),
+    (lambda: Gyrostat(rotors=(Rotor(inertia=(1,)),)), "inertia must be"),
+    (lambda: Chain(links=()), "at least one link"),
+    (lambda: Chain(links=(Link("ball"),)), "'revolute' or 'universal'"),
+    (lambda: Chain(links=(Link("universal", (1, 1)),)), "must differ"),
+    (lambda: Chain(links=(Link("revolute", (1, 2)),)), "needs 1 axes"),
+    (lambda: Chain(links=(Link(),), base="floating"), "must be 'fixed' or 'body'"),
+    (lambda: Chain(links=(Link(),), attach=(0, 0, 1)), "hangs from the fixed point O"),
+    (lambda: Chain(links=(Link(length=Fraction(1, 2), inertia=(1, 2)),)), "three components"),
+]
+
+
+@pytest.mark.parametrize(("make", "message"), BAD)
+def test_a_system_it_cannot_write_is_a_clear_error(make, message):
+    with pytest.raises(KaneError, match=message):
+        kane.program(make())
+
+
+def test_a_bad_form_or_system_is_a_clear_error():
+    with pytest.raises(KaneError, match="form must be one of explicit, abbreviated"):
+        kane.program(kane.PAPER, form="short")
+    with pytest.raises(KaneError, match="cosines must be one of atoms, sincos"):
+        kane.program(kane.PAPER, cosines="tables")
+    with pytest.raises(KaneError, match="writes a Gyrostat or a Chain, got int"):
+        kane.program(3)
+    with pytest.raises(KaneError, match="at most"):
+        kane.gyrostat_family(10 ** 4)
