@@ -23,7 +23,10 @@ process (killed at ``--limit`` seconds; the limit is reported when hit):
   counts for X and Y alone (with the intermediates they use), which is what
   compares with SymPy's mass matrix and forcing;
 * the time of one evaluation of ``rhs`` on one state (median; the state as a
-  numpy array and as a list of floats, the faster shown).
+  numpy array and as a list of floats, the faster shown); for the abbreviated
+  form also of X and Y as formac's C (CSE, the intermediates X and Y use),
+  compiled with ``gcc -O2`` and called through ctypes, checked against the
+  numpy code's X and Y.
 
 With SymPy installed, ``sympy.physics.mechanics.KanesMethod`` derives the same
 systems in the same run (a child process per size, killed at
@@ -67,6 +70,7 @@ import math
 import os
 import platform
 import re
+import shutil
 import statistics
 import subprocess
 import sys
@@ -161,6 +165,72 @@ def child_formac(kind: str, n: int, form: str, state: dict, limit: float) -> Non
          Y=np.asarray(yy).tolist())
     cse, plain = xy_ops(spec)
     emit(stage="xy", ops_plain=plain.operations, ops_cse=cse.operations)
+    if form == "abbreviated" and shutil.which("gcc"):
+        seconds, x_c, y_c = c_rhs(spec, dict(zip(spec.state, y, strict=True))
+                                  | {q: v for (q, _), v in zip(spec.parameters, p, strict=True)})
+        emit(stage="c", xy_seconds=seconds,
+             agrees=bool(np.allclose(x_c, x, rtol=1e-12, atol=1e-12 * np.abs(x).max())
+                         and np.allclose(y_c, yy, rtol=1e-12, atol=1e-12 * np.abs(yy).max())))
+
+
+def c_rhs(spec, values: dict):
+    """X and Y of the model as formac's C (CSE), compiled with gcc -O2 and
+    called through ctypes on one state: the median time of a call, X, Y."""
+    import ctypes
+    import tempfile
+
+    from formac.core.graph import leaves
+    from formac.printing import c
+    from formac.printing import cse as cse_mod
+    from formac.printing.names import Namer
+
+    named = dict(spec.computed)
+    needed, todo = set(), {a for v in (*spec.x.values(), *spec.y.values()) for a in leaves(v)}
+    while todo:  # the definitions and intermediates X and Y use, and what those use
+        a = todo.pop()
+        if a in named and a not in needed:
+            needed.add(a)
+            todo |= set(leaves(named[a]))
+    assignments = [(k, v) for k, v in spec.computed if k in needed]
+    assignments += [(sym_of("X", ik), v) for ik, v in sorted(spec.x.items())]
+    assignments += [(sym_of("Y", (i,)), v) for i, v in sorted(spec.y.items())]
+    source = c.function(assignments, name="xy", cse=True)
+    variables = cse_mod.plan(assignments, Namer("c"), cse=True).variables
+    with tempfile.TemporaryDirectory() as tmp:
+        (Path(tmp) / "xy.c").write_text(source)
+        subprocess.run(["gcc", "-O2", "-shared", "-fPIC", "-o", f"{tmp}/xy.so", f"{tmp}/xy.c",
+                        "-lm"], check=True)
+        lib = ctypes.CDLL(f"{tmp}/xy.so")
+    args, arrays = [], {}
+    for v in variables:
+        if v.dims:
+            a = np.zeros(v.dims)
+            if not v.output:
+                for idx, leaf in v.leaves.items():
+                    a[tuple(i - 1 for i in idx)] = values[leaf]
+            arrays[v.ident] = a
+            args.append(a.ctypes.data_as(ctypes.POINTER(ctypes.c_double)))
+        elif v.output:
+            arrays[v.ident] = ctypes.c_double()
+            args.append(ctypes.byref(arrays[v.ident]))
+        else:
+            args.append(ctypes.c_double(values[next(iter(v.leaves.values()))]))
+    fn = lib.xy
+    fn.restype = None
+    per = []
+    for _ in range(7):
+        k, t0 = 0, time.perf_counter()
+        while k < 20 or time.perf_counter() - t0 < 0.05:
+            fn(*args)
+            k += 1
+        per.append((time.perf_counter() - t0) / k)
+    return statistics.median(per), arrays["X"], arrays["Y"]
+
+
+def sym_of(name: str, idx: tuple):
+    from formac.core.canon import sym
+
+    return sym(name, idx)
 
 
 def per_call(rhs, y, p) -> float:
@@ -440,7 +510,8 @@ def measure(kinds: dict, forms, limit: float, sympy_limit: float | None) -> list
 
 def line(row) -> str:
     st = row.get("stages", {})
-    d, m, c, e, xy = (st.get(k, {}) for k in ("derive", "memory", "codegen", "evaluate", "xy"))
+    d, m, c, e, xy, cc = (st.get(k, {}) for k in ("derive", "memory", "codegen", "evaluate", "xy",
+                                                  "c"))
 
     def num(v, fmt):
         return format(v, fmt) if v is not None else "-"
@@ -456,12 +527,14 @@ def line(row) -> str:
         text = (f"{row['system']:9} {row['form']:12} {row['n']:3} {num(d.get('seconds'), '9.3f')}"
                 f" {num(m.get('peak_bytes') and m['peak_bytes'] / 2**20, '8.1f')}"
                 f" {num(c.get('ops_plain'), '9d')} {num(c.get('ops_cse'), '9d')}"
-                f" {num(rhs and rhs * 1e6, '9.1f')} {num(xy.get('ops_cse'), '9d')}")
+                f" {num(rhs and rhs * 1e6, '9.1f')} {num(xy.get('ops_cse'), '9d')}"
+                f" {num(cc.get('xy_seconds') and cc['xy_seconds'] * 1e6, '8.1f')}"
+                + ("" if cc.get("agrees", True) else " C DIFFERS"))
     return text + (f"  [{row['status']}]" if row.get("status") else "")
 
 
 HEADER = (f"{'system':9} {'form':12} {'n':>3} {'derive s':>9} {'peak MB':>8} {'rhs ops':>9} "
-          f"{'CSE':>9} {'rhs us':>9} {'X,Y CSE':>9}")
+          f"{'CSE':>9} {'rhs us':>9} {'X,Y CSE':>9} {'C us':>8}")
 
 
 def summary(rows) -> dict:
@@ -519,6 +592,9 @@ def summary(rows) -> dict:
            for k in ("rhs_seconds", "rhs_list_seconds")]
     best = min((v for v in rhs if v is not None), default=None)
     target("chain n=20 rhs one evaluation <= 100 us", best and best * 1e6, 100.0,
+           lambda v: v <= 100)
+    c20 = get("chain", "abbreviated", 20, "c", "xy_seconds")
+    target("(the same X and Y as formac's C, gcc -O2) <= 100 us", c20 and c20 * 1e6, 100.0,
            lambda v: v <= 100)
     return {"growth": growth, "targets": targets}
 
