@@ -71,6 +71,7 @@ import os
 import platform
 import re
 import shutil
+import signal
 import statistics
 import subprocess
 import sys
@@ -109,7 +110,12 @@ def emit(**record) -> None:
     print(json.dumps(record), flush=True)
 
 
-def child_formac(kind: str, n: int, form: str, state: dict, limit: float) -> None:
+def _out_of_time(signum, frame):
+    raise TimeoutError
+
+
+def child_formac(kind: str, n: int, form: str, state: dict, limit: float,
+                 codegen_limit: float) -> None:
     from formac.core.term import ADD, sweep
     from formac.derivation import model_code
     from formac.lang.interp import run_script
@@ -142,10 +148,21 @@ def child_formac(kind: str, n: int, form: str, state: dict, limit: float) -> Non
         peak = tracemalloc.get_traced_memory()[1]
         tracemalloc.stop()
         emit(stage="memory", peak_bytes=peak)
+    if codegen_limit <= 0:
+        emit(stage="codegen_skipped", reason="predicted over the codegen limit")
+        return
+    signal.signal(signal.SIGALRM, _out_of_time)
+    signal.alarm(max(1, int(codegen_limit)))
     t0 = time.perf_counter()
-    code = model_code(spec)
+    try:
+        code = model_code(spec)
+    except TimeoutError:
+        emit(stage="codegen_skipped", reason=f"codegen limit {codegen_limit:g} s hit")
+        return
+    signal.alarm(0)
+    codegen_seconds = time.perf_counter() - t0
     cse, plain = code.ops["rhs"]
-    emit(stage="codegen", seconds=time.perf_counter() - t0, ops_plain=plain.operations,
+    emit(stage="codegen", seconds=codegen_seconds, ops_plain=plain.operations,
          ops_cse=cse.operations)
     namespace: dict = {}
     exec(compile(code.source, "model.py", "exec"), namespace)
@@ -163,6 +180,9 @@ def child_formac(kind: str, n: int, form: str, state: dict, limit: float) -> Non
     emit(stage="evaluate", rhs_seconds=per_call(rhs, y, p),
          rhs_list_seconds=per_call(rhs, y.tolist(), p), X=np.asarray(x).tolist(),
          Y=np.asarray(yy).tolist())
+    if codegen_seconds > 30:  # (each stage below shares subexpressions again)
+        emit(stage="xy_skipped", reason="X, Y and C not counted: the codegen took over 30 s")
+        return
     cse, plain = xy_ops(spec)
     emit(stage="xy", ops_plain=plain.operations, ops_cse=cse.operations)
     if form == "abbreviated" and shutil.which("gcc"):
@@ -327,37 +347,30 @@ def sympy_chain(n: int):
     body above by q(2j-1), then about its own axis 2 by q(2j); the speeds are
     the angle rates."""
     import sympy as sp
-    from sympy.physics.mechanics import (
-        KanesMethod,
-        Point,
-        ReferenceFrame,
-        RigidBody,
-        dynamicsymbols,
-        inertia,
-    )
+    from sympy.physics import mechanics as me
 
-    q = dynamicsymbols(f"q1:{2 * n + 1}")
-    u = dynamicsymbols(f"u1:{2 * n + 1}")
-    frame_n = ReferenceFrame("N")
-    joint = Point("O")
+    q = me.dynamicsymbols(f"q1:{2 * n + 1}")
+    u = me.dynamicsymbols(f"u1:{2 * n + 1}")
+    frame_n = me.ReferenceFrame("N")
+    joint = me.Point("O")
     joint.set_vel(frame_n, 0)
     parent, bodies = frame_n, []
     for j in range(1, n + 1):
         m, length, lc = sp.symbols(f"M_{j} L_{j} LC_{j}")
         moments = sp.symbols(f"IL_{j}_1 IL_{j}_2 IL_{j}_3")
-        a = ReferenceFrame(f"A{j}")
+        a = me.ReferenceFrame(f"A{j}")
         a.orient_axis(parent, parent.x, q[2 * j - 2])
         a.set_ang_vel(parent, u[2 * j - 2] * parent.x)
-        link = ReferenceFrame(f"L{j}")
+        link = me.ReferenceFrame(f"L{j}")
         link.orient_axis(a, a.y, q[2 * j - 1])
         link.set_ang_vel(a, u[2 * j - 1] * a.y)
         centre = joint.locatenew(f"C{j}", lc * link.z)
         centre.v2pt_theory(joint, frame_n, link)
-        bodies.append(RigidBody(f"B{j}", centre, link, m, (inertia(link, *moments), centre)))
+        bodies.append(me.RigidBody(f"B{j}", centre, link, m, (me.inertia(link, *moments), centre)))
         nxt = joint.locatenew(f"O{j + 1}", length * link.z)
         nxt.v2pt_theory(joint, frame_n, link)
         parent, joint = link, nxt
-    km = KanesMethod(frame_n, q_ind=q, u_ind=u, kd_eqs=[a.diff() - b for a, b in zip(q, u,
+    km = me.KanesMethod(frame_n, q_ind=q, u_ind=u, kd_eqs=[a.diff() - b for a, b in zip(q, u,
                                                                                      strict=True)])
     km.kanes_equations(bodies, [])
     return km.mass_matrix, km.forcing, q, u
@@ -368,25 +381,18 @@ def sympy_gyrostat(axes):
     rates, B*'s velocity in b; balanced axisymmetric rotors at the points
     B(i,1..3); a force F at B* and a torque T on B."""
     import sympy as sp
-    from sympy.physics.mechanics import (
-        KanesMethod,
-        Point,
-        ReferenceFrame,
-        RigidBody,
-        dynamicsymbols,
-        inertia,
-    )
+    from sympy.physics import mechanics as me
     from sympy.physics.vector import outer
 
     n = len(axes)
-    u = dynamicsymbols(f"u1:{n + 7}")
-    q = dynamicsymbols(f"q1:{n + 1}")
-    frame_n, b = ReferenceFrame("N"), ReferenceFrame("B")
+    u = me.dynamicsymbols(f"u1:{n + 7}")
+    q = me.dynamicsymbols(f"q1:{n + 1}")
+    frame_n, b = me.ReferenceFrame("N"), me.ReferenceFrame("B")
     b.set_ang_vel(frame_n, u[0] * b.x + u[1] * b.y + u[2] * b.z)
-    bstar = Point("Bs")
+    bstar = me.Point("Bs")
     bstar.set_vel(frame_n, u[n + 3] * b.x + u[n + 4] * b.y + u[n + 5] * b.z)
     beta = sp.symbols("BETA_1 BETA_2 BETA_3")
-    bodies = [RigidBody("B", bstar, b, sp.Symbol("MB"), (inertia(b, *beta), bstar))]
+    bodies = [me.RigidBody("B", bstar, b, sp.Symbol("MB"), (me.inertia(b, *beta), bstar))]
     force = sp.symbols("F_1 F_2 F_3")
     torque = sp.symbols("T_1 T_2 T_3")
     loads = [(bstar, force[0] * b.x + force[1] * b.y + force[2] * b.z),
@@ -395,7 +401,7 @@ def sympy_gyrostat(axes):
     for i, axis in enumerate(axes, 1):
         av = sum((sp.Rational(x) * e for x, e in zip(axis, (b.x, b.y, b.z), strict=True)),
                  0 * b.x)
-        rotor = ReferenceFrame(f"R{i}")
+        rotor = me.ReferenceFrame(f"R{i}")
         rotor.orient_axis(b, av, q[i - 1])
         rotor.set_ang_vel(b, u[2 + i] * av)
         rho1, rho2 = sp.symbols(f"RHO_{i}_1 RHO_{i}_2")
@@ -403,9 +409,9 @@ def sympy_gyrostat(axes):
         hinge = bstar.locatenew(f"P{i}", point[0] * b.x + point[1] * b.y + point[2] * b.z)
         hinge.v2pt_theory(bstar, frame_n, b)
         dyadic = (rho1 - rho2) * outer(av, av) + rho2 * unit
-        bodies.append(RigidBody(f"R{i}", hinge, rotor, sp.Symbol(f"MR_{i}"), (dyadic, hinge)))
-    km = KanesMethod(frame_n, q_ind=q, u_ind=u,
-                     kd_eqs=[a.diff() - u[2 + i] for i, a in enumerate(q, 1)])
+        bodies.append(me.RigidBody(f"R{i}", hinge, rotor, sp.Symbol(f"MR_{i}"), (dyadic, hinge)))
+    km = me.KanesMethod(frame_n, q_ind=q, u_ind=u,
+                        kd_eqs=[a.diff() - u[2 + i] for i, a in enumerate(q, 1)])
     km.kanes_equations(bodies, loads)
     return km.mass_matrix, km.forcing, q, u
 
@@ -466,45 +472,66 @@ def fit(points) -> float | None:
     return sum((x - mx) * (y - my) for x, y in zip(xs, ys, strict=True)) / den if den else None
 
 
-def measure(kinds: dict, forms, limit: float, sympy_limit: float | None) -> list[dict]:
-    rows = []
+def predict(points, n: int) -> float | None:
+    """``value(n)`` extrapolated from the last two ``(size, value)`` points
+    by their power law; None with fewer than two."""
+    pts = [(m, v) for m, v in points if v and v > 0]
+    if len(pts) < 2:
+        return None
+    (m1, v1), (m2, v2) = pts[-2:]
+    k = math.log(v2 / v1) / math.log(m2 / m1)
+    return v2 * (n / m2) ** k
+
+
+def _run_sizes(rows, kind, form, sizes, limit, args_of) -> None:
+    """Run the sizes in order, each in a child with ``limit``; a size whose
+    derivation the smaller sizes predict over the limit is not run."""
+    walls: list = []
+    codegen: list = []
+    for n in sizes:
+        row = {"system": kind, "form": form, "n": n}
+        rows.append(row)
+        guess = predict(walls, n)
+        if guess is not None and guess > limit:
+            row["status"] = (f"not run: the smaller sizes predict {guess:.3g} s for the "
+                             f"derivation, over the limit {limit:g} s")
+            walls.append((n, guess))
+            continue
+        stages, status = run_child(args_of(n, predict(codegen, n)), limit)
+        row.update(stages=stages, status=status)
+        d = stages.get("derive", {})
+        walls.append((n, d.get("wall_seconds", limit if "derive" not in stages else None)))
+        c = stages.get("codegen", {}).get("seconds")
+        if c is None and ("codegen_skipped" in stages or status):
+            c = limit
+        codegen.append((n, c))
+        print(line(row), flush=True)
+
+
+def measure(kinds: dict, forms, limit: float, codegen_limit: float,
+            sympy_limit: float | None) -> list[dict]:
+    rows: list = []
     for kind, sizes in kinds.items():
         for form in forms:
-            stopped = None
-            for n in sizes:
-                row = {"system": kind, "form": form, "n": n}
-                rows.append(row)
-                if stopped:
-                    row["status"] = f"not run: size {stopped} hit the limit"
-                    continue
-                state = random_state(kind, n)
-                stages, status = run_child(["formac", kind, str(n), form, json.dumps(state),
-                                            str(limit)], limit)
-                row.update(stages=stages, status=status)
-                if status and "derive" not in stages:
-                    stopped = n
-                print(line(row), flush=True)
+            def formac_args(n, codegen_guess, form=form, kind=kind):
+                budget = 0 if codegen_guess and codegen_guess > codegen_limit else codegen_limit
+                return ["formac", kind, str(n), form, json.dumps(random_state(kind, n)),
+                        str(limit), str(budget)]
+            _run_sizes(rows, kind, form, sizes, limit, formac_args)
         if sympy_limit is None:
             continue
-        stopped = None
-        for n in sizes:
-            row = {"system": kind, "form": "sympy", "n": n}
-            rows.append(row)
-            if stopped:
-                row["status"] = f"not run: size {stopped} hit the limit"
+        _run_sizes(rows, kind, "sympy", sizes, sympy_limit, lambda n, _, kind=kind: [
+            "sympy", kind, str(n), json.dumps(random_state(kind, n))])
+        for row in rows:
+            if (row["system"], row["form"]) != (kind, "sympy"):
                 continue
-            state = random_state(kind, n)
-            stages, status = run_child(["sympy", kind, str(n), json.dumps(state)], sympy_limit)
-            row.update(stages=stages, status=status)
-            if status and "derive" not in stages:
-                stopped = n
+            theirs = row.get("stages", {}).get("evaluate")
             ours = [r["stages"]["evaluate"] for r in rows if r["system"] == kind
-                    and r["n"] == n and r["form"] != "sympy" and "evaluate" in r.get("stages", {})]
-            if "evaluate" in stages and ours:
-                theirs = stages["evaluate"]
+                    and r["n"] == row["n"] and r["form"] != "sympy"
+                    and "evaluate" in r.get("stages", {})]
+            if theirs and ours:
                 row["agrees"] = all(agree(mine["X"], theirs["X"]) and agree(mine["Y"], theirs["Y"])
                                     for mine in ours)
-            print(line(row), flush=True)
     return rows
 
 
@@ -520,7 +547,7 @@ def line(row) -> str:
         cse = st.get("cse", {})
         text = (f"{row['system']:9} {'KanesMethod':12} {row['n']:3} {num(d.get('seconds'), '9.3f')}"
                 f" {'':>8} {'':>9} {'':>9} {'':>9} {num(cse.get('ops_cse'), '9d')}"
-                f"  agrees={row.get('agrees', '-')}")
+                + (f"  agrees={row['agrees']}" if 'agrees' in row else ""))
     else:
         rhs = min((v for v in (e.get("rhs_seconds"), e.get("rhs_list_seconds")) if v),
                   default=None)
@@ -530,7 +557,9 @@ def line(row) -> str:
                 f" {num(rhs and rhs * 1e6, '9.1f')} {num(xy.get('ops_cse'), '9d')}"
                 f" {num(cc.get('xy_seconds') and cc['xy_seconds'] * 1e6, '8.1f')}"
                 + ("" if cc.get("agrees", True) else " C DIFFERS"))
-    return text + (f"  [{row['status']}]" if row.get("status") else "")
+    notes = [row["status"]] if row.get("status") else []
+    notes += [st[k]["reason"] for k in ("codegen_skipped", "xy_skipped") if k in st]
+    return text + "".join(f"  [{note}]" for note in notes)
 
 
 HEADER = (f"{'system':9} {'form':12} {'n':>3} {'derive s':>9} {'peak MB':>8} {'rhs ops':>9} "
@@ -558,20 +587,33 @@ def summary(rows) -> dict:
                 [p for p in ops if p[0] >= 4])}
     targets = {}
 
-    def target(name, value, limit, met):
-        targets[name] = {"value": value, "limit": limit,
-                         "met": None if value is None else bool(met(value))}
+    def target(name, value, limit, met, case=None):
+        """``case``: the (system, form, n) measured; when it has no value
+        because it hit a time limit, the target is missed, with the reason."""
+        status = None
+        if value is None and case is not None:
+            status = next((r.get("status") or "no value" for r in rows
+                           if (r["system"], r["form"], r["n"]) == case), None)
+            if status is None:
+                status = "not run"
+        targets[name] = {"value": value, "limit": limit, "status": status,
+                         "met": (False if status and ("limit" in status or "predict" in status)
+                                 else None) if value is None else bool(met(value))}
 
     target("gyrostat N=50 derives <= 2 s", get("gyrostat", "abbreviated", 50, "derive",
-                                                "seconds"), 2.0, lambda v: v <= 2)
+                                                "seconds"), 2.0, lambda v: v <= 2,
+           ("gyrostat", "abbreviated", 50))
     target("gyrostat N=50 explicit derives <= 2 s", get("gyrostat", "explicit", 50, "derive",
-                                                         "seconds"), 2.0, lambda v: v <= 2)
+                                                         "seconds"), 2.0, lambda v: v <= 2,
+           ("gyrostat", "explicit", 50))
     target("abbreviated chain n=20 derives <= 2 s",
-           get("chain", "abbreviated", 20, "derive", "seconds"), 2.0, lambda v: v <= 2)
+           get("chain", "abbreviated", 20, "derive", "seconds"), 2.0, lambda v: v <= 2,
+           ("chain", "abbreviated", 20))
     k = growth["chain/abbreviated"]["ops_cse"]
     target("abbreviated chain CSE ops grow <= n**3", k, 3.0, lambda v: v <= 3)
     target("explicit chain n=6 derives <= 2 s", get("chain", "explicit", 6, "derive",
-                                                    "seconds"), 2.0, lambda v: v <= 2)
+                                                    "seconds"), 2.0, lambda v: v <= 2,
+           ("chain", "explicit", 6))
     theirs = get("chain", "sympy", 3, "derive", "seconds")
     for form in FORMS:
         ours = get("chain", form, 3, "derive", "seconds")
@@ -592,30 +634,33 @@ def summary(rows) -> dict:
            for k in ("rhs_seconds", "rhs_list_seconds")]
     best = min((v for v in rhs if v is not None), default=None)
     target("chain n=20 rhs one evaluation <= 100 us", best and best * 1e6, 100.0,
-           lambda v: v <= 100)
+           lambda v: v <= 100, ("chain", "abbreviated", 20))
     c20 = get("chain", "abbreviated", 20, "c", "xy_seconds")
     target("(the same X and Y as formac's C, gcc -O2) <= 100 us", c20 and c20 * 1e6, 100.0,
-           lambda v: v <= 100)
+           lambda v: v <= 100, ("chain", "abbreviated", 20))
     return {"growth": growth, "targets": targets}
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--child", nargs="+", help=argparse.SUPPRESS)
-    ap.add_argument("--limit", type=float, default=120.0,
-                    help="seconds per formac size (default 120)")
+    ap.add_argument("--limit", type=float, default=900.0,
+                    help="seconds per formac size (default 900)")
+    ap.add_argument("--codegen-limit", type=float, default=400.0,
+                    help="seconds for the code generation of one size (default 400)")
     ap.add_argument("--sympy-limit", type=float, default=120.0,
                     help="seconds per KanesMethod size (default 120)")
     ap.add_argument("--no-sympy", action="store_true")
     ap.add_argument("--gyrostat", type=int, nargs="*", default=list(GYROSTAT))
     ap.add_argument("--chain", type=int, nargs="*", default=list(CHAIN))
-    ap.add_argument("--forms", nargs="+", default=list(FORMS), choices=FORMS)
+    ap.add_argument("--forms", nargs="+", default=["abbreviated", "explicit"], choices=FORMS)
     ap.add_argument("--output", type=Path, default=HERE / "results" / "scale.json")
     args = ap.parse_args(argv)
     if args.child:
         what, kind, n, *rest = args.child
         if what == "formac":
-            child_formac(kind, int(n), rest[0], json.loads(rest[1]), float(rest[2]))
+            child_formac(kind, int(n), rest[0], json.loads(rest[1]), float(rest[2]),
+                         float(rest[3]))
         else:
             child_sympy(kind, int(n), json.loads(rest[0]))
         return 0
@@ -631,7 +676,11 @@ def main(argv=None) -> int:
             print("SymPy is not installed: no KanesMethod peer")
     print(HEADER)
     rows = measure({"gyrostat": args.gyrostat, "chain": args.chain}, args.forms, args.limit,
-                   sympy_limit)
+                   args.codegen_limit, sympy_limit)
+    print()
+    for r in rows:
+        if r["form"] == "sympy":
+            print(line(r))
     for r in rows:
         if r["form"] == "sympy" and r.get("agrees") is False:
             print(f"SymPy's equations differ from formac's: {r['system']} n={r['n']}")
@@ -645,7 +694,8 @@ def main(argv=None) -> int:
     for name, t in result["targets"].items():
         value = "-" if t["value"] is None else f"{t['value']:.4g}"
         met = {True: "met", False: "MISSED", None: "not measured"}[t["met"]]
-        print(f"  {name:62} {value:>10}  (limit {t['limit']:g})  {met}")
+        why = f" ({t['status']})" if t["value"] is None and t["status"] else ""
+        print(f"  {name:62} {value:>10}  (limit {t['limit']:g})  {met}{why}")
     for r in rows:
         r.get("stages", {}).get("evaluate", {}).pop("X", None)
         r.get("stages", {}).get("evaluate", {}).pop("Y", None)

@@ -360,10 +360,13 @@ def _y(w: _Writer, j, speeds, how: str) -> None:
     summed with the accelerations and inertia torques without their UD
     terms).  Then PUNCH_F, and the work arrays are dropped."""
     if how == "coeff":
-        w(f"LET(Y({j}) = -XE({j}));")
+        # (negated last: COEFF reads an expanded sum directly, -XE(j) it would
+        # expand again)
+        w(f"LET(Y({j}) = XE({j}));")
         for a, b in speeds:
             with _maybe_do(w, "K", a, b) as k:
                 w(f"LET(Y({j}) = COEFF(Y({j}), UD({k}), 0));")
+        w(f"LET(Y({j}) = -Y({j}));")
     w(f"PUNCH_F(Y({j}));", f"ATOMIZE(XE({j}); E({j}));")
 
 
