@@ -100,6 +100,9 @@ def shapes(t) -> set[str]:
     return out
 
 
+# the functions that are function terms (SQRT(X) is the power X**(1/2), no FN)
+FN_NAMES = {name for name, sp in FUNCTIONS.items() if sp.power is None}
+
 EVERY_SHAPE = (
     {"NUM", "SYM", "FN", "IMPL", "POW", "MUL", "ADD", "NUM int", "NUM Fraction", "NUM float",
      "SYM with 1 subscript(s)", "SYM with 2 subscript(s)", "IMPL of 1 argument(s)",
@@ -108,7 +111,7 @@ EVERY_SHAPE = (
      "MUL coefficient int", "MUL coefficient Fraction", "MUL coefficient float",
      "MUL fractional exponent", "MUL negative exponent", "MUL number base", "MUL sum factor",
      "ADD constant", "ADD coefficient int", "ADD coefficient Fraction", "ADD coefficient float"}
-    | {f"FN {name}" for name in FUNCTIONS}
+    | {f"FN {name}" for name in FN_NAMES}
 )
 
 
@@ -128,10 +131,9 @@ def collected(strategy, n: int) -> set[str]:
 # ---- the strategies --------------------------------------------------------------------
 
 def test_terms_generate_every_head_and_shape_of_the_kernel():
-    # exact terms, and floats mixed in by products and sums (terms(floats=True)
-    # meets a defect of the kernel, below)
+    # exact terms, and floats mixed in by products and sums
     floats = st.builds(lambda c, t, u: c * t + u, numbers(floats=True), terms(), terms())
-    missing = EVERY_SHAPE - collected(st.one_of(terms(), floats), 400)
+    missing = EVERY_SHAPE - collected(st.one_of(terms(), floats), 600)
     assert not missing
 
 
@@ -143,7 +145,7 @@ def test_without_floats_terms_are_exact():
 
 def test_function_names_are_every_function_of_the_kernel():
     assert set(FUNCTION_NAMES) == set(FUNCTIONS)
-    assert {f"FN {n}" for n in FUNCTIONS} <= collected(elementary_functions(), 300)
+    assert {f"FN {n}" for n in FN_NAMES} <= collected(elementary_functions(), 300)
 
 
 def test_the_leaf_strategies():
@@ -372,45 +374,42 @@ def test_a_property_finds_a_wrong_derivative_rule(monkeypatch):
         assert_equal_terms(deriv(fn("ATAN", X), X), "1/(1+X**2)")
 
 
-# ---- defects of the kernel these strategies found (left to the kernel's owners) -----------
+# ---- defects of the kernel these strategies found, and fixed ----------------------------
 
-@pytest.mark.xfail(strict=True, raises=TypeError,
-                   reason="formac.core.numbers.power takes a negative float to a fractional "
-                          "power in Python floats and gets a complex number, which num() "
-                          "refuses with a TypeError (an exact -2 stays symbolic instead)")
 def test_a_negative_float_to_a_fractional_power_is_no_internal_error():
+    # the principal value of (-2.0)**(1/2) is complex: the power stays a factor,
+    # as (-2)**(1/2) does (it was folded in Python floats to a complex number,
+    # which num() refused with a TypeError)
     t = parse("(-2.0)**(1/2)")
     assert all(type(n.args[0]) is not complex for n in postorder(t) if n.head == "NUM")
+    assert t.head == "MUL" and t.args == (1, ((num(-2.0), Fraction(1, 2)),))
 
 
-@pytest.mark.xfail(strict=True, raises=TypeError,
-                   reason="terms(floats=True) builds negative floats to fractional powers, "
-                          "which meet the TypeError above")
 def test_terms_with_floats_generate_every_head_and_shape_of_the_kernel():
-    assert not EVERY_SHAPE - collected(terms(floats=True), 600)
+    assert not EVERY_SHAPE - collected(terms(floats=True), 1000)
 
 
-@pytest.mark.xfail(strict=True,
-                   reason="EVAL of a negative float to a fractional power returns a complex "
-                          "number; for an exact base it says the value is not real")
 def test_eval_of_a_negative_float_root_is_not_real():
-    with pytest.raises(FormacEvalError, match="not real"):
-        evaluate(parse("X**(1/2)"), {"X": -2.0})
+    # as for an exact base: no real value
+    for x in (-2.0, -2):
+        with pytest.raises(FormacEvalError, match="not real"):
+            evaluate(parse("X**(1/2)"), {"X": x})
 
 
-@pytest.mark.xfail(strict=True, raises=OverflowError,
-                   reason="EVAL lets Python's OverflowError out of EXP (an internal error on "
-                          "the command line) instead of a FormacEvalError")
 def test_eval_of_an_overflowing_function_is_a_formac_error():
-    with pytest.raises(FormacEvalError):
+    # e**1000 is about 10**434, beyond the largest float (about 1.8*10**308)
+    with pytest.raises(FormacEvalError, match=r"EXP\(1000\)"):
         evaluate(parse("EXP(X)"), {"X": 1000})
+    with pytest.raises(FormacEvalError, match="too large for a float"):
+        evaluate(parse("X**Y"), {"X": 10, "Y": 400.0})
+    assert evaluate(parse("EXP(X)"), {"X": 700}) == pytest.approx(1.0142320547350045e304)
 
 
-@pytest.mark.xfail(strict=True,
-                   reason="a product with a sum of float coefficients as a factor is not "
-                          "canonical: -1*(0.5+0.5*A)*(1-A) and -(0.5+0.5*A)*(1-A) read back "
-                          "are two terms, so the printed form does not read back")
 def test_a_product_with_a_float_sum_factor_reads_back():
+    # a float sum gives up its sign to the product's coefficient (floats are not
+    # divided), so -1*(0.5+0.5*A)*(1-A) and (-0.5-0.5*A)*(1-A) are one term
     e = mul(num(-1), parse("0.5+0.5*A"), sub(1, A))
     assert parse(linear(e)) is e
+    assert mul(parse("-0.5-0.5*A"), sub(1, A)) is e
+    assert e.args[0] == -1 and type(e.args[0]) is int
 

@@ -108,7 +108,8 @@ def rebuild_mapped(t: Term, get) -> Term:
 
     A sum or product whose changed children are still kernels (or, in a sum,
     coefficient-free products; in a product, primitive sums) and still
-    distinct is the same node re-sorted, and is built directly.  In a sum, a
+    distinct is the same node re-sorted, and is built directly: what the
+    canonicalising constructors would build.  In a sum, a
     summand that became a number joins the constant and one that became
     ``c*x`` adds ``c`` to its coefficient; a product with a factor that
     became 0 is 0.  Anything else (and anything with a float coefficient) is
