@@ -180,11 +180,11 @@ def child_formac(kind: str, n: int, form: str, state: dict, limit: float,
     emit(stage="evaluate", rhs_seconds=per_call(rhs, y, p),
          rhs_list_seconds=per_call(rhs, y.tolist(), p), X=np.asarray(x).tolist(),
          Y=np.asarray(yy).tolist())
-    if codegen_seconds > 30:  # (each stage below shares subexpressions again)
-        emit(stage="xy_skipped", reason="X, Y and C not counted: the codegen took over 30 s")
-        return
-    cse, plain = xy_ops(spec)
-    emit(stage="xy", ops_plain=plain.operations, ops_cse=cse.operations)
+    if codegen_seconds > 30:  # (it shares subexpressions again: only where SymPy finishes)
+        emit(stage="xy_skipped", reason="X, Y alone not counted: the codegen took over 30 s")
+    else:
+        cse, plain = xy_ops(spec)
+        emit(stage="xy", ops_plain=plain.operations, ops_cse=cse.operations)
     if form == "abbreviated" and shutil.which("gcc"):
         seconds, x_c, y_c = c_rhs(spec, dict(zip(spec.state, y, strict=True))
                                   | {q: v for (q, _), v in zip(spec.parameters, p, strict=True)})
@@ -215,7 +215,7 @@ def c_rhs(spec, values: dict):
     assignments += [(sym_of("X", ik), v) for ik, v in sorted(spec.x.items())]
     assignments += [(sym_of("Y", (i,)), v) for i, v in sorted(spec.y.items())]
     source = c.function(assignments, name="xy", cse=True)
-    variables = cse_mod.plan(assignments, Namer("c"), cse=True).variables
+    variables = cse_mod.plan(assignments, Namer("c")).variables  # (the same with CSE)
     with tempfile.TemporaryDirectory() as tmp:
         (Path(tmp) / "xy.c").write_text(source)
         subprocess.run(["gcc", "-O2", "-shared", "-fPIC", "-o", f"{tmp}/xy.so", f"{tmp}/xy.c",
