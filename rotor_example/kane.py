@@ -305,7 +305,7 @@ class _Writer:
 def _items(pairs, per_line: int = 3) -> str:
     """``A = 1; B = 2; ...`` broken into lines of ``per_line`` items."""
     chunks = [pairs[k:k + per_line] for k in range(0, len(pairs), per_line)]
-    return ";\n".join("; ".join(chunk) for chunk in chunks)
+    return ";\n    ".join("; ".join(chunk) for chunk in chunks)
 
 
 def _ranges(speeds) -> list[tuple[int, int]]:

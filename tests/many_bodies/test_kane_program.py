@@ -52,7 +52,7 @@ def test_x_and_y_of_the_explicit_form_use_no_intermediates_the_abbreviated_ones_
                    | named)
         leaves_xy = {str(a) for v in (*spec.x.values(), *spec.y.values()) for a in leaves(v)}
         assert leaves_xy <= allowed, leaves_xy - allowed
-        values = dict((str(m), v) for m, v in spec.intermediates)
+        values = {str(m): v for m, v in spec.intermediates}
         used[form], todo = set(), leaves_xy & named
         while todo:  # what X and Y use, and what that uses
             name = todo.pop()
