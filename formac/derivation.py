@@ -41,7 +41,7 @@ from formac.lang.model import ModelSpec, label
 __all__ = ["CODEGEN_VERSION", "cache_dir", "derive_model", "model_code", "model_key",
            "write_model"]
 
-CODEGEN_VERSION = "1"  # change it when the files of a model folder change
+CODEGEN_VERSION = "2"  # change it when the files of a model folder change
 FILES = ("model.py", "outputs.txt", "deck.f", "program.formac", "summary.json", "model.json")
 
 
@@ -109,9 +109,9 @@ def _complete(folder: Path, key: str) -> bool:
 
 
 def _write(path: Path, text: str) -> None:
-    from formac.cli import write_atomically
+    from formac.numeric.files import write_atomic
 
-    write_atomically(path, text)
+    write_atomic(path, text)
 
 
 def write_model(spec: ModelSpec, folder, *, script: str = "", effects=(), seconds: float = 0.0,

@@ -20,10 +20,7 @@ from tests.rotor_example.newton_euler import (
 
 
 @pytest.fixture(scope="module")
-def model(tmp_path_factory):
-    import os
-
-    os.environ["FORMAC_CACHE"] = str(tmp_path_factory.mktemp("cache"))
+def model():
     return load_model()
 
 
@@ -109,7 +106,7 @@ def test_loads_change_k_and_h_as_work_and_moment(model):
     assert r.success
     F, T = np.array(p["F"]), np.array(p["T"])
     power, moment_n, h_n = [], [], []
-    from rotor_example.kinematics import direction_cosines
+    from tests.rotor_example.kinematics import direction_cosines
 
     for i in range(len(t)):
         q, u = r.q[i], r.u[:, i]
