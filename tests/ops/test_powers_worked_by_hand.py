@@ -108,6 +108,16 @@ def test_highest_and_lowest_powers_of_powered_monomials(expr, kernel, high, low)
     ("X**(-1/2) + X**(-3/2)", "X**(3/2)", "X + 1"),
     ("1/X**2 + 1/X**2*Y", "X**2", "1 + Y"),
     ("3/X**2", "X**2", "3"),
+    # numbers and single products: the coefficient's denominator, negative exponents only
+    ("1/3", "3", "1"),
+    ("5", "1", "5"),
+    ("0.5", "1", "0.5"),                             # a float has no exact denominator
+    ("A/(3*B)", "3*B", "A"),
+    ("2.5*A/B", "B", "2.5*A"),
+    ("X**(1/2)/Y", "Y", "X**(1/2)"),                 # a positive fractional exponent stays up
+    ("X**(-1/2)*Y**(1/3)/2", "2*X**(1/2)", "Y**(1/3)"),
+    ("0.5*A + 1/B", "B", "1 + 0.5*A*B"),
+    ("A/3 + 0.25*B", "3", "A + 0.75*B"),
 ])
 def test_denominators_with_repeated_factors(expr, den, num):
     e = P(expr)

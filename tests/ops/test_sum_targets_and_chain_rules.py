@@ -35,11 +35,20 @@ T = sym("T")
     # the sum's own constant stays when the target has none
     ("A+B+C+1", "A+B", "X+C+1"),
     ("2*A+2*B+5", "A+B", "2*X+5"),
+    ("2*A+2*B+5*C", "A+B", "2*X+5*C"),                  # the other terms keep their coefficients
+    ("2*A+2", "A+1", "2*X"),                            # a target of one term and a constant
+    # the ratio is the sum's coefficient over the target's, for every term
+    ("4*A+2*B", "2*A+B", "2*X"),
+    ("4*A+6*B", "2*A+3*B", "2*X"),
+    ("4.0*A+2.0*B", "2*A+B", "2.0*X"),                  # float coefficients give a float ratio
+    ("1.5*A+1.5*B+1.5", "A+B+1", "1.5*X"),
     # not a match: the terms are there, but not all with one ratio
     ("A+B+3", "A+B+1", "A+B+3"),                        # the constant 3 is not 1 times r = 1
     ("A+B", "A+B+1", "A+B"),                            # no constant at all
     ("A+2*B+1", "A+B+1", "A+2*B+1"),                    # B's ratio is 2, A's is 1
     ("2*A+2*B+1", "A+B+1", "2*A+2*B+1"),                # the constant's ratio is 1, A's is 2
+    ("4*A+3*B", "2*A+3*B", "4*A+3*B"),                  # A's ratio is 2, B's is 1
+    ("A+C+SIN(B)", "A+B", "A+C+SIN(B)"),                # B is only inside a function
 ])
 def test_sum_targets_with_a_constant(expr, target, want):
     assert replace(P(expr), P(target), P("X")) is P(want)
