@@ -1,0 +1,79 @@
+"""Edges of the operations, worked by hand: HIGHPOW and LOWPOW of 0, REPLACE
+with its arguments in one list, a root target where its base is also inside
+a function, what DIFF/CHAIN declarations refuse, and LOG at the edge of its
+domain."""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+
+import pytest
+
+from formac import (
+    ChainRules,
+    FormacEvalError,
+    NotAKernelError,
+    evaluate,
+    expand,
+    highpow,
+    lowpow,
+    parse,
+    replace,
+    sym,
+)
+from formac.ops.replace import replace_args
+
+P = parse
+
+
+def test_highpow_and_lowpow_of_zero_are_zero():
+    for zero in (P("0"), expand(P("A-A")), P("(A+B)**2-(A+B)**2")):
+        assert highpow(zero, P("A")) == 0
+        assert lowpow(zero, P("A")) == 0
+
+
+@pytest.mark.parametrize("op", [highpow, lowpow])
+def test_highpow_and_lowpow_name_themselves_when_refusing_a_sum(op):
+    with pytest.raises(NotAKernelError, match=f"^{op.__name__.upper()} needs a kernel"):
+        op(P("A"), P("A+B"))
+
+
+def test_replace_args_follows_the_divisibility_rule_unless_told_literal():
+    # CQ**3 holds CQ**2 once: CQ * X
+    assert replace_args([P("CQ**3"), P("CQ**2"), P("X")]) is P("CQ*X")
+    assert replace_args([P("CQ**3"), P("CQ**2"), P("X")], literal=True) is P("CQ**3")
+    # the pairs in turn: CQ**4 -> X**2 -> Y**2
+    assert replace_args([P("CQ**4"), P("CQ**2"), P("X"), P("X"), P("Y")]) is P("Y**2")
+
+
+@pytest.mark.parametrize(("expr", "want"), [
+    # X = (X**(1/2))**2 = L**2, also inside SIN; X**(3/2) = L**3
+    ("X*SIN(X)", "L**2*SIN(L**2)"),
+    ("X**(3/2)*SIN(X)", "L**3*SIN(L**2)"),
+    ("X*SIN(X) + X", "L**2*SIN(L**2) + L**2"),
+])
+def test_a_root_target_reaches_its_base_inside_functions_of_a_product(expr, want):
+    assert replace(P(expr), P("X**(1/2)"), P("L")) is P(want)
+
+
+def test_chain_rule_declarations_refuse_what_is_not_a_name():
+    rules = ChainRules()
+    with pytest.raises(FormacEvalError, match=r"^DIFF needs a name, got A\+B$"):
+        rules.declare(P("A+B"), P("C"))
+    with pytest.raises(FormacEvalError, match=r"^DIFF: the variable must be a name, got A\+B$"):
+        rules.declare(sym("S"), P("C"), P("A+B"))
+    assert len(rules) == 0
+    rules.declare(sym("S"), P("C"), sym("V"))  # a name as the variable is accepted
+    assert sym("S") in rules
+
+
+@pytest.mark.parametrize("x", [0, Fraction(-1, 2), -2.0])
+def test_log_outside_its_domain_is_a_named_error(x):
+    with pytest.raises(FormacEvalError, match="LOG of a non-positive number"):
+        evaluate(P("LOG(X)"), {"X": x})
+
+
+@pytest.mark.parametrize("x", [Fraction(1, 2), 0.25, 3])
+def test_log_inside_its_domain(x):
+    assert evaluate(P("LOG(X)"), {"X": x}) == pytest.approx(math.log(x), rel=1e-15)
