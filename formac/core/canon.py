@@ -227,7 +227,8 @@ def content(s: Term) -> tuple:
     """``(k, p)`` with ``s = k*p`` for a sum ``s``: ``p`` has coprime integer-ratio
     coefficients and a positive leading coefficient (the constant if nonzero,
     else the first term's).  ``2*A+4*B`` -> ``(2, A+2*B)``; ``-A-B`` ->
-    ``(-1, A+B)``.  Sums with float coefficients are left as they are."""
+    ``(-1, A+B)``.  A sum with float coefficients gives up only its sign:
+    ``-0.5-0.5*A`` -> ``(-1, 0.5+0.5*A)``."""
     ct = s._ct
     if ct is not None:
         # 1 marks a sum that is its own primitive part (no (1, s) self-reference:
@@ -249,7 +250,14 @@ def content(s: Term) -> tuple:
             set_content(p, 1)
             ct = (k, p)
     elif any(type(c) is float for c in coeffs):
-        ct = (1, s)
+        # floats are not divided (that would round): only the sign comes out,
+        # exactly, so -(0.5+0.5*A)*(1-A) is one term however the minus is put
+        if lead < 0:
+            p = neg(s)
+            set_content(p, 1)
+            ct = (-1, p)
+        else:
+            ct = (1, s)
     else:
         num_g = 0
         den_l = 1
@@ -567,13 +575,12 @@ def fn(name: str, *args) -> Term:
     a = args[0]
     if sp.power is not None:
         return power(a, num(sp.power))
-    if a.head is NUM:
+    if a.head is NUM:  # (only then may a function of several arguments fold)
+        if len(args) > 1:
+            return _fn_many(sp, args)
         v = a.args[0]
         if type(v) is float:
-            try:
-                return num(float(sp.fl(v)))
-            except (OverflowError, ValueError) as e:
-                raise FormacEvalError(f"{name}({v!r}): {e}") from None
+            return _fold(sp, (v,))
         r = sp.exact(v)
         if r is not None:
             return num(r)
@@ -581,6 +588,30 @@ def fn(name: str, *args) -> Term:
         inner = make(FN, (name, neg(a)))
         return neg(inner) if sp.parity == "odd" else inner
     return make(FN, (name, *args))
+
+
+def _fn_many(sp, args: tuple) -> Term:
+    """A function of several arguments, the first a number: folded when every
+    argument is a number and one is a float, exact at the registry's exact
+    points.  (It has no parity.)"""
+    if all(a.head is NUM for a in args):
+        values = tuple(a.args[0] for a in args)
+        if any(type(v) is float for v in values):
+            return _fold(sp, values)
+        r = sp.exact(values)
+        if r is not None:
+            return num(r)
+    return make(FN, (sp.name, *args))
+
+
+def _fold(sp, values: tuple) -> Term:
+    """The float value of a function at numbers (a float among them); an
+    error says which function, at which point."""
+    try:
+        return num(sp.at_floats(values))
+    except FormacEvalError as e:
+        text = sp.call_text(values)
+        raise FormacEvalError(str(e) if str(e).startswith(text) else f"{text}: {e}") from None
 
 
 def impl(base: Term, args, orders=None) -> Term:

@@ -30,9 +30,21 @@ def _pow(b, e):
         v = float(b) ** float(e)
     except ZeroDivisionError:
         raise FormacEvalError("EVAL: 0 raised to a negative power") from None
+    except OverflowError:
+        raise FormacEvalError(f"EVAL: ({b})**({e}) is too large for a float") from None
     if isinstance(v, complex):
         raise FormacEvalError(f"EVAL: ({b})**({e}) is not real")
     return v
+
+
+def _function(sp, xs: list):
+    """A function's value at numbers: exact where it is exact (COS(0) is 1,
+    not 1.0) and no float is among them, else its float implementation."""
+    if not any(type(x) is float for x in xs):
+        v = sp.exact(xs[0] if len(xs) == 1 else tuple(xs))
+        if v is not None:
+            return v
+    return sp.at_floats(xs)
 
 
 def _key(k):
@@ -71,11 +83,7 @@ def evaluate(t: Term, values=None, exact: bool = True):
         elif h is POW:
             v = _pow(memo[a[0]], memo[a[1]])
         elif h is FN:
-            sp = spec(a[0])
-            x = memo[a[1]]
-            v = sp.exact(x) if type(x) is not float else None  # COS(0) is 1, not 1.0
-            if v is None:
-                v = sp.fl(float(x))
+            v = _function(spec(a[0]), [memo[x] for x in a[1:]])
         else:  # pragma: no cover
             raise AssertionError(h)
         if not exact and type(v) is not float:

@@ -131,6 +131,22 @@ def test_numbers_minus_one_and_minus_two_give_different_digests(texts):
     assert mul_seq([a, b, c]) is mul_seq([c, b, a])
 
 
+def test_functions_of_two_arguments():
+    from formac import FormacEvalError
+
+    assert parse("ATAN2(0, 1)") is parse("0")  # the registry's exact point
+    # the point (2/3, 0) is on the positive axis: angle 0; (-1, 0) is at pi, not exact
+    assert parse("ATAN2(0, 2/3)") is parse("0")
+    assert str(parse("ATAN2(0, -1)")) == "ATAN2(0,-1)"
+    assert parse("ATAN2(1.0, 1)") is parse("0.7853981633974483")  # a float folds: pi/4
+    assert str(parse("ATAN2(-A, B)")) == "ATAN2(-A,B)"  # no parity: the branch cut
+    assert str(parse("ATAN2(1, 2)")) == "ATAN2(1,2)"  # exact numbers stay exact
+    with pytest.raises(FormacEvalError, match="ATAN2 takes 2 argument"):
+        parse("ATAN2(A)")
+    with pytest.raises(FormacEvalError, match="SIN takes 1 argument"):
+        parse("SIN(A, B)")
+
+
 # ---- numeric powers: one canonical form ----------------------------------------------
 
 @pytest.mark.parametrize(("text", "expected"), [

@@ -21,6 +21,13 @@ def test_function_values_are_floats():
     assert evaluate(parse("ATAN(1)*4"), {}) == pytest.approx(math.pi)
 
 
+def test_atan2_takes_y_then_x():
+    # the angle of the point (x, y) = (-1, 1) is 3 pi/4, of (-1, -1) -3 pi/4, of (0, 1) pi/2
+    assert evaluate(parse("ATAN2(Y, X)"), {"X": -1, "Y": 1}) == pytest.approx(3 * math.pi / 4)
+    assert evaluate(parse("ATAN2(Y, X)"), {"X": -1, "Y": -1}) == pytest.approx(-3 * math.pi / 4)
+    assert evaluate(parse("ATAN2(1, 0)"), {}) == pytest.approx(math.pi / 2)
+
+
 def test_implicit_functions_take_values_too():
     assert evaluate(parse("2*Q(1).(T)+Q.(T)"), {parse("Q(1).(T)"): 3, parse("Q.(T)"): 1}) == 7
 
@@ -56,3 +63,23 @@ def test_exact_wherever_the_value_is_exact():
     assert type(evaluate(parse("COS(X)"), {"X": 1})) is float
     assert evaluate(parse("COS(X)"), {"X": 0}, exact=False) == 1.0
     assert type(evaluate(parse("COS(X)"), {"X": 0}, exact=False)) is float
+
+
+@pytest.mark.parametrize(("text", "num_want", "den_want"), [
+    # radicals are in canonical form, denominators rationalised:
+    # 1/2**(1/2) = 2**(1/2)/2, and 3/8**(1/2) = 3/(2*2**(1/2)) = 3*2**(1/2)/4
+    ("1/SQRT(2)", "2**(1/2)", "2"),
+    ("3/8**(1/2)", "3*2**(1/2)", "4"),
+    # a fractional power of a kernel with a negative exponent is in the denominator
+    ("X**(-1/2)", "1", "X**(1/2)"),
+    ("A/(2*SQRT(X))", "A", "2*X**(1/2)"),
+    # 1 + s**(-3/2) over the common denominator s**(3/2)
+    ("1+(A+B)**(-3/2)", "1+(A+B)**(3/2)", "(A+B)**(3/2)"),
+])
+def test_num_den_of_radicals(text, num_want, den_want):
+    e = parse(text)
+    n, d = numerator(e), denominator(e)
+    assert n is parse(num_want) and d is parse(den_want)
+    # independently: NUM/DEN is the value of E, at a point where the roots are real
+    point = {"A": Fraction(3, 2), "B": Fraction(5, 7), "X": Fraction(7, 3)}
+    assert evaluate(n, point) / evaluate(d, point) == pytest.approx(evaluate(e, point))
