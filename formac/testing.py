@@ -55,6 +55,7 @@ from formac.ops.evaluate import evaluate
 
 __all__ = [
     "FUNCTION_NAMES",
+    "OPERATIONS",
     "NoPointInDomain",
     "TermsDiffer",
     "assert_equal_terms",
@@ -303,8 +304,20 @@ def powers(bases=None, exponents=None):
     return build()
 
 
+#: The operations :func:`terms` builds with: sums, products, quotients,
+#: integer powers, fractional powers (roots), symbolic powers, negation,
+#: scaling by a number, function references and implicit functions of
+#: compound arguments.
+OPERATIONS = ("add", "mul", "div", "pow", "root", "sympow", "neg", "scale", "fn", "impl")
+
+# (sums and products drawn twice as often as the rest)
+_TERM_OPS = ("add", "add", "mul", "mul", "pow", "neg", "scale", "fn", "impl", "root", "sympow",
+             "div")
+
+
 def terms(*, depth: int = 3, functions=FUNCTION_NAMES, floats: bool = False,
-          max_degree: int = 6, leaves=None):
+          max_degree: int = 6, leaves=None, operations=OPERATIONS,
+          exponents: tuple[int, int] = (-2, 3)):
     """Any term the kernel builds, every head and shape mixed: exact numbers
     (and floats with ``floats=True``), names and subscripted names, implicit
     functions and derivative kernels (also of compound arguments, and of two
@@ -313,12 +326,22 @@ def terms(*, depth: int = 3, functions=FUNCTION_NAMES, floats: bool = False,
 
     ``leaves`` (by default numbers, names and implicit functions) are the
     terms at the bottom; ``depth`` bounds the nesting and ``max_degree``
-    the degree of the products and integer powers."""
+    the degree of the products and integer powers, whose exponents are
+    drawn from the range ``exponents``.  ``operations`` (a
+    subset of :data:`OPERATIONS`) are those the trees are built with: a
+    property that evaluates at points of its own, where every name and
+    implicit function must have a value, leaves out ``"impl"`` (which makes
+    new implicit functions); one that differentiates numerically leaves out
+    the powers that are singular at 0 (``"root"``, ``"sympow"``, ``"div"``)."""
+    unknown = set(operations) - set(OPERATIONS)
+    if unknown:
+        raise ValueError(f"unknown operations {sorted(unknown)}: choose from {OPERATIONS}")
+    ops = tuple(op for op in _TERM_OPS if op in operations and (op != "fn" or functions))
+    if not ops:
+        raise ValueError("terms() needs at least one operation")
     if leaves is None:
         leaves = st.one_of(numbers(floats=floats), names(), names(), implicit_functions())
-    g = _Grammar(("add", "add", "mul", "mul", "pow", "neg", "scale", "fn", "impl", "root",
-                  "sympow", "div"), (-2, 3), numbers(floats=floats), max_degree,
-                 tuple(functions))
+    g = _Grammar(ops, exponents, numbers(floats=floats), max_degree, tuple(functions))
     return _tree(depth, leaves, g).map(lambda td: td[0])
 
 

@@ -1,16 +1,23 @@
 """Hypothesis properties of the kernel operations over random terms.
 
-Random terms are built with formac's own constructors (``add``, ``mul``,
-``power``, ``fn``, ``impl``, ...) from a few atoms and subscripted names
-(``A``, ``B``, ``C``, ``X(1)``, ``X(2)``) with small integer and ``Fraction``
-coefficients.  Three families:
+The terms come from :mod:`formac.testing`, built with formac's own
+constructors.  Four families:
 
-* polynomial terms: sums, products, integer powers 0..4, negation, scaling,
-  with a bound on the total degree so that EXPAND stays small;
-* rational terms: the same with negative powers and quotients;
-* trigonometric terms: ``SIN``/``COS`` of such polynomials (nested too),
-  the implicit functions ``Q.(T)``, ``U(3).(T)`` and the derivative kernels
-  ``Q(1).(T)``, ``U(3)(1).(T)``.
+* polynomial terms (:func:`formac.testing.polynomials`) of a few atoms and
+  subscripted names (``A``, ``B``, ``C``, ``X(1)``, ``X(2)``): sums, products,
+  integer powers 0..4, negation, exact scaling, with a bound on the total
+  degree so that EXPAND stays small;
+* rational terms (:func:`formac.testing.rational_functions`): the same with
+  negative powers and quotients;
+* terms with functions (:func:`formac.testing.terms` over chosen leaves):
+  smooth functions (``SIN``, ``COS``, ``ATAN``, ``TANH``, and ``ATAN2`` away
+  from its cut) of such polynomials, nested too, the implicit functions
+  ``Q.(T)``, ``U(3).(T)`` and the derivative kernels ``Q(1).(T)``,
+  ``U(3)(1).(T)``;
+* any term (:func:`formac.testing.terms`, also with floats, and
+  :func:`formac.testing.powers`): every head and shape of the kernel, for the
+  structural properties and for those checked with
+  :func:`formac.testing.assert_equal_terms`.
 
 Each property is checked by EXACT evaluation with :func:`formac.evaluate` at
 random rational points (``Fraction`` values), or, for terms with functions,
@@ -59,6 +66,7 @@ from formac import (
     replace,
     sub,
     sym,
+    testing,
 )
 from formac.core.canon import add_seq, content, mul_seq
 from formac.core.graph import children, rebuild, rebuild_mapped
@@ -119,89 +127,48 @@ def trig_point(t: float, others: dict) -> dict:
 
 
 # ---- strategies ----------------------------------------------------------------------
+#
+# The terms come from formac.testing, the strategies the project offers its users,
+# drawn over this file's atoms so that every name has a value at the points below.
 
 COEFFS = st.fractions(min_value=-3, max_value=3, max_denominator=4)
 NONZERO = COEFFS.filter(lambda c: c != 0)
 MAX_DEGREE = 8
 
 
-@st.composite
-def _poly(draw, depth: int, atoms: tuple, rational: bool) -> tuple[Term, int]:
-    """(term, bound on its degree) of a random polynomial or rational term."""
-    if depth <= 0 or draw(st.integers(0, 7)) == 0:
-        if draw(st.integers(0, 5)) == 0:
-            return num(draw(COEFFS)), 0
-        return draw(st.sampled_from(atoms)), 1
-    ops = ["add", "add", "mul", "pow", "neg", "scale"] + (["div"] if rational else [])
-    op = draw(st.sampled_from(ops))
-    sub_ = _poly(depth - 1, atoms, rational)
-    if op == "add":
-        parts = [draw(sub_) for _ in range(draw(st.integers(2, 3)))]
-        return add_seq([p for p, _ in parts]), max(d for _, d in parts)
-    if op in ("mul", "div"):
-        (a, da), (b, db) = draw(sub_), draw(sub_)
-        if da + db > MAX_DEGREE:
-            return mul(draw(NONZERO), a), da
-        if op == "div":
-            if b is ZERO:
-                return a, da
-            return a / b, da + db
-        return a * b, da + db
-    if op == "pow":
-        b, d = draw(sub_)
-        n = draw(st.integers(-3 if rational else 0, 4))
-        while abs(n) * d > MAX_DEGREE:
-            n = int(n / 2)
-        if n < 0 and b is ZERO:
-            n = -n
-        return power(b, n), abs(n) * d
-    t, d = draw(sub_)
-    if op == "neg":
-        return neg(t), d
-    return mul(draw(NONZERO), t), d
-
-
 def polys(depth: int = 4, atoms: tuple = POLY_ATOMS):
-    """Random polynomial terms (integer powers 0..4)."""
-    return _poly(depth, atoms, False).map(lambda td: td[0])
+    """Random polynomial terms (integer powers 0..4) of ``atoms``."""
+    return testing.polynomials(st.sampled_from(atoms), depth=depth, max_degree=MAX_DEGREE)
 
 
 def rationals(depth: int = 4, atoms: tuple = POLY_ATOMS):
-    """Random rational terms (negative powers and quotients too)."""
-    return _poly(depth, atoms, True).map(lambda td: td[0])
+    """Random rational terms (negative powers and quotients too) of ``atoms``."""
+    return testing.rational_functions(st.sampled_from(atoms), depth=depth, max_degree=MAX_DEGREE)
 
 
-@st.composite
-def _trig(draw, depth: int) -> Term:
-    if depth <= 0 or draw(st.integers(0, 5)) == 0:
-        kind = draw(st.integers(0, 6))
-        if kind == 0:
-            return num(draw(COEFFS))
-        if kind <= 2:  # SIN/COS of a small polynomial
-            arg = draw(polys(1, (A, B, T, q_kernel(0))))
-            return fn(draw(st.sampled_from(["SIN", "COS"])), arg)
-        return draw(st.sampled_from(TRIG_ATOMS))
-    op = draw(st.sampled_from(["add", "add", "mul", "mul", "pow", "neg", "scale", "fn"]))
-    sub_ = _trig(depth - 1)
-    if op == "add":
-        return add_seq([draw(sub_) for _ in range(draw(st.integers(2, 3)))])
-    if op == "mul":
-        return draw(sub_) * draw(sub_)
-    if op == "pow":
-        return power(draw(sub_), draw(st.integers(0, 3)))
-    if op == "fn":
-        name = draw(st.sampled_from(["SIN", "COS", "ATAN2"]))
-        if name == "ATAN2":  # a second argument >= 2: smooth, far from the branch cut
-            return fn(name, draw(sub_), 2 + power(draw(sub_), 2))
-        return fn(name, draw(sub_))
-    if op == "neg":
-        return neg(draw(sub_))
-    return mul(draw(NONZERO), draw(sub_))
+#: Functions that are smooth on the whole real line, with bounded values: central
+#: differences of terms made of them are accurate wherever they are taken.
+SMOOTH = ("SIN", "COS", "ATAN", "TANH")
+
+
+def _trig_leaves():
+    small = polys(1, (A, B, T, q_kernel(0)))
+    return st.one_of(
+        testing.numbers(bound=3, max_denominator=4),
+        st.sampled_from(TRIG_ATOMS),
+        testing.elementary_functions(small, SMOOTH),
+        # ATAN2 with a second argument >= 2: smooth, far from the branch cut
+        st.builds(lambda y, x: fn("ATAN2", y, 2 + x**2), small, small),
+    )
 
 
 def trigs(depth: int = 3):
-    """Random terms with SIN/COS, implicit functions and derivative kernels."""
-    return _trig(depth)
+    """Random terms with functions (smooth ones, and ATAN2 away from its cut),
+    implicit functions and derivative kernels: formac.testing.terms over the
+    atoms, implicit functions and derivative kernels of :data:`TRIG_ATOMS`."""
+    return testing.terms(depth=depth, leaves=_trig_leaves(), functions=SMOOTH,
+                         exponents=(0, 3),
+                         operations=("add", "mul", "pow", "neg", "scale", "fn"))
 
 
 FRACTION_VALUES = st.fractions(min_value=-3, max_value=3, max_denominator=7).filter(
@@ -284,7 +251,7 @@ def _check_expanded_form(x: Term) -> None:
 
 
 @budget(100)
-@given(st.one_of(polys(), rationals(), trigs()))
+@given(st.one_of(polys(), rationals(), trigs(), testing.terms()))
 def test_expand_is_idempotent_and_a_normal_form(e):
     x = expand(e)
     assert expand(x) is x
@@ -292,7 +259,8 @@ def test_expand_is_idempotent_and_a_normal_form(e):
 
 
 @budget(80)
-@given(st.one_of(polys(2), trigs(2)), st.one_of(polys(2), trigs(2)))
+@given(st.one_of(polys(2), trigs(2), testing.terms(depth=2)),
+       st.one_of(polys(2), trigs(2), testing.terms(depth=2)))
 def test_expand_is_a_ring_homomorphism(e1, e2):
     assert expand(e1 + e2) is expand(expand(e1) + expand(e2))
     assert expand(e1 * e2) is expand(expand(e1) * expand(e2))
@@ -540,6 +508,50 @@ def test_replace_is_sequential(e, p1, p2, point):
     assert exact(r, point) == exact(e, {**inner, A: exact(p1, inner)})
 
 
+# ---- every head, compared with formac.testing.assert_equal_terms ---------------------
+
+def equal(a: Term, b: Term) -> None:
+    """``a`` and ``b`` are the same function (formac.testing.assert_equal_terms);
+    the example is dropped when they have almost no common domain."""
+    try:
+        testing.assert_equal_terms(a, b)
+    except testing.NoPointInDomain:
+        assume(False)
+
+
+@budget(100)
+@given(testing.terms())
+def test_expand_keeps_the_value_of_every_kind_of_term(e):
+    equal(expand(e), e)
+
+
+@budget(80)
+@given(testing.terms(depth=2), testing.terms(depth=2), testing.numbers(), testing.numbers(),
+       testing.kernels())
+def test_deriv_is_linear_on_every_kind_of_term(e1, e2, a, b, x):
+    equal(deriv(a * e1 + b * e2, x), a * deriv(e1, x) + b * deriv(e2, x))
+
+
+@budget(80)
+@given(testing.terms(), testing.kernels())
+def test_replacing_a_kernel_by_a_new_name_and_back_gives_the_term(e, k):
+    # a new name is a kernel like k: the canonical form does not tell them apart
+    fresh = sym("FRESH")
+    assert replace(replace(e, k, fresh), fresh, k) is e
+    assert replace(e, k, fresh, fresh, k) is e
+
+
+@budget(100)
+@given(testing.terms())
+def test_numerator_is_the_term_times_its_denominator(e):
+    den = denominator(e)
+    # the denominator holds only positive powers, and NUM(e) = e * DEN(e)
+    for node in postorder(den):
+        if node.head == "MUL":
+            assert all(ex > 0 for _, ex in node.args[1] if type(ex) is not Term)
+    equal(numerator(e), mul(e, den))
+
+
 # ---- NUM and DEN ---------------------------------------------------------------------
 
 @budget(80)
@@ -562,6 +574,9 @@ FLOAT_COEFFS = st.floats(min_value=-1e6, max_value=1e6, allow_nan=False).map(num
 
 ANY_TERM = st.one_of(
     polys(), rationals(), trigs(),
+    # every head and shape of the kernel: symbolic and fractional powers, every
+    # function, implicit functions of compound arguments, floats
+    testing.terms(), testing.terms(floats=True), testing.powers(),
     st.tuples(trigs(2), _fn_of_several(), rationals(2)).map(lambda t: t[0] * t[1] - t[2]),
     st.tuples(FLOAT_COEFFS, polys(2), trigs(1)).map(lambda t: t[0] * t[1] + t[2]),
     st.tuples(polys(2), st.integers(-3, 3).filter(bool), st.sampled_from([2, 3])).map(
@@ -631,7 +646,8 @@ def test_a_float_unit_coefficient_is_collected():
 # ---- canonical form ------------------------------------------------------------------
 
 @budget(100)
-@given(st.lists(st.one_of(polys(2), trigs(2)), min_size=2, max_size=6), st.data())
+@given(st.lists(st.one_of(polys(2), trigs(2), testing.terms(depth=2, floats=True)),
+                min_size=2, max_size=6), st.data())
 def test_a_sum_does_not_depend_on_the_order_it_is_built_in(parts, data):
     shuffled = data.draw(st.permutations(parts))
     s = add_seq(parts)
@@ -641,13 +657,26 @@ def test_a_sum_does_not_depend_on_the_order_it_is_built_in(parts, data):
 
 
 @budget(100)
-@given(st.lists(st.one_of(polys(2), rationals(2), trigs(2)), min_size=2, max_size=5), st.data())
+@given(st.lists(st.one_of(polys(2), rationals(2), trigs(2), testing.terms(depth=2)),
+                min_size=2, max_size=5), st.data())
 def test_a_product_does_not_depend_on_order_or_grouping(parts, data):
+    # (exact terms: a float sum factor is the defect below)
     shuffled = data.draw(st.permutations(parts))
     p = mul_seq(parts)
     assert mul_seq(shuffled) is p
     assert reduce(mul, shuffled) is p
     assert reduce(mul, reversed(parts)) is p
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "kernel defect: a number times a sum with a float in it is distributed "
+    "(2*(1.0+A) is 2.0+2*A), and a float sum factor is never divided by its content "
+    "again, so 2*(1.0+A)*A is A*(2.0+2*A) built in that grouping and 2*A*(1.0+A) "
+    "built all at once: two terms for one value"))
+def test_a_product_with_a_float_sum_factor_does_not_depend_on_how_it_is_grouped():
+    # found by the property above with formac.testing.terms(floats=True)
+    s = num(1.0) + A
+    assert mul(mul(2, s), A) is mul_seq([num(2), s, A])
 
 
 def test_a_product_does_not_depend_on_how_it_is_grouped():
@@ -659,8 +688,10 @@ def test_a_product_does_not_depend_on_how_it_is_grouped():
 
 
 @budget(100)
-@given(st.one_of(polys(2), rationals(2), trigs(2)), st.one_of(polys(2), rationals(2), trigs(2)))
+@given(st.one_of(polys(2), rationals(2), trigs(2), testing.terms(depth=2)),
+       st.one_of(polys(2), rationals(2), trigs(2), testing.terms(depth=2)))
 def test_group_laws(e1, e2):
+    # (exact terms: with a float, e - e is the float 0.0)
     assert e1 - e1 is ZERO
     assert (e1 + e2) - e2 is e1
     assert e1 + e2 is e2 + e1
@@ -671,7 +702,8 @@ def test_group_laws(e1, e2):
 
 
 @budget(80)
-@given(st.one_of(polys(2), rationals(2), trigs(2)), st.integers(-2, 3), st.integers(-2, 3))
+@given(st.one_of(polys(2), rationals(2), trigs(2), testing.terms(depth=2), testing.powers()),
+       st.integers(-2, 3), st.integers(-2, 3))
 def test_powers_of_powers(e, m, n):
     assume(e is not ZERO or (m > 0 and n > 0))
     assert power(power(e, m), n) is power(e, m * n)
