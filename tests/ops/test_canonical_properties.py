@@ -9,7 +9,8 @@ or ``add`` two at a time; a power ``x**3`` as ``x*x*x`` or ``power(x, 3)``;
 radicals of integers (``12**(2/3)``), ``SQRT`` of numbers, atoms and sums,
 fractional powers of atoms and of sums of atoms (``(X+Y)**(1/2)``), symbolic
 powers of atoms and of numbers (``X**(2*N+1)``, ``3**N``), ``SIN``/``COS``
-and the implicit function ``Q.(T)``.  The atoms ``X``, ``Y``, ``Z`` are
+and the implicit function ``Q.(T)``, and small terms of
+:func:`formac.testing.terms` over the same atoms.  The atoms ``X``, ``Y``, ``Z`` are
 positive at the points where values are compared, so every power is real.
 
 Properties:
@@ -61,6 +62,7 @@ from formac import (
     replace,
     sub,
     sym,
+    testing,
 )
 from formac.core import check_canonical, check_tree
 from formac.core import term as term_module
@@ -91,11 +93,22 @@ FRACTIONS = st.sampled_from([*POSITIVE_FRACTIONS, Fraction(-1, 2), Fraction(-3, 
 COEFFS = st.fractions(min_value=-3, max_value=3, max_denominator=3)
 
 
+# functions with a value wherever their arguments have one (none of LOG, SQRT,
+# ASIN, ACOS: the values are compared at one point, where an argument may be
+# negative or large), and no new implicit functions (POINT has Q.(T) only)
+TESTING_TERMS = testing.terms(
+    depth=1, leaves=st.one_of(testing.numbers(bound=3), st.sampled_from((X, Y, Z, N, T, Q_T))),
+    functions=("SIN", "COS", "ATAN", "ATAN2", "TANH"),
+    operations=("add", "mul", "pow", "neg", "scale", "fn", "sympow"), exponents=(0, 3))
+
+
 @st.composite
 def leaves(draw, negative: bool = True):
     """A leaf; with ``negative`` False, no negative power of a sum."""
     fractions = FRACTIONS if negative else st.sampled_from(POSITIVE_FRACTIONS)
-    kind = draw(st.integers(0, 9))
+    kind = draw(st.integers(0, 10))
+    if kind == 10:  # any small term of formac.testing over the atoms of POINT
+        return ("term", draw(TESTING_TERMS))
     if kind == 0:
         return ("atom", draw(st.sampled_from((X, Y, Z, N, Q_T))))
     if kind == 1:
@@ -139,7 +152,7 @@ def build(r, rnd: random.Random):
     """The term of recipe ``r``, with operands in an order and grouping drawn
     from ``rnd``."""
     kind = r[0]
-    if kind == "atom":
+    if kind in ("atom", "term"):
         return r[1]
     if kind == "num":
         return num(r[1])
