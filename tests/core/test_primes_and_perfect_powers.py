@@ -42,6 +42,24 @@ def test_a_pseudoprime_with_factors_in_reach_is_split_into_primes():
     assert all(is_prime_by_trial_division(p) for p in factors)
 
 
+def test_miller_rabin_agrees_with_trial_division_above_a_million():
+    # n - 1 = d * 2**s with every s from 1 to 10 or so in this range: each
+    # branch of the squaring loop is taken, for primes and composites
+    for n in range(10**6 + 1, 10**6 + 4001, 2):
+        assert numbers._is_prime(n) == is_prime_by_trial_division(n), n
+
+
+# primes k * 2**m + 1, whose n - 1 holds a high power of 2 (many squarings)
+PRIMES_ONE_ABOVE_A_POWER_OF_TWO = [5 * 2**25 + 1, 7 * 2**26 + 1, 119 * 2**23 + 1, 15 * 2**27 + 1]
+
+
+@pytest.mark.parametrize("p", PRIMES_ONE_ABOVE_A_POWER_OF_TWO)
+def test_primes_one_above_a_multiple_of_a_high_power_of_two(p):
+    assert is_prime_by_trial_division(p)
+    assert numbers._is_prime(p)
+    assert not numbers._is_prime(p * PRIMES_ONE_ABOVE_A_POWER_OF_TWO[0])
+
+
 @pytest.mark.parametrize("p", [1000003, 2**31 - 1, 2**61 - 1, 2**89 - 1, 2**127 - 1])
 def test_large_primes_are_primes(p):
     # 1000003 and 2**31-1 by trial division; the Mersenne primes are known ones

@@ -77,3 +77,17 @@ def test_log_outside_its_domain_is_a_named_error(x):
 @pytest.mark.parametrize("x", [Fraction(1, 2), 0.25, 3])
 def test_log_inside_its_domain(x):
     assert evaluate(P("LOG(X)"), {"X": x}) == pytest.approx(math.log(x), rel=1e-15)
+
+
+@pytest.mark.parametrize(("y", "x", "want"), [
+    (0, 2, 0), (0, 1, 0), (0, Fraction(1, 3), 0),   # on the positive axis: exactly 0
+    (1, 2, math.atan2(1, 2)), (0, -2, math.pi), (2, 0, math.pi / 2), (-1, 1, -math.pi / 4),
+])
+def test_atan2_is_exact_on_the_positive_axis_only(y, x, want):
+    got = evaluate(P("ATAN2(Y, X)"), {"Y": y, "X": x})
+    if want == 0:
+        assert got == 0 and type(got) is int
+    else:
+        assert type(got) is float and got == pytest.approx(want, rel=1e-15)
+    # the origin is not on the positive axis: no exact value there
+    assert type(evaluate(P("ATAN2(Y, X)"), {"Y": 0, "X": 0})) is float
