@@ -13,22 +13,28 @@ import pytest
 from formac import (
     ChainRules,
     FormacEvalError,
+    NoRuleError,
     NotAKernelError,
+    deriv,
     evaluate,
     expand,
+    fn,
     highpow,
     lowpow,
+    num,
     parse,
     replace,
     sym,
 )
+from formac.core.functions import FUNCTIONS, FunctionSpec
 from formac.ops.replace import replace_args
 
 P = parse
 
 
 def test_highpow_and_lowpow_of_zero_are_zero():
-    for zero in (P("0"), expand(P("A-A")), P("(A+B)**2-(A+B)**2")):
+    # (the last is 0 only once expanded)
+    for zero in (P("0"), expand(P("A-A")), P("(A+B)**2-A**2-2*A*B-B**2")):
         assert highpow(zero, P("A")) == 0
         assert lowpow(zero, P("A")) == 0
 
@@ -91,3 +97,20 @@ def test_atan2_is_exact_on_the_positive_axis_only(y, x, want):
         assert type(got) is float and got == pytest.approx(want, rel=1e-15)
     # the origin is not on the positive axis: no exact value there
     assert type(evaluate(P("ATAN2(Y, X)"), {"Y": 0, "X": 0})) is float
+
+
+def test_deriv_of_a_function_without_a_rule_names_it(monkeypatch):
+    # FOO is put in the kernel's function registry for this test only: it has
+    # values but no derivative rule
+    monkeypatch.setitem(FUNCTIONS, "FOO", FunctionSpec("FOO", 1, None, lambda v: None, abs))
+    with pytest.raises(NoRuleError, match=r"^DERIV: no derivative rule for function FOO$"):
+        deriv(fn("FOO", sym("A")), sym("A"))
+
+
+@pytest.mark.parametrize(("name", "x", "message"), [
+    ("LOG", -1.0, r"^LOG\(-1\.0\): LOG of a non-positive number \(-1\.0\)$"),
+    ("ASIN", 2.0, r"^ASIN\(2\.0\): ASIN outside \[-1, 1\] \(2\.0\)$"),
+])
+def test_a_function_of_a_float_outside_its_domain_says_which_call(name, x, message):
+    with pytest.raises(FormacEvalError, match=message):
+        fn(name, num(x))

@@ -118,6 +118,7 @@ def test_highest_and_lowest_powers_of_powered_monomials(expr, kernel, high, low)
     ("X**(-1/2)*Y**(1/3)/2", "2*X**(1/2)", "Y**(1/3)"),
     ("0.5*A + 1/B", "B", "1 + 0.5*A*B"),
     ("A/3 + 0.25*B", "3", "A + 0.75*B"),
+    ("1.5 + 1/B", "B", "1 + 1.5*B"),                # a float constant has no denominator
 ])
 def test_denominators_with_repeated_factors(expr, den, num):
     e = P(expr)
