@@ -42,6 +42,11 @@ def test_a_pseudoprime_with_factors_in_reach_is_split_into_primes():
     assert all(is_prime_by_trial_division(p) for p in factors)
 
 
+def test_miller_rabin_agrees_with_trial_division_below_two_thousand():
+    assert [n for n in range(2000) if numbers._is_prime(n)] == \
+        [n for n in range(2000) if is_prime_by_trial_division(n)]
+
+
 def test_miller_rabin_agrees_with_trial_division_above_a_million():
     # n - 1 = d * 2**s with every s from 1 to 10 or so in this range: each
     # branch of the squaring loop is taken, for primes and composites
