@@ -15,6 +15,7 @@ from formac import (
     FormacEvalError,
     NoRuleError,
     NotAKernelError,
+    coeff,
     deriv,
     evaluate,
     expand,
@@ -26,7 +27,7 @@ from formac import (
     replace,
     sym,
 )
-from formac.core.functions import FUNCTIONS, FunctionSpec
+from formac.core.functions import FUNCTIONS, FunctionSpec, UnknownFunctionError
 from formac.ops.replace import replace_args
 
 P = parse
@@ -114,3 +115,29 @@ def test_deriv_of_a_function_without_a_rule_names_it(monkeypatch):
 def test_a_function_of_a_float_outside_its_domain_says_which_call(name, x, message):
     with pytest.raises(FormacEvalError, match=message):
         fn(name, num(x))
+
+
+def test_replace_of_a_power_reaches_inside_functions_of_a_sum_of_products():
+    # A**2 inside SIN of a product in a sum: C*SIN(C), not C*SIN(A**2)
+    assert replace(P("A**2*SIN(A**2) + B"), P("A**2"), P("C")) is P("C*SIN(C) + B")
+    assert replace(P("A**3*COS(A**2*B) + B"), P("A**2"), P("C")) is P("A*C*COS(B*C) + B")
+
+
+def test_functions_at_float_points_give_floats():
+    # exact values only at exact points: COS(0.0) is the float 1.0
+    for text, want in (("COS(X)", 1.0), ("SIN(X)+ATAN2(X, 1)", 0.0), ("EXP(X)", 1.0)):
+        got = evaluate(P(text), {"X": 0.0})
+        assert type(got) is float and got == want
+
+
+def test_coeff_of_the_number_one_says_why_it_is_no_kernel():
+    with pytest.raises(NotAKernelError, match=r"^COEFF: the second argument is the number 1"):
+        coeff(P("A"), P("1"))
+    with pytest.raises(NotAKernelError, match=r"^COEFF needs a kernel .* got a number: 1 "):
+        coeff(P("A"), P("1"), 2)
+
+
+def test_an_unknown_function_lists_the_known_ones():
+    with pytest.raises(UnknownFunctionError,
+                       match=r"^unknown function FOO \(known: ABS, ACOS, ASIN, ATAN, ATAN2, COS,"):
+        fn("FOO", sym("A"))

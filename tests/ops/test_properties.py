@@ -457,8 +457,9 @@ def test_replace_of_a_power_on_the_unit_circle(e, point, t, literal):
 
 
 @budget(80)
-@given(st.one_of(polys(), rationals(), trigs()), st.sampled_from([A, X1]), st.integers(2, 3),
-       st.one_of(polys(2), trigs(2)), st.booleans())
+@given(st.one_of(polys(), rationals(), trigs()),
+       st.sampled_from([A, X1, fn("SIN", A), fn("COS", A + B), q_kernel(0), q_kernel(1)]),
+       st.integers(2, 3), st.one_of(polys(2), trigs(2)), st.booleans())
 def test_replace_of_a_power_in_an_expanded_sum_is_the_general_walks(e, k, n, new, raw):
     # a sum of products of names is read off directly (_replace_power_in_sum):
     # the result must be the very term the general walk gives
