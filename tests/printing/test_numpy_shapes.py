@@ -54,3 +54,22 @@ def test_a_non_square_input_and_output_for_a_batch():
         want_z, want_w = hand(a[k], b[k], m[:, :, k])
         np.testing.assert_array_equal(z[..., k], want_z)
         np.testing.assert_array_equal(w[..., k], want_w)
+
+
+# Z(1) = SIN(A)*B, Z(2) = SIN(A)*C + 1, counted by hand: without CSE 1 add, 2
+# multiplies, 2 calls of SIN, 2 assignments; with T1 = SIN(A), 1 call and 3
+# assignments
+SHARED = [("Z(1)", parse("SIN(A)*B")), ("Z(2)", parse("SIN(A)*C+1"))]
+WITH_CSE = "1 adds/subtracts, 2 multiplies, 0 divides, 1 function calls, 3 assignments"
+WITHOUT_CSE = "1 adds/subtracts, 2 multiplies, 0 divides, 2 function calls, 2 assignments"
+
+
+def test_the_operation_counts_of_both_forms_and_which_is_this_code():
+    for cse in (True, False):
+        src = numpy_code.function_source(SHARED, name="f", cse=cse)
+        lines = [line.strip() for line in src.splitlines()]
+        mark = {True: " (this code):", False: ":"}
+        with_at = lines.index("# Operation count with CSE" + mark[cse])
+        without_at = lines.index("# Operation count without CSE" + mark[not cse])
+        assert lines[with_at + 1] == "#   " + WITH_CSE
+        assert lines[without_at + 1] == "#   " + WITHOUT_CSE
