@@ -60,8 +60,9 @@ from formac.lang.lexer import tokenize
 from formac.lang.parser import parse_effects
 
 REPO = Path(__file__).resolve().parents[1]
-# folders of what a build or a run leaves behind, which hold no pages
-NOT_PAGES = {"build", "dist", "__pycache__"}
+# folders of what a build, a run or mutation testing (mutants/) leaves behind, which
+# hold no pages
+NOT_PAGES = {"build", "dist", "__pycache__", "mutants"}
 
 
 def _is_page(path: Path) -> bool:
