@@ -35,7 +35,8 @@ def _extend(sub):
         sub.map(lambda x: fn("COS", x)),
         sub.map(lambda x: fn("ATAN", x)),
         pair.map(lambda p: fn("ATAN2", p[0], p[1])),
-        sub.map(lambda x: fn("ACOS", fn("TANH", x))),
+        # ACOS away from +-1, where one ulp of its argument is a large error
+        sub.map(lambda x: fn("ACOS", fn("TANH", x) / 2)),
         sub.map(lambda x: fn("EXP", fn("SIN", x))),
         sub.map(lambda x: fn("SQRT", 2 + fn("COS", x))),
         sub.map(lambda x: (1 + x ** 2) ** Fraction(1, 3)),
