@@ -36,6 +36,9 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
+sys.path.insert(0, str(REPO))
+
+from formac.numeric.files import write_atomic  # noqa: E402
 
 # Run in a fresh python per checkout: prints {measure: seconds} as JSON.
 _WORKLOAD = """
@@ -146,8 +149,7 @@ def main(argv=None) -> int:
             for r in irows:
                 print(f"{r['workload']:<48}  {r['base']:13,}  {r['this']:13,}  {r['ratio']:9.4f}")
     out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(report, indent=2) + "\n")
+    write_atomic(out, json.dumps(report, indent=2) + "\n", parents=True)
     print(f"\nwrote {out}")
     return 0
 
