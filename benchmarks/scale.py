@@ -86,6 +86,8 @@ sys.path.insert(0, str(REPO))
 
 import numpy as np  # noqa: E402
 
+from formac.numeric.files import write_atomic  # noqa: E402
+
 GYROSTAT = (1, 2, 4, 8, 16, 32, 50)
 CHAIN = (1, 2, 3, 4, 6, 8, 12, 20)
 FORMS = ("explicit", "abbreviated")
@@ -702,10 +704,7 @@ def main(argv=None) -> int:
     report = {"machine": platform.platform(), "python": platform.python_version(),
               "sympy": None if sympy_limit is None else sympy_version,
               "limit_s": args.limit, "sympy_limit_s": sympy_limit, "rows": rows} | result
-    args.output.parent.mkdir(parents=True, exist_ok=True)
-    tmp = args.output.with_suffix(".tmp")
-    tmp.write_text(json.dumps(report, indent=2) + "\n")
-    tmp.replace(args.output)
+    write_atomic(args.output, json.dumps(report, indent=2) + "\n", parents=True)
     print(f"\nwrote {args.output}")
     return 0
 
