@@ -42,6 +42,7 @@ REPO = HERE.parent
 sys.path.insert(0, str(REPO))
 
 import formac  # noqa: E402
+from formac.numeric.files import write_atomic  # noqa: E402
 from formac.numeric.routine import compile_function  # noqa: E402
 from formac.printing import cse as cse_mod  # noqa: E402
 from formac.printing import fortran  # noqa: E402
@@ -250,8 +251,7 @@ def main(argv=None) -> int:
         "targets": targets,
     }
     out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(result, indent=2) + "\n")
+    write_atomic(out, json.dumps(result, indent=2) + "\n", parents=True)
     print(f"wrote {out}")
     return 0
 
