@@ -38,8 +38,8 @@ from formac.core.term import ADD, Term
 from formac.errors import FormacEvalError, NoRuleError
 from formac.lang.model import ModelSpec, label
 
-__all__ = ["CODEGEN_VERSION", "cache_dir", "derive_model", "model_code", "model_key",
-           "write_model"]
+__all__ = ["CODEGEN_VERSION", "c_code", "cache_dir", "deck", "deck_code", "derive_model",
+           "model_code", "model_key", "routine_assignments", "write_model"]
 
 CODEGEN_VERSION = "2"  # change it when the files of a model folder change
 FILES = ("model.py", "outputs.txt", "deck.f", "program.formac", "summary.json", "model.json")
@@ -235,28 +235,55 @@ def model_code(spec: ModelSpec):
     return module([rhs, outputs], bindings, spec.computed, doc="\n".join(doc) + "\n", cse=True)
 
 
-def deck(spec: ModelSpec) -> str:
-    """The FORTRAN deck (a double precision SUBROUTINE, CSE) of the model's
-    definitions, intermediates, X, Y, rates (``RATE(i)``) and outputs."""
-    from formac.printing import fortran
-    from formac.printing.names import Namer
-
+def routine_assignments(spec: ModelSpec) -> list:
+    """The assignments of the model's one routine (the FORTRAN deck, the C
+    function): definitions, intermediates, X, Y, rates (``RATE(i)``)."""
     xname, yname = spec.arrays
     assignments = list(spec.computed)
     assignments += [(sym(xname, ik), v) for ik, v in sorted(spec.x.items())]
     assignments += [(sym(yname, (i,)), v) for i, v in sorted(spec.y.items())]
     assignments += [(sym("RATE", (i,)), r) for i, (_, r) in
                     enumerate((*spec.coordinates, *spec.integrals), 1)]
+    return assignments
+
+
+def deck(spec: ModelSpec) -> str:
+    """The FORTRAN deck (a double precision SUBROUTINE, CSE) of the model's
+    definitions, intermediates, X, Y, rates (``RATE(i)``) and outputs."""
+    return deck_code(spec)[0]
+
+
+def deck_code(spec: ModelSpec):
+    """``(deck, (with CSE, without CSE))``: :func:`deck` and its operation
+    counts (:class:`formac.printing.cse.OpCount`)."""
+    from formac.printing import fortran
+
+    assignments = routine_assignments(spec)
     # (who keeps its name on a clash: the state, the parameters, what is
     # assigned, then the time: a torque T(K) stays T, the time T is T_2)
     leaves = [*spec.state, *(p for p, _ in spec.parameters), *(lhs for lhs, _ in assignments),
               *(spec.time,) * (spec.time is not None)]
+    return fortran.generate(assignments, name=_routine_name(spec, "fortran", "MODEL"),
+                            double=True, cse=True, overrides=_fortran_names(leaves))
+
+
+def c_code(spec: ModelSpec):
+    """``(source, (with CSE, without CSE))``: a C function (CSE) of the same
+    assignments as :func:`deck`, and its operation counts."""
+    from formac.printing import c
+
+    return c.generate(routine_assignments(spec), name=_routine_name(spec, "c", "model"),
+                      cse=True)
+
+
+def _routine_name(spec: ModelSpec, target: str, default: str) -> str:
+    from formac.printing.names import Namer
+
+    name = spec.name.upper() if target == "fortran" else spec.name.lower()
     try:
-        name = Namer("fortran").check(spec.name.upper())
+        return Namer(target).check(name)
     except NoRuleError:
-        name = "MODEL"
-    return fortran.subroutine(assignments, name=name, double=True, cse=True,
-                              overrides=_fortran_names(leaves))
+        return default
 
 
 def _fortran_names(leaves) -> dict:

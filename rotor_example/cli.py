@@ -1,4 +1,4 @@
-"""``python -m rotor_example``: derive, simulate, run (both), accuracy, sweep.
+"""``python -m rotor_example``: derive, simulate, run (both), accuracy, sweep, library.
 
 Shortcuts to the general commands (``formac simulate``, ``formac accuracy``,
 :mod:`formac.numeric.command`) for the rotor: ``simulate`` and ``run`` run a
@@ -199,6 +199,14 @@ def cmd_sweep(args) -> int:
     return sweep_command(args, checks=(physics,))
 
 
+def cmd_library(args) -> int:
+    from rotor_example.library import write_library
+
+    decks = write_library(args.output, only=args.only, log=print)
+    print(f"wrote {len(decks)} configurations and the index to {args.output}")
+    return 0
+
+
 def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scene", metavar="FILE.toml",
                    help="a scene file (rotor_example/scenes/*.toml; a bare name such as "
@@ -234,6 +242,13 @@ def build_parser() -> argparse.ArgumentParser:
                                      "(default the dispersion of the paper's case)")
     sweep_options(w, "scenes/dispersion.toml")
     w.set_defaults(func=cmd_sweep)
+    lib = sub.add_parser("library", help="the library of decks: each configuration's "
+                                         ".formac program, FORTRAN, C and numpy code, and "
+                                         "an index")
+    lib.add_argument("-o", "--output", required=True, metavar="DIR", help="the folder")
+    lib.add_argument("--only", action="append", metavar="NAME",
+                     help="only this configuration (repeatable)")
+    lib.set_defaults(func=cmd_library)
     return ap
 
 

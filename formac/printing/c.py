@@ -38,7 +38,7 @@ from formac.printing import cse as cse_mod
 from formac.printing.infix import Dialect, Renderer, wrap
 from formac.printing.names import Namer
 
-__all__ = ["FUNCTIONS", "expression", "function"]
+__all__ = ["FUNCTIONS", "expression", "function", "generate"]
 
 #: formac function -> C (math.h) function
 FUNCTIONS = {
@@ -125,7 +125,13 @@ def _body(sched, d: Dialect, namer: Namer, scalar_outputs) -> tuple[list[str], c
 
 
 def function(assignments, name: str = "rotor", cse: bool = False, overrides=None) -> str:
-    """A C translation unit defining ``void name(...)`` for ``assignments``.
+    """The source of :func:`generate`."""
+    return generate(assignments, name, cse, overrides)[0]
+
+
+def generate(assignments, name: str = "rotor", cse: bool = False, overrides=None):
+    """``(source, (with CSE, without CSE))``: a C translation unit defining
+    ``void name(...)`` for ``assignments``, and its operation counts.
 
     Parameters
     ----------
@@ -168,4 +174,4 @@ def function(assignments, name: str = "rotor", cse: bool = False, overrides=None
         lines.append(f"    /* {title}")
         lines.append(f"         {text} */")
     lines.append("}")
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines) + "\n", (ops, other_ops) if cse else (other_ops, ops)

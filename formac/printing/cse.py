@@ -229,37 +229,50 @@ def _covers(nodes: list, dirty: set) -> dict:
 
 
 def _cover_all(targets: list, cands: list, index: dict, full: bool) -> dict:
-    by_first: dict = {}
+    """The rewrites of ``targets`` by ``cands`` (see :func:`_covers`).
+
+    A candidate can cover a target only if every one of its factors (terms)
+    is one of the target's, so each candidate is filed under one of its own
+    factors, the one fewest targets have: a target tries only the candidates
+    filed under its factors, and each of those once.  The candidates that fit
+    the whole target are then taken largest first (ties: first in postorder),
+    each if its factors are still uncovered -- the same as searching again
+    after every choice, since covering a factor never makes another
+    candidate fit.
+    """
+    have: dict = {}
+    for m in targets:
+        for b, _ in m.args[1]:
+            have[b] = have.get(b, 0) + 1
+    filed: dict = {}
     for n in cands:
-        by_first.setdefault(n.args[1][0][0], []).append(n)
-    for lst in by_first.values():
-        lst.sort(key=lambda n: (-len(n.args[1]), index[n]))
+        npairs = n.args[1]
+        anchor = min(range(len(npairs)), key=lambda i: (have.get(npairs[i][0], 0), i))
+        filed.setdefault(npairs[anchor][0], []).append(n)
     out: dict = {}
     for m in targets:
         coeff, pairs = m.args
         rest = dict(pairs)
+        fits = []
+        for x in rest:
+            for n in filed.get(x, ()):
+                npairs = n.args[1]
+                if n is m or len(npairs) > len(pairs):
+                    continue
+                if len(npairs) == len(pairs) and (index[n] > index.get(m, -1)
+                                                  or (not full and coeff == 0)):
+                    continue  # equal sizes (A**2 and A**-2) cover only one way: no cycle;
+                    # and a sum is not rewritten as one other sum
+                for sign in (1, -1):
+                    if all(rest.get(b) == sign * e for b, e in npairs):
+                        fits.append(((-len(npairs), index[n]), n, sign))
+                        break
         used: list = []
-        while True:
-            best = None
-            for x in rest:
-                for n in by_first.get(x, ()):
-                    if n is m or (best is not None and (-len(n.args[1]), index[n]) >= best[0]):
-                        continue
-                    npairs = n.args[1]
-                    if len(npairs) == len(pairs) and index[n] > index.get(m, -1):
-                        continue  # equal sizes (A**2 and A**-2) cover only one way: no cycle
-                    if not full and len(npairs) == len(rest) and not used and coeff == 0:
-                        continue  # a sum is not rewritten as one other sum
-                    for sign in (1, -1):
-                        if all(rest.get(b) == sign * e for b, e in npairs):
-                            best = ((-len(npairs), index[n]), n, sign)
-                            break
-            if best is None:
-                break
-            _, n, sign = best
-            used.append((n, sign))
-            for b, _ in n.args[1]:
-                del rest[b]
+        for _, n, sign in sorted(fits, key=lambda f: f[0]):
+            if all(b in rest for b, _ in n.args[1]):
+                used.append((n, sign))
+                for b, _ in n.args[1]:
+                    del rest[b]
         if used:
             out[m] = (coeff, tuple(used) + tuple(rest.items()))
     return out

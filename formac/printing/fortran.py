@@ -44,7 +44,8 @@ from formac.printing import cse as cse_mod
 from formac.printing.infix import ARG, BASE, Dialect, Renderer, break_point
 from formac.printing.names import Namer
 
-__all__ = ["FUNCTIONS", "cards", "expression", "statement_cards", "statements", "subroutine"]
+__all__ = ["FUNCTIONS", "cards", "expression", "generate", "statement_cards", "statements",
+           "subroutine"]
 
 #: formac function -> (single precision name, double precision name)
 FUNCTIONS = {
@@ -361,7 +362,15 @@ def statements(assignments, double: bool = False, cse: bool = False, target: str
 def subroutine(assignments, name: str = "ROTOR", double: bool = False, cse: bool = False,
                target: str = "fortran", overrides=None, mark: str = "C",
                sequence: str | None = None) -> str:
-    """A complete ``SUBROUTINE`` computing ``assignments``, as deck text.
+    """The deck of :func:`generate`."""
+    return generate(assignments, name, double, cse, target, overrides, mark, sequence)[0]
+
+
+def generate(assignments, name: str = "ROTOR", double: bool = False, cse: bool = False,
+             target: str = "fortran", overrides=None, mark: str = "C",
+             sequence: str | None = None):
+    """``(deck, (with CSE, without CSE))``: a complete ``SUBROUTINE`` computing
+    ``assignments``, as deck text, and its operation counts.
 
     Parameters
     ----------
@@ -386,7 +395,7 @@ def subroutine(assignments, name: str = "ROTOR", double: bool = False, cse: bool
 
     Returns
     -------
-    str
+    (str, (OpCount, OpCount))
         The deck: ``SUBROUTINE NAME(inputs..., outputs...)``, ``IMPLICIT NONE``,
         declarations of every argument (arrays dimensioned by the largest
         subscript used) and temporary, the statements, a comment counting the
@@ -424,4 +433,4 @@ def subroutine(assignments, name: str = "ROTOR", double: bool = False, cse: bool
             raise ValueError("the sequence prefix has at most 4 characters")
         width = 8 - len(sequence)
         lines = [f"{line:<72}{sequence}{i:0{width}d}" for i, line in enumerate(lines, 1)]
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines) + "\n", (ops, other_ops) if cse else (other_ops, ops)
