@@ -49,7 +49,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 
 from formac.core.canon import sym
-from formac.core.term import NUM, Term
+from formac.core.term import ADD, NUM, Term
 from formac.errors import NoRuleError
 from formac.printing import cse as cse_mod
 from formac.printing.infix import Dialect, Renderer, wrap
@@ -77,6 +77,7 @@ FUNCTIONS = {
 }
 
 WIDTH = 99
+TERMS = 200  # the most terms of a sum in one Python statement
 
 _HELPERS = '''\
 def _state(a, rank):
@@ -141,16 +142,44 @@ def _body(sched, d: Dialect, namer: Namer) -> tuple[list[str], cse_mod.OpCount]:
     n = 0
     for step in sched.steps:
         lhs = step.temp if step.target is None else d.leaf(step.target)
-        toks = r.tokens(step.rhs, step.expand)
-        n += 1
-        line = f"    {lhs} = " + "".join(toks)
-        if len(line) <= WIDTH:
-            out.append(line)
-        else:
-            out += wrap(f"    {lhs} = (", toks, WIDTH, " " * 8, ")")
+        toks = r.tokens(step.rhs, step.expand)  # (and its operations)
+        for part in _accumulated(r, lhs, step.rhs, step.expand, toks):
+            n += 1
+            line = f"    {lhs} = " + "".join(part)
+            if len(line) <= WIDTH:
+                out.append(line)
+            else:
+                out += wrap(f"    {lhs} = (", part, WIDTH, " " * 8, ")")
     ops = r.ops
     ops.assigns = n
     return out, ops
+
+
+def _accumulated(r: Renderer, lhs: str, t: Term, expand: bool, toks: list) -> list:
+    """The right-hand sides of the statements for ``lhs = t``: ``toks`` itself,
+    or, for a sum of more than :data:`TERMS` terms, its terms :data:`TERMS` at
+    a time, ``lhs = A + ...`` then ``lhs = lhs + ...``: Python compiles a sum
+    as a chain of binary operations, and a few thousand of them exceed the
+    depth its compiler can nest.  The same additions, in the same order."""
+    if t.head is not ADD or len(toks) <= 2 * TERMS:
+        return [toks]
+    counted = r.ops
+    r.ops = cse_mod.OpCount()
+    parts = r.sum_parts(t, expand)  # (the operations were counted by the caller)
+    r.ops = counted
+    if len(parts) <= TERMS:
+        return [toks]
+    out = []
+    for k in range(0, len(parts), TERMS):
+        rhs = [] if k == 0 else [lhs]
+        for negative, sub, _ in parts[k:k + TERMS]:
+            if negative:
+                rhs.append("-")
+            elif rhs:
+                rhs.append("+")
+            rhs += sub
+        out.append(rhs)
+    return out
 
 
 def function_source(assignments, name: str = "rotor", cse: bool = False,

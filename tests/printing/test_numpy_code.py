@@ -28,3 +28,38 @@ def test_python_names():
         numpy_code.function_source([("Z", sym("lambda") + 1)])
     with pytest.raises(NoRuleError, match="both"):
         numpy_code.function_source([("Z", sym("B_1") + sym("B", (1,)))])
+
+
+def test_a_sum_of_thousands_of_terms_is_accumulated_and_compiles(monkeypatch):
+    """5,000 terms in one expression exceed the depth Python's compiler can
+    nest; the printer accumulates them 200 at a time, the same value."""
+    n = 5000
+    text = "3/4" + "".join(f"{'-' if k % 3 else '+'}{k}*A*B({k})" for k in range(1, n + 1))
+    t = parse(text)
+    b = [((k * 7919) % 1000) / 997.0 for k in range(1, n + 1)]
+    want = 0.75 + sum((-1 if k % 3 else 1) * k * 1.25 * b[k - 1] for k in range(1, n + 1))
+    src = numpy_code.function_source([("Z", t)], name="f")
+    chunks = -(-(n + 1) // numpy_code.TERMS)  # the constant and the n terms
+    assert src.count("    Z = (Z") + src.count("    Z = Z") == chunks - 1
+    ns: dict = {}
+    exec(compile(src, "<test>", "exec"), ns)
+    (z,) = ns["f"](1.25, b)
+    assert z == pytest.approx(want, rel=1e-12)
+    # the operations counted are those of the sum in one statement (which
+    # Python cannot compile), but for the statements
+    def counts(text):
+        return [line.split(", 0 function calls")[0] for line in text.splitlines()
+                if "adds/subtracts" in line]
+
+    monkeypatch.setattr(numpy_code, "TERMS", 10 * n)
+    whole = numpy_code.function_source([("Z", t)], name="f")
+    monkeypatch.undo()
+    assert counts(src) == counts(whole) and counts(src)[0].startswith(f"    #   {n} adds")
+    assert "    Z = (Z" not in whole and "Z = Z" not in whole
+    from formac.printing.numpy_code import Function, Result, module
+
+    mod = module([Function("g", ("a", "b"), (Result("Z", (), {(): t}),))],
+                 {sym("A"): "a", **{sym("B", (k,)): f"b[{k - 1}]" for k in range(1, n + 1)}})
+    ns = {}
+    exec(compile(mod.source, "<module>", "exec"), ns)
+    assert ns["g"](1.25, b)[0] == pytest.approx(want, rel=1e-12)
