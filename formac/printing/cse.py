@@ -57,7 +57,7 @@ from formac.core.term import ADD, IMPL, MUL, NUM, SYM, Term
 from formac.errors import NoRuleError
 
 __all__ = ["OpCount", "Plan", "Schedule", "Step", "leaves_of", "lhs_term", "plan", "power_mults",
-           "schedule"]
+           "prefix", "schedule"]
 
 LEAF_HEADS = (NUM, SYM, IMPL)
 
@@ -181,12 +181,14 @@ def _walk(roots, seen: set, kids=_kids) -> list:
     return out
 
 
-def _prefix(taken, base: str = "T") -> str:
+def prefix(taken, base: str = "T") -> str:
+    """``base``, or ``base`` repeated until no name of ``taken`` is it followed
+    by digits: the prefix of generated names (``T1``, ``TT1``)."""
     taken = {t.upper() for t in taken}
-    prefix = base
-    while any(re.fullmatch(re.escape(prefix) + r"\d+", t) for t in taken):
-        prefix += base
-    return prefix
+    stem = base
+    while any(re.fullmatch(re.escape(stem) + r"\d+", t) for t in taken):
+        stem += base
+    return stem
 
 
 def _is_power(b: Term, e) -> bool:
@@ -352,12 +354,12 @@ def schedule(assignments, cse: bool = False, taken=(), single: bool = False) -> 
     for (lhs, rhs), nodes in zip(pairs, order, strict=True):
         if rhs in shared_set and nodes and nodes[-1] is rhs and count[lhs] == 1:
             temps[rhs] = lhs
-    prefix = _prefix(taken)
+    stem = prefix(taken)
     n = 0
     for t in shared:
         if t not in temps:
             n += 1
-            temps[t] = f"{prefix}{n}"
+            temps[t] = f"{stem}{n}"
     steps: list = []
     emitted: set = set()
     for (lhs, rhs), nodes in zip(pairs, order, strict=True):

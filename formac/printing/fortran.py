@@ -14,10 +14,12 @@ Card rules (fixed-form FORTRAN, as on the paper's Appendix B deck):
 * at most 19 continuation cards: a longer statement ``X = A+B+...`` becomes
   ``X = A+...`` followed by ``X = X+...`` (split at the top-level ``+``/``-``);
   a product, function or power that is too long is computed in two steps,
-  ``X = <its longest factor or argument>`` then ``X = MR*X``.  A statement that
-  cannot be split that way (two huge factors) raises
-  :class:`~formac.errors.NoRuleError`: give the routine ``cse=True`` or split
-  the expression by hand.
+  ``X = <its longest factor or argument>`` then ``X = MR*X``.  When that is
+  still too long (two huge factors), the next longest factors are computed
+  first into partial results ``S1, S2, ...`` (``X = MR*S1*X``), which a
+  subroutine declares; the operations and their order are those of the one
+  statement.  Loose statements (:func:`statement_cards`) declare nothing, so
+  there such a statement raises :class:`~formac.errors.NoRuleError`.
 
 Numbers: integers are exact (``2*CQ``, ``X**2``; a bare integer where FORTRAN
 needs a real, as a function argument or the base of a power, is written
@@ -179,12 +181,15 @@ def comment_cards(text: str, indent: int = 0) -> list[str]:
 class _Puncher:
     """Statements ``LHS = RHS`` as cards, split when too long; counts operations."""
 
-    def __init__(self, d: Dialect, atomic: dict, mark: str, rewrite=None) -> None:
+    def __init__(self, d: Dialect, atomic: dict, mark: str, rewrite=None,
+                 scratch: str | None = None) -> None:
         self.d = d
         self.atomic = atomic
         self.mark = mark
         self.rewrite = rewrite or {}
         self.ops = cse_mod.OpCount()
+        self.scratch = scratch  # the prefix of partial results, None: no partial results
+        self.partials: list[str] = []
 
     def _fits(self, tokens: list[str]) -> list[str] | None:
         c = cards(tokens, self.mark)
@@ -211,29 +216,40 @@ class _Puncher:
         return self._split_child(lhs, t, atomic, expand)
 
     def _split_child(self, lhs: str, t: Term, atomic, expand) -> list[str]:
-        best, best_len = None, -1
+        """``lhs = <the longest factor or argument>``, then ``lhs = MR*lhs``;
+        when that is still too long (a product of two long sums) the next
+        longest factors go first into partial results ``S1, S2, ...`` (with a
+        ``scratch`` prefix), in place: the same operations in the same order."""
         kids = [x for x, _ in self.rewrite[t][1]] if t in self.rewrite else children(t)
+        sizes = []
         for c in kids:
             if c in atomic or not children(c):
                 continue
-            n = len("".join(Renderer(self.d, atomic, self.rewrite).tokens(c)))
-            if n > best_len:
-                best, best_len = c, n
-        if best is None:
+            sizes.append((-len("".join(Renderer(self.d, atomic, self.rewrite).tokens(c))),
+                          len(sizes), c))
+        if not sizes:
             raise NoRuleError(f"cannot split the statement for {lhs} into cards")
-        first = self.assign(lhs, best, atomic=atomic)
+        order = [c for _, _, c in sorted(sizes, key=lambda s: s[:2])]
+        out = self.assign(lhs, order[0], atomic=atomic)
         inner = dict(atomic)
-        inner[best] = lhs
-        r = Renderer(self.d, inner, self.rewrite)
-        c = self._fits([lhs, " = ", *r.tokens(t, expand)])
-        if c is None:
-            raise NoRuleError(
-                f"the statement for {lhs} needs more than {MAX_CONTINUATIONS} continuation "
-                "cards even split at + and -; it needs a temporary (use cse=True)"
-            )
+        inner[order[0]] = lhs
+        for c in [*order[1:], None]:
+            r = Renderer(self.d, inner, self.rewrite)
+            cards_ = self._fits([lhs, " = ", *r.tokens(t, expand)])
+            if cards_ is not None:
+                break
+            if c is None or self.scratch is None:
+                raise NoRuleError(
+                    f"the statement for {lhs} needs more than {MAX_CONTINUATIONS} continuation "
+                    "cards even split at + and -; it needs a temporary (use cse=True)"
+                )
+            name = f"{self.scratch}{len(self.partials) + 1}"
+            self.partials.append(name)
+            out += self.assign(name, c, atomic=inner)
+            inner[c] = name
         self.ops = self.ops + r.ops
         self.ops.assigns += 1
-        return first + c
+        return out + cards_
 
     def _split_sum(self, lhs: str, t: Term, atomic, expand) -> list[str]:
         r = Renderer(self.d, atomic, self.rewrite)
@@ -319,15 +335,18 @@ def statement_cards(lhs_text: str, rhs: Term, double: bool = False) -> list[str]
     return _Puncher(dialect(namer, double), {}, "C").assign(lhs, rhs, guard=target)
 
 
-def _body(sched, d: Dialect, namer: Namer, mark: str) -> tuple[list[str], cse_mod.OpCount]:
-    p = _Puncher(d, sched.atomic(d.leaf), mark, sched.rewrite)
+def _body(sched, d: Dialect, namer: Namer, mark: str):
+    """The statement cards, their operations and the partial results they
+    assign (``S1, S2, ...``, to be declared)."""
+    scratch = cse_mod.prefix([*namer.idents(), *sched.temp_names], "S")
+    p = _Puncher(d, sched.atomic(d.leaf), mark, sched.rewrite, scratch)
     out: list[str] = []
     for step in sched.steps:
         if step.target is None:
             out += p.assign(step.temp, step.rhs, expand=True)
         else:
             out += p.assign(d.leaf(step.target), step.rhs, step.expand, guard=step.target)
-    return out, p.ops
+    return out, p.ops, p.partials
 
 
 def _declarations(type_name: str, entities: list[str], mark: str) -> list[str]:
@@ -353,7 +372,8 @@ def statements(assignments, double: bool = False, cse: bool = False, target: str
                overrides=None, mark: str = "C") -> list[str]:
     """The statement cards of ``assignments`` (temporaries included when
     ``cse``), without the subroutine around them (see :func:`subroutine`;
-    temporaries then need declaring by the caller)."""
+    temporaries and partial results ``S1, S2, ...`` then need declaring by the
+    caller)."""
     namer = Namer(target, overrides)
     pl = cse_mod.plan(assignments, namer, cse)
     return _body(pl.chosen, dialect(namer, double), namer, mark)[0]
@@ -406,8 +426,8 @@ def generate(assignments, name: str = "ROTOR", double: bool = False, cse: bool =
     namer = Namer(target, overrides)
     pl = cse_mod.plan(assignments, namer, cse)
     d = dialect(namer, double)
-    body, ops = _body(pl.chosen, d, namer, mark)
-    _, other_ops = _body(pl.other, d, namer, mark)
+    body, ops, partials = _body(pl.chosen, d, namer, mark)
+    _, other_ops, _ = _body(pl.other, d, namer, mark)
     type_name = "DOUBLE PRECISION" if double else "REAL"
     sub = namer.routine(name, "the subroutine name", pl.chosen.temp_names)
     header = [f"SUBROUTINE {sub}("]
@@ -421,7 +441,7 @@ def generate(assignments, name: str = "ROTOR", double: bool = False, cse: bool =
     lines += cards(header, mark)
     lines.append("      IMPLICIT NONE")
     lines += _declarations(type_name, [element(v.ident, v.dims) for v in pl.variables], mark)
-    temps = pl.chosen.temp_names
+    temps = pl.chosen.temp_names + partials
     if temps:
         lines += _declarations(type_name, temps, mark)
     lines += body

@@ -9,6 +9,7 @@ from __future__ import annotations
 import itertools
 import os
 import re
+import subprocess
 from fractions import Fraction
 from pathlib import Path
 
@@ -18,7 +19,7 @@ import formac
 from formac import NoRuleError, num, parse, sym
 from formac.errors import FormacEvalError
 from formac.printing import fortran
-from tests.printing.helpers import long_sum, rotor_assignments
+from tests.printing.helpers import compiler, long_sum, rotor_assignments
 
 DATA = Path(__file__).resolve().parent.parent / "data" / "fortran"
 
@@ -119,9 +120,42 @@ def test_long_product_computes_the_sum_first():
     assert cards[-1] == "      V = MR*V"
 
 
-def test_two_huge_factors_need_a_temporary():
+def test_two_huge_factors_need_a_temporary_as_loose_statements():
+    # loose cards declare nothing, so they cannot hold a partial result
     with pytest.raises(NoRuleError, match="temporar"):
         fortran.statement_cards("V", long_sum() * (long_sum() + parse("Q")))
+
+
+def test_a_subroutine_computes_two_huge_factors_in_partial_results(tmp_path):
+    """(s**4 expanded) * (s**4 expanded + Q) * MR, s = B(1)+...+SQ: each
+    factor needs more than 19 continuation cards, so the subroutine computes
+    one in V and the other in a partial result S1, every statement on legal
+    cards; gfortran compiles it and it gives s**4 * (s**4 + Q) * MR."""
+    gfortran = compiler("gfortran")
+    value = long_sum() * (long_sum() + parse("Q")) * parse("MR")
+    deck = fortran.subroutine([("V", value)], name="BIG", double=True, cse=False)
+    lines = deck.splitlines()
+    check_deck(lines)
+    assert "      DOUBLE PRECISION S1" in lines and "      V = MR*S1*V" in lines
+    assert any(line.startswith("      S1 = ") for line in lines)
+    vals = {"B": [0.3, -0.2, 0.45], "R": [0.1, 0.25, -0.35], "CQ": 0.8, "SQ": 0.6, "MR": 1.5,
+            "Q": -0.7}
+    driver = [
+        "      PROGRAM DRIVER", "      IMPLICIT NONE",
+        "      DOUBLE PRECISION B(3),CQ,MR,Q,R(3),SQ,V",
+        *(f"      {k}({i}) = {x!r}D0" for k in "BR" for i, x in enumerate(vals[k], 1)),
+        *(f"      {k} = {vals[k]!r}D0" for k in ("CQ", "SQ", "MR", "Q")),
+        "      CALL BIG(B,CQ,MR,Q,R,SQ,V)", "      WRITE(*,'(ES26.17E3)') V", "      END", ""]
+    (tmp_path / "big.f").write_text(deck)
+    (tmp_path / "driver.f").write_text("\n".join(driver))
+    r = subprocess.run([gfortran, "-ffixed-form", "-std=f2008", "-Wall", "-o", "big", "big.f",
+                        "driver.f"], cwd=tmp_path, capture_output=True, text=True)
+    assert r.returncode == 0 and "Warning" not in r.stderr, r.stderr
+    got = float(subprocess.run([str(tmp_path / "big")], capture_output=True, text=True,
+                               check=True).stdout)
+    s4 = (sum(vals["B"]) + sum(vals["R"]) + vals["CQ"] + vals["SQ"]) ** 4
+    # each expanded sum has 330 terms of size up to 24 * 0.8**4: rounding ~1e-14
+    assert got == pytest.approx(s4 * (s4 + vals["Q"]) * vals["MR"], rel=1e-12)
 
 
 def test_self_reference_is_not_split():
