@@ -31,8 +31,10 @@ product whose factors include all the factors of another product of the DAG
 of another sum, is printed with that node as one factor or term, which then
 becomes a temporary; a power ``b**n`` (``n >= 2``) found in several products
 is such a node too.  Apart from those powers this only looks up nodes that
-already exist (one subset test per product or sum, against candidates
-indexed by their first factor); it never invents a subexpression.
+already exist (each candidate is filed under the one of its factors (terms)
+that fewest products (sums) have, and a product or sum is tested against the
+candidates filed under its own factors only); it never invents a
+subexpression.
 
 There is no tree-matching pass over expression trees.
 
@@ -233,44 +235,48 @@ def _covers(nodes: list, dirty: set) -> dict:
 def _cover_all(targets: list, cands: list, index: dict, full: bool) -> dict:
     """The rewrites of ``targets`` by ``cands`` (see :func:`_covers`).
 
-    A candidate can cover a target only if every one of its factors (terms)
-    is one of the target's, so each candidate is filed under one of its own
-    factors, the one fewest targets have: a target tries only the candidates
-    filed under its factors, and each of those once.  The candidates that fit
-    the whole target are then taken largest first (ties: first in postorder),
-    each if its factors are still uncovered -- the same as searching again
-    after every choice, since covering a factor never makes another
-    candidate fit.
+    A candidate fits a target when each of its (factor, exponent) pairs, or
+    each with the exponent negated, is one of the target's: the targets it
+    fits are the intersection of the sets of targets holding each pair,
+    smallest set first, so no target is tried pair by pair.  The candidates
+    that fit a whole target are then taken largest first (ties: first in
+    postorder), each if its factors are still uncovered -- the same as
+    searching again after every choice, since covering a factor never makes
+    another candidate fit.
     """
-    have: dict = {}
-    for m in targets:
-        for b, _ in m.args[1]:
-            have[b] = have.get(b, 0) + 1
-    filed: dict = {}
+    holding: dict = {}
+    for k, m in enumerate(targets):
+        for pair in m.args[1]:
+            holding.setdefault(pair, set()).add(k)
+    fits: dict = {}
+    empty: frozenset = frozenset()
     for n in cands:
         npairs = n.args[1]
-        anchor = min(range(len(npairs)), key=lambda i: (have.get(npairs[i][0], 0), i))
-        filed.setdefault(npairs[anchor][0], []).append(n)
-    out: dict = {}
-    for m in targets:
-        coeff, pairs = m.args
-        rest = dict(pairs)
-        fits = []
-        for x in rest:
-            for n in filed.get(x, ()):
-                npairs = n.args[1]
-                if n is m or len(npairs) > len(pairs):
+        taken: set = set()
+        for sign in (1, -1):
+            sets = sorted((holding.get((b, sign * e), empty) for b, e in npairs), key=len)
+            found = set(sets[0]) - taken  # (exactly first, then all inverted)
+            for other in sets[1:]:
+                if not found:
+                    break
+                found &= other
+            taken |= found
+            for k in sorted(found):
+                m = targets[k]
+                if n is m:
                     continue
-                if len(npairs) == len(pairs) and (index[n] > index.get(m, -1)
-                                                  or (not full and coeff == 0)):
+                if len(npairs) == len(m.args[1]) and (index[n] > index.get(m, -1)
+                                                      or (not full and m.args[0] == 0)):
                     continue  # equal sizes (A**2 and A**-2) cover only one way: no cycle;
                     # and a sum is not rewritten as one other sum
-                for sign in (1, -1):
-                    if all(rest.get(b) == sign * e for b, e in npairs):
-                        fits.append(((-len(npairs), index[n]), n, sign))
-                        break
+                fits.setdefault(k, []).append(((-len(npairs), index[n]), n, sign))
+    out: dict = {}
+    for k in sorted(fits):
+        m = targets[k]
+        coeff, pairs = m.args
+        rest = dict(pairs)
         used: list = []
-        for _, n, sign in sorted(fits, key=lambda f: f[0]):
+        for _, n, sign in sorted(fits[k], key=lambda f: f[0]):
             if all(b in rest for b, _ in n.args[1]):
                 used.append((n, sign))
                 for b, _ in n.args[1]:
