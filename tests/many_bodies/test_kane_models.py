@@ -58,10 +58,12 @@ SYSTEMS = {
     "chain2_body": kane.universal_chain(2, base="body"),
 }
 #: the systems whose explicit form is derived too: the explicit chains grow
-#: fast, and writing the code of a large expanded Y (its shared
-#: subexpressions) takes minutes (chain3, chain2_body) or tens of seconds
-EXPLICIT = ["paper_rotor", "reaction_wheels", "dual_spin", "oblique", "chain2", "arm", "boom2"]
-SLOW = {("oblique", "explicit"), ("boom2", "explicit")}
+#: fast, and writing the code of a large expanded Y takes tens of seconds
+#: (chain3: entries of thousands of terms, which model.py accumulates in
+#: several statements, as Python cannot compile one such sum)
+EXPLICIT = ["paper_rotor", "reaction_wheels", "dual_spin", "oblique", "chain2", "arm", "boom2",
+            "chain3"]
+SLOW = {("oblique", "explicit"), ("boom2", "explicit"), ("chain3", "explicit")}
 CASES = [(name, "abbreviated", "atoms") for name in SYSTEMS]
 CASES += [(name, "explicit", "atoms") for name in EXPLICIT]
 CASES += [("chain2", "explicit", "sincos"), ("arm", "abbreviated", "sincos")]
