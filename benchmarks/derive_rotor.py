@@ -45,6 +45,7 @@ import formac  # noqa: E402
 from formac.core.term import sweep  # noqa: E402
 from formac.lang.interp import Interpreter  # noqa: E402
 from formac.lang.parser import parse_program  # noqa: E402
+from formac.numeric.files import write_atomic  # noqa: E402
 
 
 def appendix_a_path() -> Path:
@@ -277,8 +278,7 @@ def main(argv=None) -> int:
     for a, v in rows:
         print(f"{a:<{width}}  {v}")
     out = HERE / "results" / "derive_rotor.json"
-    out.parent.mkdir(exist_ok=True)
-    out.write_text(json.dumps(report, indent=2) + "\n")
+    write_atomic(out, json.dumps(report, indent=2) + "\n", parents=True)
     print(f"\nwritten: {out.relative_to(REPO)}")
     return 0
 

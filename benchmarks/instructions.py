@@ -36,6 +36,10 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
+sys.path.insert(0, str(REPO))
+
+from formac.numeric.files import write_atomic  # noqa: E402
+
 
 def setup(root: Path = REPO) -> str:
     """The head of a workload run from the checkout ``root``: its packages and
@@ -132,8 +136,9 @@ def main(argv=None) -> int:
             old = []
         kept = [measured.pop(r["workload"], r) for r in old if r.get("workload") in WORKLOADS]
         rows = kept + list(measured.values())
-    out.write_text(json.dumps({"benchmark": "instructions per workload (callgrind)",
-                               "python": sys.version.split()[0], "rows": rows}, indent=2) + "\n")
+    write_atomic(out, json.dumps({"benchmark": "instructions per workload (callgrind)",
+                                  "python": sys.version.split()[0], "rows": rows},
+                                 indent=2) + "\n")
     print(f"\nwrote {out}")
     return 0
 

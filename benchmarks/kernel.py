@@ -63,6 +63,7 @@ import formac  # noqa: E402
 from formac import ChainRules, coeff, deriv, evaluate, expand, fn, impl, replace, sym  # noqa: E402
 from formac.core.canon import add_seq  # noqa: E402
 from formac.core.term import sweep  # noqa: E402
+from formac.numeric.files import write_atomic  # noqa: E402
 
 try:
     import sympy
@@ -448,8 +449,7 @@ def main(argv=None) -> int:
     res["targets"] = targets(res)
     print_report(res, peers)
     out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(res, indent=2) + "\n")
+    write_atomic(out, json.dumps(res, indent=2) + "\n", parents=True)
     print(f"\nwrote {out}")
     return 0
 
