@@ -3,6 +3,8 @@ it writes is compiled and checked against EVAL in tests/numeric/test_routine.py.
 
 from __future__ import annotations
 
+import re
+
 import pytest
 
 from formac import NoRuleError, parse, sym
@@ -63,3 +65,30 @@ def test_a_sum_of_thousands_of_terms_is_accumulated_and_compiles(monkeypatch):
     ns = {}
     exec(compile(mod.source, "<module>", "exec"), ns)
     assert ns["g"](1.25, b)[0] == pytest.approx(want, rel=1e-12)
+
+
+@pytest.mark.parametrize(("n", "sign"), [(200, "+"), (201, "+"), (201, "-"), (401, "-")])
+def test_the_statements_of_a_sum_hold_at_most_200_terms(n, sign):
+    """A1 ... An, one token each: up to 200 terms stay one statement; 201 are
+    200 then ``Z = Z+...`` with the one left over, 401 are 200, 200 and 1.
+    Each name is read once, and the statements add up to the sum."""
+    names = [f"A{k}" for k in range(1, n + 1)]
+    t = parse("".join(f"{sign}{a}" for a in names))
+    src = numpy_code.function_source([("Z", t)], name="f")
+    body: list = []  # the statements, a wrapped one joined
+    for line in src.splitlines():
+        if line.startswith("    Z = "):
+            body.append(line)
+        elif body and line.startswith(" " * 8) and body[-1].count("(") > body[-1].count(")"):
+            body[-1] += line.strip()
+    want = -(-n // 200)
+    assert len(body) == want
+    assert all(re.match(rf"    Z = \(?Z\{sign}", line) for line in body[1:])
+    terms = [re.findall(r"A\d+", line) for line in body]
+    assert [len(x) for x in terms] == [200] * (want - 1) + [n - 200 * (want - 1)]
+    assert sorted(sum(terms, [])) == sorted(names)
+    ns: dict = {}
+    exec(compile(src, "<test>", "exec"), ns)
+    (z,) = ns["f"](**{a: k / 7 for k, a in enumerate(names, 1)})
+    total = n * (n + 1) / 14  # the sum of k/7, k = 1..n
+    assert z == pytest.approx(total if sign == "+" else -total, rel=1e-13)
