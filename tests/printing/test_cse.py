@@ -176,3 +176,13 @@ def test_inverted_and_sum_covers_compute_the_same():
     z, w = routine.call_terms(vals)
     assert z == pytest.approx(evaluate(deck[0][1], vals, exact=False), rel=1e-14)
     assert w == pytest.approx(evaluate(deck[1][1], vals, exact=False), rel=1e-14)
+
+
+def test_a_sum_with_a_constant_reuses_an_equal_sum():
+    # A+B is a temporary; 1+A+B has the same terms and a constant, so it is
+    # 1+T1: adds 1 (T1) + 1 (Z) + 1 (W) with CSE, 1 + 1 + 1 + 2 without
+    deck = [("Z", parse("SIN(A+B)+COS(A+B)")), ("W", parse("EXP(A+B+1)"))]
+    text = fortran.subroutine(deck, cse=True)
+    assert "      T1 = A+B" in text and "      W = EXP(1+T1)" in text
+    _, (with_cse, without) = fortran.generate(deck, cse=True)
+    assert (with_cse.adds, without.adds) == (3, 5)

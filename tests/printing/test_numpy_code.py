@@ -86,7 +86,7 @@ def test_the_statements_of_a_sum_hold_at_most_200_terms(n, sign):
     assert all(re.match(rf"    Z = \(?Z\{sign}", line) for line in body[1:])
     terms = [re.findall(r"A\d+", line) for line in body]
     assert [len(x) for x in terms] == [200] * (want - 1) + [n - 200 * (want - 1)]
-    assert sorted(sum(terms, [])) == sorted(names)
+    assert sorted(a for x in terms for a in x) == sorted(names)
     ns: dict = {}
     exec(compile(src, "<test>", "exec"), ns)
     (z,) = ns["f"](**{a: k / 7 for k, a in enumerate(names, 1)})
