@@ -78,13 +78,20 @@ def _lang_help() -> str:
     return "; ".join(f"{key}: {lang.description}" for key, lang in LANGUAGES.items())
 
 
+def debug_option() -> argparse.ArgumentParser:
+    """A parent parser with ``--debug``, for a program and each of its commands
+    (so that it goes before or after the command)."""
+    debug = argparse.ArgumentParser(add_help=False)
+    debug.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                       help="show Python tracebacks (before or after the command)")
+    return debug
+
+
 def _parser() -> argparse.ArgumentParser:
     from formac import __version__
     from formac.lang.interp import PRINTERS
 
-    debug = argparse.ArgumentParser(add_help=False)
-    debug.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
-                       help="show Python tracebacks (before or after the command)")
+    debug = debug_option()
     p = argparse.ArgumentParser(prog="formac", parents=[debug],
                                 description="Run FORMAC (PL/I-FORMAC subset) scripts: the "
                                 "symbolic derivation of Levinson (1977).")
@@ -224,8 +231,9 @@ def file_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", metavar="F", help="write t, every coordinate, speed and output, "
                                                "status and message as JSON")
     p.add_argument("--csv", metavar="F", help="write the same columns as CSV")
-    p.add_argument("--plot", metavar="F.png", help="plot the outputs against t (PNG; needs "
-                                                   "matplotlib)")
+    p.add_argument("--plot", metavar="F.png", help="plot the outputs against t, titled by the "
+                                                   "scene or the model (PNG or JPEG, by the "
+                                                   "suffix; needs matplotlib)")
 
 
 def model_command(run, args) -> int:

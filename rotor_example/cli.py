@@ -15,7 +15,11 @@ What the rotor adds is presentation: the report names the script's ``KE``
 and ``HABS`` K and H, in SI units, shows theta in degrees every 10 s, and
 the JSON and CSV files keep their keys (``t``, ``theta``, ``K``, ``H``,
 ``q``, ``u``, ``quat``, ``x``, ``work_<effect>``, ``cond``, ``status``,
-``message``, every second).  Every error is one line on stderr and exit
+``message``), one sample at each output time of the run (the scene's
+``output_step``, or ``--output-step``).  The files' numbers are SI, angles in radians: the
+JSON has a ``units`` table, the CSV header says each column's unit
+(``theta[rad]``); the text table and the plot show theta in degrees and say
+so.  Every error is one line on stderr and exit
 status 2 (a scene's errors read ``FILE:LINE:COLUMN: message``); every file is
 written atomically.
 """
@@ -23,6 +27,8 @@ written atomically.
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import functools
 import json
 import math
 import sys
@@ -32,9 +38,9 @@ from pathlib import Path
 import numpy as np
 
 from formac import __version__
-from formac.cli import model_command, run_options, sweep_options
+from formac.cli import debug_option, model_command, run_options, sweep_options
 from formac.numeric.files import write_atomic
-from formac.numeric.report import Column, Presentation, write_plot
+from formac.numeric.report import PLOT_FORMATS, Column, Presentation, write_plot
 from formac.numeric.result import csv_text
 from rotor_example import effects as fx
 
@@ -54,8 +60,17 @@ PRESENTATION = Presentation(
     names={"KE": "K", "HABS": "H", **_WORK},
     units={"KE": "N-m", "HABS": "kg-m^2/s", **dict.fromkeys(_WORK, "N-m")},
     time="t (s)", table=(Column("THETA", "theta (deg)", DEG),),
-    plot=(Column("THETA", r"$\theta$ (deg)", DEG),), title="Simulation results (Fig. 2)",
-    table_step=_table_step, drift=("KE", "HABS"), units_note="units: SI (kg, m, s, N, N-m)")
+    plot=(Column("THETA", r"$\theta$ (deg)", DEG),), title="",
+    table_step=_table_step, drift=("KE", "HABS"), units_note="units: SI (kg, m, s, N, N-m)",
+    balance=("KE", tuple(_WORK)))
+
+
+def _presentation(scene) -> Presentation:
+    """The rotor's presentation with a plot title naming ``scene`` (only the
+    paper's case is the paper's Fig. 2)."""
+    name = scene.name or str(scene.source)
+    title = "the paper's case (Levinson 1977, Fig. 2)" if name == "paper" else f"scene {name}"
+    return dataclasses.replace(PRESENTATION, title=title)
 
 
 # -- the files, in their former keys ------------------------------------------------------
@@ -65,10 +80,22 @@ COLUMNS = (("theta", "theta", ("theta",), "theta"), ("K", "K", ("K",), "K"),
            ("u", "u", tuple(f"u{j}" for j in range(1, 8)), "u"),
            ("quat", "quaternion", ("eps1", "eps2", "eps3", "eps4"), "quat"),
            ("x", "x", ("x1", "x2", "x3"), "x"))
+#: The unit of each JSON key (u: B's angular velocity and the rotor's rate
+#: relative to B, then the velocity of B*; quat: the Euler parameters).
+UNITS = {"t": "s", "theta": "rad", "K": "N-m", "H": "kg-m^2/s", "q": "rad",
+         "u": ["rad/s"] * 4 + ["m/s"] * 3, "quat": "1", "x": "m", "cond": "1",
+         **{f"work_{e.name}": "N-m" for e in fx.EFFECTS.values() if e.work}}
 
 
-def _every_second(res) -> list:
-    return [int(np.argmin(np.abs(res.t - s))) for s in np.arange(0.0, res.t[-1] + 1e-9, 1.0)]
+def _unit(key: str, k: int = 0) -> str:
+    unit = UNITS[key]
+    return unit[k] if isinstance(unit, list) else unit
+
+
+def _samples(res) -> np.ndarray:
+    """Each output time once (the run's output times: every second, or the
+    scene's ``output_step``)."""
+    return np.unique(np.asarray(res.t), return_index=True)[1]
 
 
 def _columns(res, i) -> list:
@@ -88,20 +115,23 @@ def _columns(res, i) -> list:
 
 
 def write_json(res, path) -> None:
-    """The result every second, in the former keys."""
-    i = _every_second(res)
+    """The result at each output time, in the former keys, with their ``units``."""
+    i = _samples(res)
     data = {"t": res.t[i].tolist()}
+    units = {"t": UNITS["t"]}
     for key, heads, values in _columns(res, i):
         data[key] = values[0].tolist() if len(heads) == 1 else values.T.tolist()
-    data.update(status=int(res.status), message=str(res.message))
+        units[key] = UNITS[key]
+    data.update(units=units, status=int(res.status), message=str(res.message))
     write_atomic(path, json.dumps(data) + "\n")
 
 
 def write_csv(res, path) -> None:
-    """The same as CSV: ``t,theta,K,H,u1,...`` every second."""
-    i = _every_second(res)
+    """The same as CSV: ``t[s],theta[rad],K[N-m],H[kg-m^2/s],u1[rad/s],...``."""
+    i = _samples(res)
     cols = _columns(res, i)
-    heads = ["t", *(h for _, hs, _ in cols for h in hs)]
+    heads = ["t[s]", *(f"{h}[{_unit(key, k)}]" for key, hs, _ in cols
+                       for k, h in enumerate(hs))]
     data = [res.t[i], *(row for _, _, values in cols for row in values)]
     write_atomic(path, csv_text(heads, data, "{:.12g}".format))
 
@@ -139,7 +169,8 @@ def _simulate(args, scene) -> int:
             write_plot(res, args.plot, ("THETA",), presentation)
         return written + [args.plot] * bool(args.plot)
 
-    return simulate_command(args, PRESENTATION, scene.general(), files, checks=(physics,))
+    return simulate_command(args, _presentation(scene), scene.general(), files,
+                            checks=(physics,))
 
 
 def cmd_simulate(args) -> int:
@@ -152,8 +183,9 @@ def cmd_run(args) -> int:
     t0 = time.perf_counter()
     scene = _scene(args)
     model = scene.model(use_cache=not args.no_cache)
-    print(f"model ready in {time.perf_counter() - t0:.3f} s (derivation "
-          f"{model.summary['derive_seconds']:.3f} s, cache {cache_dir()})")
+    ready = f"model ready in {time.perf_counter() - t0:.3f} s"
+    print(f"{ready} (derived now, the cache not used)" if args.no_cache else
+          f"{ready} (derivation {model.summary['derive_seconds']:.3f} s, cache {cache_dir()})")
     return _simulate(args, scene)
 
 
@@ -204,18 +236,24 @@ def _common(p: argparse.ArgumentParser) -> None:
                    help="a scene file (rotor_example/scenes/*.toml; a bare name such as "
                         "paper.toml is also looked up there; default the paper's)")
     run_options(p, "100, or the scene's")
-    p.add_argument("--json", metavar="PATH", help="write t, theta, K, H, q, u, quat every second")
-    p.add_argument("--csv", metavar="PATH", help="write the same as CSV")
-    p.add_argument("--plot", metavar="PATH", help="write the theta(t) plot (PNG; needs matplotlib)")
+    p.add_argument("--json", metavar="PATH",
+                   help="write t (s), theta (rad), K, H, q, u, quat at each output time "
+                        "(the scene's output_step, or --output-step), with a units table")
+    p.add_argument("--csv", metavar="PATH", help="write the same as CSV (each header names "
+                                                 "its unit: theta[rad])")
+    p.add_argument("--plot", metavar="PATH", help="write the plot of theta (deg) against t (s), "
+                                                  f"titled by the scene ({PLOT_FORMATS}; "
+                                                  "needs matplotlib)")
     p.add_argument("--no-cache", action="store_true", help="derive again, do not use the cache")
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="python -m rotor_example",
+    debug = debug_option()
+    ap = argparse.ArgumentParser(prog="python -m rotor_example", parents=[debug],
                                  description="The rotor spacecraft of Levinson (1977).")
-    ap.add_argument("--debug", action="store_true", help="show tracebacks")
     ap.add_argument("--version", action="version", version=f"rotor_example {__version__}")
     sub = ap.add_subparsers(dest="command", required=True)
+    sub.add_parser = functools.partial(sub.add_parser, parents=[debug])  # --debug after it too
     d = sub.add_parser("derive", help="derive the model folder: X, Y, rates, outputs, the "
                                       "FORTRAN deck and the numpy code")
     d.add_argument("-o", "--output", default="rotor_out", help="folder (default rotor_out)")

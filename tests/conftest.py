@@ -11,6 +11,7 @@ only the slow ones).
 
 from __future__ import annotations
 
+import importlib
 import os
 import re
 import shutil
@@ -73,6 +74,15 @@ def unavailable(msg: str):
     if os.environ.get("CI") == "true":
         pytest.fail(f"CI=true but {msg}")
     pytest.skip(msg)
+
+
+def importable(module: str, install: str):
+    """The module ``module``, imported, or :func:`unavailable` saying how to
+    ``install`` it."""
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        unavailable(f"{module} is not installed ({install})")
 
 
 def installed(program: str, without: str) -> str:

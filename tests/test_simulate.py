@@ -127,9 +127,13 @@ def test_files_an_effect_and_a_scene(tmp_path, capsys):
                                 "assigns (N: outside constants of the derivation) nor a "
                                 "parameter of the model pendulum_chain (G, M(1..4), L(1..4)"),
     ([CHAIN, "--set", "N"], "--set N: expected NAME=VALUE"),
-    ([CHAIN, "--plot", "x.pdf"], "--plot x.pdf: the plot is a PNG image"),
+    ([CHAIN, "--plot", "x.pdf"], "--plot x.pdf: the plot is a PNG or JPEG image; give a file "
+                                 "name ending in .png or .jpg or .jpeg"),
     ([CHAIN, "--method", "EULER"], "`method` must be one of RK45, DOP853"),
-    ([CHAIN, "--step", "0.1"], "`step` is only used by the fixed-step methods"),
+    ([CHAIN, "--step", "0.1"], "--step is only used by the fixed-step methods (RK4, LieRK4, "
+                               "Midpoint); --method DOP853 chooses its own steps"),
+    ([CHAIN, "--method", "RK4"], "--method RK4 is a fixed-step method: give its step with "
+                                 "--step H"),
     ([CHAIN, "--set", "N=2.5"], "pendulum_chain.formac:14:1: N = ...: the value of N set from "
                                 "outside must be an integer, got 2.5"),
     (["no_such.formac"], "no_such.formac: no such script"),

@@ -15,7 +15,7 @@ the cache), simulates it and reports (:mod:`formac.numeric.report`):
 * ``--t-end``, ``--method``, ``--rtol``, ``--atol``, ``--step``,
   ``--output-step``: the run (default the model's end time, DOP853 at rtol
   1e-10, atol 1e-12, outputs every second);
-* ``--json``, ``--csv``, ``--plot FILE.png``: the result's files.
+* ``--json``, ``--csv``, ``--plot FILE.png`` (or ``.jpg``): the result's files.
 
 ``formac accuracy SCRIPT.formac`` runs the work-precision engine
 (:mod:`formac.numeric.precision`) on the model's standard case.
@@ -27,6 +27,7 @@ LINE:COLUMN: message``, one line each) and FormacErrors of the derivation;
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import sys
@@ -39,7 +40,14 @@ from formac.numeric.files import write_atomic
 from formac.numeric.integrators import METHODS
 from formac.numeric.labels import Names
 from formac.numeric.model import load_model
-from formac.numeric.report import check_plot_path, report, write_csv, write_json, write_plot
+from formac.numeric.report import (
+    GENERAL,
+    check_plot_path,
+    report,
+    write_csv,
+    write_json,
+    write_plot,
+)
 from formac.numeric.scene import Scene, load_scene, parameters_file
 
 __all__ = ["Progress", "Run", "accuracy_command", "prepare", "simulate_command", "split_sets",
@@ -160,6 +168,26 @@ def _check_values(model, values: dict, plain) -> None:
                 "run)")
 
 
+def _check_step(options: dict, step_arg) -> None:
+    """``--step`` against the method: a fixed-step method needs one (from the
+    command line or the scene), an adaptive one refuses ``--step`` (it would
+    be ignored) and drops a scene's step."""
+    method = options.get("method", "DOP853")
+    m = METHODS.get(method)
+    if m is None:
+        return  # simulate names the known methods
+    fixed = ", ".join(k for k, v in METHODS.items() if v.fixed_step)
+    if m.fixed_step and options.get("step") is None:
+        raise ValueError(f"--method {method} is a fixed-step method: give its step with "
+                         "--step H (in the model's time unit), or choose an adaptive method "
+                         "(the default DOP853)")
+    if not m.fixed_step and step_arg is not None:
+        raise ValueError(f"--step is only used by the fixed-step methods ({fixed}); --method "
+                         f"{method} chooses its own steps from --rtol and --atol")
+    if not m.fixed_step:
+        options.pop("step", None)
+
+
 def prepare(args, scene: Scene | None = None, checks=()) -> Run:
     """The model and the options of ``args`` (and of ``scene``, whose options
     the command line's override); ``checks`` are added to the model's checks
@@ -206,10 +234,7 @@ def prepare(args, scene: Scene | None = None, checks=()) -> Run:
         v = getattr(args, arg, None)
         if v is not None:
             options[key] = v
-    method = options.get("method", "DOP853")
-    if method in METHODS and not METHODS[method].fixed_step and getattr(args, "step", None) \
-            is None:
-        options.pop("step", None)
+    _check_step(options, getattr(args, "step", None))
     title = scene.name if scene is not None and scene.name else model.name
     return Run(model, options, title)
 
@@ -222,6 +247,9 @@ def simulate_command(args, presentation=None, scene: Scene | None = None, files=
     own files instead of the general JSON, CSV and plot (see
     :func:`write_files`)."""
     run = prepare(args, scene, checks)
+    presentation = presentation or GENERAL
+    if not presentation.title:  # the plot names what was run
+        presentation = dataclasses.replace(presentation, title=run.title)
     t_end = run.options.get("t_end", run.model.t_end)
     progress = Progress(t_end)
     try:
@@ -248,7 +276,7 @@ def sweep_command(args, checks=(), out=None) -> int:
     from formac.numeric.sweep import load_sweep
 
     if args.plot:
-        check_plot_path(args.plot)
+        check_plot_path(args.plot, (".png",))  # the sweep's histograms are PNG
     s = load_sweep(args.scene)
     model = s.load_model(use_cache=not args.no_cache)
     model.checks.extend(checks)

@@ -26,8 +26,8 @@ from formac.numeric.quaternion import Blocks
 from formac.numeric.result import csv_text, drift_series
 from formac.numeric.status import STATUS
 
-__all__ = ["Column", "Presentation", "check_plot_path", "csv_text", "report", "write_csv",
-           "write_json", "write_plot"]
+__all__ = ["PLOT_FORMATS", "PLOT_SUFFIXES", "Column", "Presentation", "check_plot_path",
+           "csv_text", "report", "write_csv", "write_json", "write_plot"]
 
 
 @dataclass(frozen=True)
@@ -49,7 +49,11 @@ class Presentation:
     shown (default: every output); ``table_step(t_end)`` the spacing of the
     table's rows (default a tenth of the run); ``drift`` the outputs whose
     start and drift are reported (default the conserved ones); ``units_note``
-    says where the units come from.
+    says where the units come from.  ``balance`` is ``(energy, works)``: the
+    label of the kinetic energy and those of the integrals that are the work
+    of driving effects; when any of those works is not 0, the energy's
+    drift line gives way to the work-energy balance (the change of the energy
+    against the work done, both along the run).
     """
 
     names: dict = field(default_factory=dict)
@@ -61,6 +65,7 @@ class Presentation:
     table_step: object = None
     drift: tuple | None = None
     units_note: str = "units: those of the script"
+    balance: tuple | None = None
 
     def name(self, label: str) -> str:
         return self.names.get(label, label)
@@ -92,9 +97,13 @@ def report(res, model, presentation: Presentation | None = None, out=None) -> No
         lines.append(pr.units_note)
     t = np.asarray(res["t"])
     if t.size:
+        energy, works = pr.balance or (None, ())
+        works = [w for w in works if w in res and np.any(np.asarray(res[w]) != 0)]
         for label in model.conserved if pr.drift is None else pr.drift:
-            if label in res:
+            if label in res and not (label == energy and works):
                 lines.append(_drift_line(pr, label, np.asarray(res[label])))
+        if works and energy in res:
+            lines.append(_balance_line(pr, energy, works, res))
         for label in model.integrals:
             if label in res:
                 unit = pr.unit(label)
@@ -112,9 +121,26 @@ def report(res, model, presentation: Presentation | None = None, out=None) -> No
 def _drift_line(pr: Presentation, label: str, v: np.ndarray) -> str:
     v0 = float(v[0])
     d = float(np.max(np.abs(v - v0)))
-    rel = f"{float(np.max(drift_series(v))):.2e}" if v0 else "inf"
+    rel = f"{float(np.max(drift_series(v))):.2e} relative" if v0 else "absolute: it starts at 0"
     unit = f"{pr.unit(label):9s}" if pr.unit(label) else " "
-    return f"{pr.name(label)}(0) = {v0:.4f} {unit}largest drift {d:.3e} ({rel} relative)"
+    return f"{pr.name(label)}(0) = {v0:.4f} {unit}largest drift {d:.3e} ({rel})"
+
+
+def _balance_line(pr: Presentation, energy: str, works, res) -> str:
+    """The work-energy balance: ``E(t) - E(0)`` against the work ``W(t)`` done
+    by the driving effects, both along the run; its largest mismatch."""
+    e = np.asarray(res[energy], dtype=float)
+    w = np.sum([np.asarray(res[label], dtype=float) for label in works], axis=0)
+    change = e - e[0]
+    miss = float(np.max(np.abs(change - w)))
+    scale = float(np.max(np.abs(change)))
+    rel = f", {miss / scale:.2e} of the largest change" if scale else ""
+    unit = f" {pr.unit(energy)}" if pr.unit(energy) else ""
+    name = pr.name(energy)
+    return (f"work-energy balance: {name}(0) = {e[0]:.4f}{unit}, {name}(end) - {name}(0) = "
+            f"{change[-1]:.6g}{unit}, work done = {w[-1]:.6g}{unit} "
+            f"({' + '.join(pr.name(label) for label in works)}); largest "
+            f"|{name}(t) - {name}(0) - work(t)| = {miss:.3e}{rel}")
 
 
 def _table(res, pr: Presentation, outputs) -> list[str]:
@@ -149,16 +175,30 @@ def write_csv(res, path) -> None:
     write_atomic(path, res.csv_text())
 
 
-def check_plot_path(path) -> None:
-    """A plot is a PNG: another extension is a ValueError (before any run)."""
-    if Path(path).suffix.lower() != ".png":
-        raise ValueError(f"--plot {path}: the plot is a PNG image; give a file name ending "
-                         "in .png")
+#: The image formats of a plot, by the file name's suffix: those that matplotlib
+#: writes byte for byte the same on every run (its PDF and SVG carry a date or
+#: random ids).
+PLOT_SUFFIXES = (".png", ".jpg", ".jpeg")
+PLOT_FORMATS = "PNG or JPEG, by the file name's suffix"
+
+
+def check_plot_path(path, suffixes=PLOT_SUFFIXES) -> str:
+    """The image format of the plot file ``path`` (``"png"`` or ``"jpeg"``),
+    from its suffix; a suffix not in ``suffixes`` is a ValueError (before any
+    run)."""
+    suffix = Path(path).suffix.lower()
+    if suffix not in suffixes:
+        kinds = " or ".join(dict.fromkeys("JPEG" if s in (".jpg", ".jpeg") else s[1:].upper()
+                                          for s in suffixes))
+        raise ValueError(f"--plot {path}: the plot is a {kinds} image; give a file name "
+                         f"ending in {' or '.join(suffixes)}")
+    return "jpeg" if suffix == ".jpg" else suffix[1:]
 
 
 def write_plot(res, path, outputs, presentation: Presentation | None = None) -> None:
-    """The ``outputs`` (labels) against t, one panel each (needs matplotlib)."""
-    check_plot_path(path)
+    """The ``outputs`` (labels) against t, one panel each, in the format of the
+    file name's suffix (:data:`PLOT_SUFFIXES`; needs matplotlib)."""
+    image = check_plot_path(path)
     try:
         import matplotlib
 
@@ -185,6 +225,6 @@ def write_plot(res, path, outputs, presentation: Presentation | None = None) -> 
         axes[0, 0].set_title(pr.title)
     fig.tight_layout()
     buf = io.BytesIO()
-    fig.savefig(buf, format="png")
+    fig.savefig(buf, format=image, metadata={"Software": None} if image == "png" else None)
     plt.close(fig)
     write_atomic(path, buf.getvalue())

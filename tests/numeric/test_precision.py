@@ -2,7 +2,6 @@
 
 import json
 import math
-import os
 
 import numpy as np
 import pytest
@@ -10,6 +9,7 @@ import pytest
 from formac.numeric import precision
 from formac.numeric.files import write_atomic
 from rotor_example import rigid_body
+from tests.conftest import importable
 
 
 @pytest.fixture(scope="module")
@@ -90,12 +90,7 @@ def test_winners_tables_and_report(problem, tmp_path):
 
 
 def test_plots_are_written(problem, tmp_path):
-    try:
-        import matplotlib  # noqa: F401  (an optional extra: formac[plot], in formac[test])
-    except ImportError:
-        if os.environ.get("CI") == "true":
-            pytest.fail("matplotlib is not installed (pip install -e '.[test]')")
-        pytest.skip("matplotlib is not installed")
+    importable("matplotlib", "an optional extra: pip install -e '.[test]'")
     pts = precision.run_problem(problem, {"DOP853": [1e-6, 1e-8]}, repeats=1)
     (path,) = precision.plot_problem(problem, pts, tmp_path)
     assert path.read_bytes()[:4] == b"\x89PNG"

@@ -25,7 +25,7 @@ import formac.numeric.sweep as sweep_module
 from formac.numeric.scene import SceneError
 from formac.numeric.status import SINGULAR, SUCCESS
 from formac.numeric.sweep import PERCENTILES, load_sweep, parse_sweep
-from tests.conftest import unavailable
+from tests.conftest import importable, unavailable
 from tests.numeric import folders
 
 OSCILLATORS = """\
@@ -337,7 +337,7 @@ def test_the_files_read_back(where, tmp_path):
         assert z["message"][0] == r["message"][0]
     with pytest.raises(ValueError, match=r"\.csv, \.json or \.npz"):
         r.write(tmp_path / "t.txt")
-    pytest.importorskip("matplotlib")
+    importable("matplotlib", "an optional extra: pip install -e '.[test]'")
     r.plot(tmp_path / "h.png")
     assert (tmp_path / "h.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 

@@ -90,9 +90,12 @@ def test_the_rotor_command_line_runs_the_papers_case(tmp_path, capsys):
     assert "K(0) = 86.4500 N-m      largest drift" in printed
     assert "H(0) = 365.7642 kg-m^2/s largest drift" in printed
     data = json.loads(out.read_text())
-    assert set(data) == {"t", "theta", "K", "H", "q", "u", "quat", "status", "message"}
-    assert data["t"] == [float(k) for k in range(101)]
-    assert np.abs(np.array(data["theta"][::10]) - THETA).max() <= 1e-9
+    assert set(data) == {"t", "theta", "K", "H", "q", "u", "quat", "units", "status",
+                         "message"}
+    # paper.toml's output_step is 0.1 s: 1001 times, each once, exactly k/10
+    assert data["t"] == [k / 10 for k in range(1001)]
+    assert data["units"]["theta"] == "rad" and data["units"]["u"][3] == "rad/s"
+    assert np.abs(np.array(data["theta"][::100]) - THETA).max() <= 1e-9
     lines = printed.splitlines()
     head = next(i for i, line in enumerate(lines) if "theta (deg)" in line)
     rows = [line.split() for line in lines[head + 1: head + 12]]

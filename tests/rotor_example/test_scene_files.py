@@ -147,13 +147,21 @@ def test_simulate_scene_writes_the_requested_outputs(tmp_path, capsys):
     assert main(["simulate", "--scene", "damped_rotor.toml", "--t-end", "3", "--json", str(js),
                  "--csv", str(cs)]) == 0
     printed = capsys.readouterr().out
-    assert "work done by hinge_friction" in printed and "K(0) = 86.4500" in printed
+    assert "work done by hinge_friction" in printed
     data = json.loads(js.read_text())
-    assert set(data) == {"t", "theta", "u", "K", "H", "work_hinge_friction", "status",
-                         "message"}
-    assert data["t"][-1] == 3.0
-    assert cs.read_text().splitlines()[0] == ("t,theta,K,H,u1,u2,u3,u4,u5,u6,u7,"
-                                              "work_hinge_friction")
+    assert set(data) == {"t", "theta", "u", "K", "H", "work_hinge_friction", "units",
+                         "status", "message"}
+    # damped_rotor.toml's output_step is 0.1 s: t = 0, 0.1, ..., 3, each once
+    assert data["t"] == [k / 10 for k in range(31)]
+    assert data["units"] == {"t": "s", "theta": "rad", "K": "N-m", "H": "kg-m^2/s",
+                             "u": ["rad/s"] * 4 + ["m/s"] * 3, "work_hinge_friction": "N-m"}
+    lines = cs.read_text().splitlines()
+    assert lines[0] == ("t[s],theta[rad],K[N-m],H[kg-m^2/s],u1[rad/s],u2[rad/s],u3[rad/s],"
+                        "u4[rad/s],u5[m/s],u6[m/s],u7[m/s],work_hinge_friction[N-m]")
+    assert [float(row.split(",")[0]) for row in lines[1:]] == data["t"]
+    # friction only takes energy out: K(t) - K(0) = work(t) (<= 0), the report's balance
+    assert "work-energy balance: K(0) = 86.4500 N-m" in printed
+    assert "largest drift" not in printed.split("H(0)")[0]  # no K drift line for it
 
 
 def test_plain_simulate_is_the_paper_case(capsys):
