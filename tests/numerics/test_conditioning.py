@@ -2,12 +2,13 @@
 
 RHO = r (100, 90, 20) kg m^2 (the paper's rotor shape, RHO1 / BETA2 = r) for
 r = 1e-8 ... 1e8, and MR = s MB for s = 1e-8 ... 1e4, at a generic state.  The
-solve of X udot = Y must either succeed with a relative residual <= 1e-10,
+solve of X udot = Y must succeed with a relative residual <= 1e-10,
 measured against the independent Newton-Euler X and Y of
-tests/rotor_example/newton_euler.py, or stop with the named status SINGULAR;
-the condition number is reported either way.  (Over this whole range cond(X)
-stays below 1e9, so every solve succeeds; ratios of 1e-16 for both, beyond
-the range, and a rotor of zero mass and inertia exercise the named status.)
+tests/rotor_example/newton_euler.py, and report the condition number: over
+this whole range the Newton-Euler cond(X) stays below 1e9 (checked here),
+far inside MAX_COND, so SINGULAR would be a wrong answer.  Ratios of 1e-16
+for both, beyond the range, and a rotor of zero mass and inertia exercise the
+named status SINGULAR.
 """
 
 import math
@@ -42,18 +43,16 @@ def test_solve_succeeds_with_small_residual_or_names_the_failure(model, r):
         p = params(r, s)
         sol = solve_udot(*model.xy(Q, U, p))
         X, Y = xy_newton_euler(Q, U, p)
-        assert sol.status in (SUCCESS, SINGULAR), (r, s)
+        assert np.linalg.cond(X) < 1e9 < MAX_COND, (r, s)  # in range: must be solved
+        assert sol.status == SUCCESS, (r, s, sol.message)
         assert not np.any(np.isnan(sol.udot))
-        if sol.success:
-            assert math.isfinite(sol.cond) and sol.cond == pytest.approx(np.linalg.cond(X),
-                                                                         rel=1e-6)
-            assert sol.residual <= 1e-10
-            assert backward_error(X, sol.udot, Y) <= 1e-10, (r, s)
-            # forward error within what the condition number allows
-            ref = np.linalg.solve(X, Y)
-            assert np.abs(sol.udot - ref).max() <= 1e-13 * sol.cond * np.abs(ref).max()
-        else:
-            assert "X is" in sol.message
+        assert math.isfinite(sol.cond) and sol.cond == pytest.approx(np.linalg.cond(X),
+                                                                     rel=1e-6)
+        assert sol.residual <= 1e-10
+        assert backward_error(X, sol.udot, Y) <= 1e-10, (r, s)
+        # forward error within what the condition number allows
+        ref = np.linalg.solve(X, Y)
+        assert np.abs(sol.udot - ref).max() <= 1e-13 * sol.cond * np.abs(ref).max()
 
 
 @pytest.mark.parametrize(("r", "s"), [(RATIOS[0], MASSES[0]), (RATIOS[0], MASSES[-1]),
@@ -62,13 +61,13 @@ def test_simulation_at_the_corners_reports_the_condition_number(model, r, s):
     p = params(r, s)
     u0 = (0.3, -0.2, 0.5, 2.0, 0.1, -0.4, 0.2)
     run = model.simulate(p, 1.0, q0=Q, u0=u0, rtol=1e-10, atol=1e-12)
-    assert run.status in (SUCCESS, SINGULAR)
+    assert run.status == SUCCESS, run.message  # in range (cond < 1e9): it must run
     assert run.cond.size and np.all(np.isfinite(run.cond))
     X, _ = xy_newton_euler(Q, U, p)
     assert run.cond[0] == pytest.approx(np.linalg.cond(X), rel=1e-6)
-    if run.success:  # the conservation law holds at the extremes too
-        assert np.abs(run.K / run.K[0] - 1).max() <= 1e-8
-        assert np.abs(run.H / run.H[0] - 1).max() <= 1e-8
+    # the conservation law holds at the extremes too
+    assert np.abs(run.K / run.K[0] - 1).max() <= 1e-8
+    assert np.abs(run.H / run.H[0] - 1).max() <= 1e-8
 
 
 def test_beyond_the_range_the_solve_stops_with_a_named_status(model):
