@@ -149,3 +149,36 @@ def test_the_scripts_theta_is_eq_43_written_with_atan2(rotor):
     y = np.zeros(len(rotor.state_labels))
     y[[rotor.state_labels.index(f"EPS({k})") for k in (1, 2, 3, 4)]] = e
     assert rotor.outputs(0.0, y[:, None])["THETA"][0] == np.pi
+
+
+def test_the_simulated_position_of_b_star_keeps_the_mass_centre_moving_uniformly(rotor):
+    """x, the N-coordinates of B* (Eqs. 31-33 integrated), checked against
+    momentum conservation, independently of the derived equations: with F = 0
+    the system's mass centre moves uniformly, so
+
+        MB x(t) + MR (x(t) + C(t) p(t)) = MR C(0) p(0) + (MB + MR) v_c t
+
+    with p = B - CR(q) R the b-components of the vector from B* to R* (the
+    script's P(J), CR the rotation by q about b1), C the direction cosines of
+    the simulated Euler parameters (kinematics.direction_cosines), x(0) = 0
+    and v_c = MR/(MB + MR) v_R*(0): in the paper's state B is at rest, so
+    v_R*(0) = -C(0) CR'(q0) R u4 (the rotor's spin moves its off-axis R*)."""
+    from rotor_example.params import PAPER_PARAMS as P
+
+    run = rotor.simulate(t_end=100.0)
+    mu = P["MR"] / (P["MR"] + P["MB"])
+    B, R = np.array(P["B"]), np.array(P["R"])
+
+    def cr(a):
+        return np.array([[1, 0, 0], [0, np.cos(a), -np.sin(a)], [0, np.sin(a), np.cos(a)]])
+
+    def cr_rate(a):  # d CR / d q
+        return np.array([[0, 0, 0], [0, -np.sin(a), -np.cos(a)], [0, np.cos(a), -np.sin(a)]])
+
+    C = np.array([direction_cosines(e) for e in run.EPS.T])
+    p = np.array([B - cr(a) @ R for a in run.Q])
+    rel = np.einsum("kij,kj->ki", C, p)  # B* to R*, in N
+    v_c = mu * (C[0] @ (-cr_rate(run.Q[0]) @ R) * run.U[3, 0])
+    expected = mu * (rel[0] - rel) + np.outer(run.t, v_c)
+    assert np.abs(run.XB).max() > 6.0  # it does move: 6.7 m in 100 s
+    assert np.abs(run.XB.T - expected).max() <= 1e-8
