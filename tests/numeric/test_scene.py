@@ -54,6 +54,10 @@ def test_a_scene_runs_its_model(where):
     assert np.abs(r.W - (r.KE - r.KE[0])).max() <= 1e-14
     # u: 1 until t = 1/2, + (1/2)/2 by t = 1, - 2/2 by t = 2, + (1/2)(1/2)/2 by 5/2
     assert r.U[-1] == pytest.approx(1 + 0.25 - 1.0 + 0.125, abs=1e-14)
+    # along the way, by hand (M = 2, du/dt = F/2; F held at 1 on [1/2, 1), at -2
+    # on [1, 2), at 1/2 on [2, 5/2), off after): 1, 1.25, 0.75, 0.25, 0.375, 0.375
+    np.testing.assert_allclose(r.U[1:], [1.0, 1.25, 0.75, 0.25, 0.375, 0.375], rtol=0,
+                               atol=1e-14)
     assert set(r.labels) == {"Q", "U", "W", "KE"}
 
 

@@ -18,6 +18,12 @@ def test_tables_step_and_linear():
     step = Schedule(times=[0, 1, 3], values=[1.0, 3.0, -1.0], interpolation="step")
     lin = Schedule(times=[0, 1, 3], values=[1.0, 3.0, -1.0])
     assert [float(step(t)) for t in (-1, 0.5, 1, 2.9, 5)] == [1, 1, 3, 3, -1]
+    # by hand: each value held until the next knot, the new value at the knot,
+    # the first value before the first knot and the last after the last
+    assert [float(step(t)) for t in (0, 0.999, 3, 1e9, -1e9)] == [1, 1, -1, -1, 1]
+    assert [float(v) for v in step.affine(1.0, 3.0)] == [3.0, 0.0]  # held: no slope
+    assert [float(v) for v in step.affine(-2.0, 0.0)] == [1.0, 0.0]
+    assert [float(v) for v in step.affine(3.0, 7.0)] == [-1.0, 0.0]
     assert [float(lin(t)) for t in (-1, 0.5, 1, 2, 5)] == [1, 2, 3, 1, -1]
     a, b = lin.affine(1.0, 3.0)  # 3 - 2 (t - 1)
     assert (float(a), float(b)) == (5.0, -2.0)
