@@ -80,10 +80,33 @@ def load_model(effects=(), use_cache: bool = True, folder: str | Path | None = N
 
 class SimulationResult(Result):
     """The general :class:`~formac.numeric.result.Result` with the former
-    field names: ``q``, ``u`` (7, m), ``quat`` (4, m), ``x`` (3, m), ``theta``,
-    ``K``, ``H`` (= ``|H|``), ``Hvec`` (3, m), ``work`` (effect -> its work
-    since t = 0, with the ``work`` output) and ``outputs`` (what was asked).
-    Outputs not asked for are empty arrays."""
+    field names, in SI units (m the number of output times):
+
+    ``t`` : (m,), s
+        The output times.
+    ``q`` : (m,), rad
+        The rotor's angle relative to B (about b1).
+    ``u`` : (7, m)
+        ``u[0:3]`` B's angular velocity (b-frame, rad/s), ``u[3]`` the rotor's
+        rate relative to B (rad/s), ``u[4:7]`` the velocity of B* (b-frame, m/s).
+    ``quat`` : (4, m), dimensionless
+        The Euler parameters of B in N, ``quat[3]`` the scalar part.
+    ``x`` : (3, m), m
+        The N-coordinates of B*.
+    ``theta`` : (m,), rad
+        The angle between n1 and b1 (Eq. 43; the command line shows degrees).
+    ``K`` : (m,), N-m
+        The kinetic energy.
+    ``H`` : (m,), kg-m^2/s
+        ``|H|``, the central angular momentum's magnitude; ``Hvec`` (3, m) its
+        b-frame components.
+    ``work`` : dict
+        Effect name -> its work since t = 0 (m,), N-m (with the ``work`` output).
+    ``outputs`` : tuple of str
+        What was asked for; outputs not asked for are empty arrays.
+
+    and the general fields (``status``, ``message``, ``success``, ``nfev``,
+    ``cond``, ``drift``, ...: :class:`~formac.numeric.result.Result`)."""
 
     def _field(self, label):
         return self[label] if label in self else np.zeros(0)
@@ -146,10 +169,11 @@ class RotorModel:
 
     # -- values in the former names ------------------------------------------------------
     def values(self, params=None) -> dict:
-        """A parameter dict in the paper's names (complete: :func:`validate_params`)
+        """A parameter dict in the paper's names, over the paper's values
+        (``{"MB": 450}`` changes MB only; checked by :func:`validate_params`),
         as values of the model's parameters; F and T of a model derived
         without them must be 0."""
-        p = validate_params(PAPER_PARAMS if params is None else params)
+        p = validate_params(_over_paper(params))
         names = {label.split("(")[0] for label in self.model.parameters}
         for key in ("F", "T"):
             if key not in names and any(p[key]):
@@ -199,11 +223,42 @@ class RotorModel:
                  method: str = "DOP853", rtol: float = 1e-10, atol: float = 1e-12,
                  t_eval=None, step: float | None = None, renormalize: bool = True,
                  progress=None, *, outputs=None, **options) -> SimulationResult:
-        """:meth:`formac.numeric.model.Model.simulate` in the former names:
-        ``params`` in the paper's names, the initial ``q0, u0, quat0, x0``,
-        ``renormalize`` (the projection of the Euler parameters), ``outputs``
-        of :data:`OUTPUTS`; ``options`` are the general ones (``switches``,
-        ``schedules``, ``max_drift``, ``output_step`` ...)."""
+        """:meth:`formac.numeric.model.Model.simulate` in the former names.
+
+        Parameters (SI units)
+        ---------------------
+        params : dict, optional
+            Values in the paper's names over :data:`PAPER_PARAMS` (``{"MB":
+            450}`` changes MB only): ``MB``, ``MR`` (kg), ``BETA``, ``RHO``
+            (3 each, kg-m^2), ``B``, ``R`` (3 each, m), ``F`` (N), ``T`` (N-m).
+        t_end : float
+            The end time, s (default 100).
+        q0, u0, quat0, x0
+            The initial rotor angle (rad), the seven speeds (``u0[0:3]``
+            rad/s, ``u0[3]`` rad/s, ``u0[4:7]`` m/s), the Euler parameters
+            (4, scalar last) and B*'s position (3, m).
+        method, rtol, atol, step
+            The integrator (:data:`formac.numeric.integrators.METHODS`), its
+            tolerances (adaptive methods) or its step in s (fixed-step ones).
+        t_eval : array_like, optional
+            Output times in s, increasing, within ``[0, t_end]`` (else a
+            ValueError naming ``t_eval``); default every second
+            (``output_step`` in ``options``).
+        renormalize : bool
+            Project the Euler parameters to unit norm between steps.
+        progress : callable, optional
+            ``progress(t)`` after every step.
+        outputs : sequence of str, optional
+            Of :data:`OUTPUTS` (default :data:`LEGACY_OUTPUTS`).
+        options
+            The general ones (``switches``, ``schedules``, ``max_drift``,
+            ``output_step``, ...).
+
+        Returns
+        -------
+        SimulationResult
+            Its fields, units and shapes are in :class:`SimulationResult`.
+        """
         values = self.values(params)
         initial = self.initial(q0, u0, quat0, x0)
         asked = LEGACY_OUTPUTS if outputs is None else tuple(outputs)
@@ -213,7 +268,7 @@ class RotorModel:
         wanted = [g for o in asked for g in GENERAL.get(o, ())]
         if "work" in asked:
             wanted += [fx.EFFECTS[e].work for e in self.effects if fx.EFFECTS[e].work]
-        switches, p = [], dict(PAPER_PARAMS if params is None else params)
+        switches, p = [], _over_paper(params)
         for t, change in validate.switches(options.pop("switches", ()),
                                            validate.number("t_end", t_end, positive=True)):
             p = {**p, **change}
@@ -227,6 +282,15 @@ class RotorModel:
                                   outputs=wanted, progress=progress, project=renormalize,
                                   switches=switches, **options)
         return legacy_result(res, asked, self.effects)
+
+
+def _over_paper(params) -> dict:
+    """``params`` (the paper's names) over :data:`PAPER_PARAMS`."""
+    if params is None:
+        return dict(PAPER_PARAMS)
+    if not isinstance(params, dict):
+        raise ValueError(f"`params` must be a dict, got {type(params).__name__}")
+    return {**PAPER_PARAMS, **params}
 
 
 def legacy_result(res: Result, asked, effects) -> SimulationResult:

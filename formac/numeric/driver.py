@@ -215,7 +215,7 @@ def integrate(fun, t_span, y0, method: str = "DOP853", *, rtol: float = 1e-10,
     if m.quaternions and not blocks:
         raise ValueError(f"`quaternions`: method {method!r} needs the state's quaternion blocks")
     if not isinstance(project, bool):
-        raise ValueError(f"`project` must be true or false, got {project!r}")
+        raise ValueError(f"`project` must be true or false, got {validate.shown(project)}")
     validate.callable_or_none("progress", progress)
     if check_stability and not m.rk4_stability:
         raise ValueError(f"`check_stability` is only used by "

@@ -13,6 +13,8 @@ import math
 
 import numpy as np
 
+from formac.numeric.validate import shown
+
 __all__ = ["Blocks", "quat_exp", "quat_mul", "rate_omega"]
 
 
@@ -64,12 +66,12 @@ class Blocks:
             try:
                 idx = tuple(int(i) for i in b)
             except (TypeError, ValueError):
-                raise ValueError(f"`quaternions`: a block is four state positions, got {b!r}") \
-                    from None
+                raise ValueError("`quaternions`: a block is four state positions, got "
+                                 f"{shown(b)}") from None
             if len(idx) != 4 or any(isinstance(i, bool) or i != int(i) for i in b) or \
                     len(set(idx)) != 4:
                 raise ValueError(f"`quaternions`: a block is four distinct state positions, "
-                                 f"got {b!r}")
+                                 f"got {shown(b)}")
             if size is not None and not all(0 <= i < size for i in idx):
                 raise ValueError(f"`quaternions`: the block {idx} leaves the state of size "
                                  f"{size}")

@@ -51,7 +51,8 @@ class Schedule:
             try:
                 vals = np.array(values, dtype=float)
             except (TypeError, ValueError):
-                raise ValueError(f"`values` must be numbers, got {values!r}") from None
+                raise ValueError(f"`values` must be numbers, got {validate.shown(values)}") \
+                    from None
             if vals.ndim not in (1, 2) or vals.shape[0] != self.times.size:
                 raise ValueError(f"`values` must have one entry per time ({self.times.size}), "
                                  f"got shape {vals.shape}")

@@ -133,7 +133,7 @@ def _options(model, params, initial, t_end, method, rtol, atol, step, t_eval, ou
         params_at.append((t_switch, p))
     validate.callable_or_none("progress", progress)
     if not isinstance(project, bool):
-        raise ValueError(f"`project` must be true or false, got {project!r}")
+        raise ValueError(f"`project` must be true or false, got {validate.shown(project)}")
     if max_drift is not None:
         max_drift = validate.number("max_drift", max_drift, positive=True)
     return _Options(p0, y0, t_end, m, step, rtol, atol, times, wanted, rows, all_cond, sched,

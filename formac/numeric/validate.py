@@ -15,7 +15,19 @@ from numbers import Integral, Real
 import numpy as np
 
 __all__ = ["atol_value", "callable_or_none", "choice", "exact_times", "integer", "number",
-           "numbers", "output_times", "sample_times", "switches"]
+           "numbers", "output_times", "sample_times", "shown", "switches"]
+
+
+def shown(v) -> str:
+    """``v`` as a message shows it: numpy numbers and arrays as plain Python
+    numbers and lists (``2.0``, not ``np.float64(2.0)``)."""
+    if isinstance(v, np.generic):
+        v = v.item()
+    elif isinstance(v, np.ndarray):
+        v = v.tolist()
+    elif isinstance(v, list | tuple):
+        v = type(v)(x.item() if isinstance(x, np.generic) else x for x in v)
+    return repr(v)
 
 
 def _is_number(v) -> bool:
@@ -26,21 +38,21 @@ def number(name: str, v, *, positive: bool = False, minimum: float | None = None
     """``v`` as a finite float; ``positive`` (> 0) or ``minimum`` (>= it) when asked."""
     if not _is_number(v) or not math.isfinite(v):
         what = "a positive finite number" if positive else "a finite number"
-        raise ValueError(f"`{name}` must be {what}, got {v!r}")
+        raise ValueError(f"`{name}` must be {what}, got {shown(v)}")
     v = float(v)
     if positive and not v > 0:
-        raise ValueError(f"`{name}` must be a positive finite number, got {v!r}")
+        raise ValueError(f"`{name}` must be a positive finite number, got {shown(v)}")
     if minimum is not None and v < minimum:
-        raise ValueError(f"`{name}` must be at least {minimum:g}, got {v!r}")
+        raise ValueError(f"`{name}` must be at least {minimum:g}, got {shown(v)}")
     return v
 
 
 def integer(name: str, v, *, minimum: int | None = None) -> int:
     """``v`` as an int (not a bool, not a float), at least ``minimum``."""
     if isinstance(v, bool) or not isinstance(v, Integral):
-        raise ValueError(f"`{name}` must be an integer, got {v!r}")
+        raise ValueError(f"`{name}` must be an integer, got {shown(v)}")
     if minimum is not None and v < minimum:
-        raise ValueError(f"`{name}` must be an integer >= {minimum}, got {v!r}")
+        raise ValueError(f"`{name}` must be an integer >= {minimum}, got {shown(v)}")
     return int(v)
 
 
@@ -51,28 +63,28 @@ def numbers(name: str, v, size: int | None = None) -> np.ndarray:
     try:
         a = np.array(v, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError(f"`{name}` must be numbers, got {v!r}") from None
+        raise ValueError(f"`{name}` must be numbers, got {shown(v)}") from None
     floats = isinstance(v, np.ndarray) and v.dtype.kind == "f"  # (no bools in them)
     if a.ndim != 1 or (not floats and any(isinstance(x, bool)
                                           for x in np.ravel(np.array(v, dtype=object)))):
-        raise ValueError(f"`{name}` must be a sequence of numbers, got {v!r}")
+        raise ValueError(f"`{name}` must be a sequence of numbers, got {shown(v)}")
     if size is not None and a.size != size:
         raise ValueError(f"`{name}` must have {size} numbers, got {a.size}")
     if not np.all(np.isfinite(a)):
-        raise ValueError(f"`{name}` must be finite, got {v!r}")
+        raise ValueError(f"`{name}` must be finite, got {shown(v)}")
     return a
 
 
 def choice(name: str, v, allowed) -> str:
     """``v``, one of ``allowed`` (strings)."""
     if not isinstance(v, str) or v not in allowed:
-        raise ValueError(f"`{name}` must be one of {', '.join(allowed)}; got {v!r}")
+        raise ValueError(f"`{name}` must be one of {', '.join(allowed)}; got {shown(v)}")
     return v
 
 
 def callable_or_none(name: str, v):
     if v is not None and not callable(v):
-        raise ValueError(f"`{name}` must be callable or None, got {v!r}")
+        raise ValueError(f"`{name}` must be callable or None, got {shown(v)}")
     return v
 
 
@@ -83,7 +95,7 @@ def span(t_span) -> tuple[float, float]:
     except (TypeError, ValueError):
         raise ValueError("`t_span` must be a pair of numbers (t0, t1)") from None
     if not (math.isfinite(t0) and math.isfinite(t1) and t0 < t1):
-        raise ValueError(f"`t_span` must be finite with t_span[0] < t_span[1], got {t_span!r}")
+        raise ValueError(f"`t_span` must be finite with t_span[0] < t_span[1], got {shown(t_span)}")
     return t0, t1
 
 
@@ -92,12 +104,12 @@ def atol_value(v, n: int):
     try:
         a = np.asarray(v, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError(f"`atol` must be a non-negative number or {n} of them, got {v!r}") \
+        raise ValueError(f"`atol` must be a non-negative number or {n} of them, got {shown(v)}") \
             from None
     if isinstance(v, bool) or a.shape not in ((), (n,)) or not np.all(np.isfinite(a)) \
             or np.any(a < 0):
         raise ValueError(f"`atol` must be non-negative and finite, a scalar or of shape ({n},); "
-                         f"got {v!r}")
+                         f"got {shown(v)}")
     return float(a) if a.ndim == 0 else a
 
 
@@ -106,7 +118,7 @@ def sample_times(name: str, v, t0: float, t1: float) -> np.ndarray:
     try:
         a = np.array(v, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError(f"`{name}` must be a 1-D array of times, got {v!r}") from None
+        raise ValueError(f"`{name}` must be a 1-D array of times, got {shown(v)}") from None
     if a.ndim != 1 or not np.all(np.isfinite(a)):
         raise ValueError(f"`{name}` must be a 1-D array of finite times")
     if np.any(np.diff(a) <= 0):
