@@ -21,7 +21,8 @@ The default run takes about 3-4 minutes on two loaded cores (3 repeats, and
 a point whose run takes more than 2 s is not repeated; the 10^4 s problem
 runs one setting per method, without Radau and BDF).  Options:
 
-* ``--quick``: every other ladder point, one repeat, a 10^3 s long run
+* ``--quick``: a check in seconds (three methods, two settings each, 20 s runs, a 100 s
+  long run, one repeat; :data:`rotor_example.accuracy.QUICK`)
   (about a minute);
 * ``--long``: the long problem's full ladder (three settings per method,
   Radau and BDF included; adds 5-10 minutes);

@@ -57,6 +57,12 @@ LONG_FULL = {
     "DOP853": [1e-8, 1e-10, 1e-12], "RK45": [1e-8, 1e-10], "LSODA": [1e-8, 1e-10],
     "Radau": [1e-8], "BDF": [1e-8], "RK4": [0.25, 0.1, 0.05], "LieRK4": [0.25, 0.1, 0.05],
 }
+#: ``--quick``: a check in seconds, not a measurement: these methods (unless
+#: ``--methods`` names others), two settings each, the rotor and the rigid body
+#: over 20 s, the long run over 100 s, one repeat.
+QUICK = {"DOP853": [1e-6, 1e-10], "RK45": [1e-6, 1e-8], "RK4": [0.1, 0.025]}
+QUICK_T_END, QUICK_LONG_T_END = 20.0, 100.0
+
 run_problem = precision.run_problem
 
 
@@ -93,15 +99,16 @@ def _rigid_problem(t_end: float = 100.0, dt: float = 0.5) -> precision.Problem:
          "reference_omega_error": float(np.abs(ref.y[:3] - exact).max())})
 
 
-def make_problems(names, model=None, long_t_end: float = 1e4) -> list:
+def make_problems(names, model=None, long_t_end: float = 1e4, t_end: float = 100.0) -> list:
     """The problems by name (``"rotor"``, ``"rigid"``, ``"long"``); ``model``:
-    the rotor's (a RotorModel, default the paper's)."""
+    the rotor's (a RotorModel, default the paper's); ``t_end`` the duration of
+    the rotor and rigid-body problems."""
     out = []
     for name in names:
         if name not in LADDERS:
             raise ValueError(f"`problems`: unknown {name!r}; allowed: {', '.join(LADDERS)}")
         if name == "rigid":
-            out.append(_rigid_problem())
+            out.append(_rigid_problem(t_end))
             continue
         if model is None:
             from rotor_example.model import load_model
@@ -109,8 +116,9 @@ def make_problems(names, model=None, long_t_end: float = 1e4) -> list:
             model = load_model()
         m = getattr(model, "model", model)
         if name == "rotor":
-            out.append(precision.model_problem(m, "rotor", t_end=100.0, dt=0.5, error="THETA",
-                                               title="the paper's rotor spacecraft, 100 s"))
+            out.append(precision.model_problem(m, "rotor", t_end=t_end, dt=0.5, error="THETA",
+                                               title=f"the paper's rotor spacecraft, "
+                                                     f"{t_end:g} s"))
         else:
             out.append(precision.model_problem(m, "long", t_end=long_t_end, dt=10.0,
                                                reference=False, title=f"the paper's rotor "
@@ -124,18 +132,22 @@ def _parser():
         description="Work-precision of the integrators: error vs time and vs RHS calls.")
     ap.add_argument("--problems", default="rotor,rigid,long",
                     help="comma-separated: rotor, rigid, long (default: all three)")
-    ap.add_argument("--methods", default=",".join(ALL_METHODS),
-                    help="comma-separated subset of " + ", ".join(ALL_METHODS))
+    ap.add_argument("--methods", default=None,
+                    help="comma-separated subset of " + ", ".join(ALL_METHODS) + " (default "
+                         "all; with --quick " + ", ".join(QUICK) + ")")
     ap.add_argument("--repeats", type=int, default=3,
                     help="runs per point; the median time is reported (default 3)")
     ap.add_argument("--max-repeat-seconds", type=float, default=2.0,
                     help="a point whose run takes longer is not repeated (default 2)")
     ap.add_argument("--quick", action="store_true",
-                    help="every other ladder point, one repeat, a 1000 s long run")
+                    help="a check in seconds: " + ", ".join(QUICK) + " at two settings each "
+                         f"(others: two of their ladder), {QUICK_T_END:g} s runs, a "
+                         f"{QUICK_LONG_T_END:g} s long run, one repeat")
     ap.add_argument("--long", action="store_true",
                     help="the long problem's full ladder (all methods; several minutes)")
     ap.add_argument("--long-t-end", type=float, default=None,
-                    help="duration of the long problem (default 1e4 s; 1e3 with --quick)")
+                    help=f"duration of the long problem (default 1e4 s; {QUICK_LONG_T_END:g} s "
+                         "with --quick)")
     ap.add_argument("--json", metavar="PATH", help="write the results as JSON")
     ap.add_argument("--plot", metavar="DIR", help="write PNG plots (needs matplotlib)")
     ap.add_argument("--no-projection", action="store_true",
@@ -158,7 +170,8 @@ def accuracy_main(argv=None) -> int:
     except SystemExit as e:  # argparse has printed the usage / error
         return int(e.code or 0)
     names = [s for s in args.problems.split(",") if s]
-    methods = [s for s in args.methods.split(",") if s]
+    chosen = args.methods or ",".join(QUICK if args.quick else ALL_METHODS)
+    methods = [s for s in chosen.split(",") if s]
     bad = [m for m in methods if m not in ALL_METHODS]
     bad_p = [n for n in names if n not in LADDERS]
     if bad or bad_p or args.repeats < 1 or not args.max_repeat_seconds > 0:
@@ -174,19 +187,22 @@ def accuracy_main(argv=None) -> int:
             print("accuracy: error: --plot needs matplotlib (pip install formac[plot])",
                   file=sys.stderr)
             return 2
-    long_t_end = args.long_t_end or (1e3 if args.quick else 1e4)
+    long_t_end = args.long_t_end or (QUICK_LONG_T_END if args.quick else 1e4)
 
     def ladders(problem):
         table = LONG_FULL if (problem.name == "long" and args.long) else LADDERS[problem.name]
-        return {m: (v[::2] if args.quick and problem.name != "long" else v)
-                for m, v in table.items() if m in methods}
+        if not args.quick or problem.name == "long":
+            return {m: v for m, v in table.items() if m in methods}
+        return {m: QUICK.get(m, v[1::2][:2]) for m, v in table.items() if m in methods}
 
     def progress(pt):
         if not args.quiet:
             print(f"  {pt.problem:6} {pt.method:8} {pt.setting:9.3g}  "
-                  f"{1e3 * pt.seconds:9.1f} ms  error {pt.error:.2e}", file=sys.stderr)
+                  f"{1e3 * pt.seconds:9.1f} ms  {pt.error_text()}", file=sys.stderr)
 
-    results = precision.report(make_problems(names, long_t_end=long_t_end), ladders,
+    problems = make_problems(names, long_t_end=long_t_end,
+                             t_end=QUICK_T_END if args.quick else 100.0)
+    results = precision.report(problems, ladders,
                                repeats=1 if args.quick else args.repeats,
                                max_repeat_seconds=args.max_repeat_seconds, progress=progress,
                                project=not args.no_projection, plot=args.plot)

@@ -338,8 +338,8 @@ def accuracy_command(args, out=print) -> int:
 
     def progress(pt):
         if not args.quiet:
-            print(f"  {pt.method:8} {pt.setting:9.3g}  {1e3 * pt.seconds:9.1f} ms  error "
-                  f"{pt.error:.2e}", file=sys.stderr)
+            print(f"  {pt.method:8} {pt.setting:9.3g}  {1e3 * pt.seconds:9.1f} ms  "
+                  f"{pt.error_text()}", file=sys.stderr)
 
     results = precision.report([problem], ladders, repeats=1 if args.quick else args.repeats,
                                progress=progress, plot=args.plot, out=out)

@@ -38,6 +38,7 @@ from formac.numeric.driver import integrate
 from formac.numeric.integrators import METHODS
 from formac.numeric.quaternion import Blocks
 from formac.numeric.result import drift_series, relative_drift
+from formac.numeric.status import STATUS
 from formac.numeric.validate import exact_times
 
 __all__ = ["ATOL_FACTOR", "DEFAULT_LEVELS", "Point", "Problem", "default_ladders",
@@ -87,6 +88,18 @@ class Point:
     status: int
     message: str
     series: dict = field(default_factory=dict)  # drift vs time (drift-only problems)
+
+    def error_text(self) -> str:
+        """The error as a progress line shows it, or why there is none."""
+        if self.status != 0:
+            return f"failed: {self.status_text()}"
+        return f"error {self.error:.2e}" if math.isfinite(self.error) else "drift only"
+
+    def status_text(self) -> str:
+        """``ok``, or ``status N (name): message`` of a failed run."""
+        if self.status == 0:
+            return "ok"
+        return f"status {self.status} ({STATUS.get(self.status, 'unknown')}): {self.message[:40]}"
 
 
 @dataclass
@@ -288,10 +301,11 @@ def format_table(problem: Problem, points) -> str:
     lines.append(head)
     for p in points:
         cells = "".join(f"{p.drift[k]:10.1e}" if k in p.drift else f"{'-':>10}" for k in keys)
+        errors = (f"{p.error:10.2e}{p.final_error:10.2e}" if p.status == 0 else
+                  f"{'failed':>10}{'-':>10}")  # a failed run has no error: its status says why
         lines.append(f"{p.method:<9}{_fmt_setting(p.kind, p.setting):>9}"
-                     + (f"{p.error:10.2e}{p.final_error:10.2e}" if has_err else "")
-                     + f"{1e3 * p.seconds:10.1f}{p.rhs_calls:11d}{cells}  "
-                     + ("ok" if p.status == 0 else f"{p.status}: {p.message[:40]}"))
+                     + (errors if has_err else "")
+                     + f"{1e3 * p.seconds:10.1f}{p.rhs_calls:11d}{cells}  " + p.status_text())
     return "\n".join(lines)
 
 

@@ -53,3 +53,32 @@ def test_accuracy_main_rejects_bad_arguments(capsys):
     assert "EULER" in capsys.readouterr().err
     assert accuracy.accuracy_main(["--problems", "nope"]) == 2
     assert accuracy.accuracy_main(["--repeats", "x"]) == 2
+
+
+def test_quick_runs_three_methods_at_two_settings_over_20_s(tmp_path, capsys):
+    out = tmp_path / "quick.json"
+    assert accuracy.accuracy_main(["--quick", "--quiet", "--json", str(out)]) == 0
+    data = json.loads(out.read_text())
+    for name, t_end in (("rotor", 20.0), ("rigid", 20.0), ("long", 100.0)):
+        entry = data["problems"][name]
+        assert entry["t_end"] == t_end
+        methods = [p["method"] for p in entry["points"]]
+        assert set(methods) == set(accuracy.QUICK)
+        if name != "long":  # the long run has one setting per method
+            assert sorted(methods) == sorted(list(accuracy.QUICK) * 2)
+    text = capsys.readouterr().out
+    assert "nan" not in text
+
+
+def test_a_failed_point_says_why_instead_of_nan(rigid):
+    from formac.numeric.precision import Point, format_table
+
+    ok = accuracy.run_problem(rigid, {"DOP853": [1e-6]}, repeats=1)[0]
+    failed = Point("rigid", "RK4", 50.0, "step", math.nan, math.nan, 0.01, [0.01], 3, 3, {},
+                   -4, "the step h = 50 is beyond the stability limit")
+    text = format_table(rigid, [ok, failed])
+    assert "nan" not in text
+    row = text.splitlines()[-1]
+    assert "failed" in row and "status -4 (" in row and "beyond the stability limit" in row
+    assert failed.error_text().startswith("failed: status -4 (")
+    assert ok.error_text() == f"error {ok.error:.2e}" and ok.status_text() == "ok"
