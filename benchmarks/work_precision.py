@@ -22,8 +22,7 @@ a point whose run takes more than 2 s is not repeated; the 10^4 s problem
 runs one setting per method, without Radau and BDF).  Options:
 
 * ``--quick``: a check in seconds (three methods, two settings each, 20 s runs, a 100 s
-  long run, one repeat; :data:`rotor_example.accuracy.QUICK`)
-  (about a minute);
+  long run, one repeat; :data:`rotor_example.accuracy.QUICK`; about 5 s);
 * ``--long``: the long problem's full ladder (three settings per method,
   Radau and BDF included; adds 5-10 minutes);
 * ``--repeats N --max-repeat-seconds S``: more repeats for steadier times
