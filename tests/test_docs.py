@@ -17,13 +17,15 @@ is one of (docs/README.md tells writers the same):
   (docs/model.md): saved under its name, it must read as one, and later
   blocks give it to their runs.
 * ``sh``: commands, one a line (``#`` comments, ``&&`` chains, ``NAME=VALUE``
-  words before a command for its environment): ``formac``, ``python`` and
-  ``cat``.  What they print (each command's stdout, then its
+  words before a command for its environment): ``formac``, ``python``,
+  ``cat`` and ``mkdir -p``.  What they print (each command's stdout, then its
   stderr) must be the ``output`` block after it; without one each must
   succeed.  Three commands are never run, by rule: ``python -m pip
   install`` (the tests run where everything is installed), ``python -m
   pytest`` (the suite cannot run itself) and ``python -m rotor_example
-  accuracy`` (it runs for minutes).
+  accuracy`` without ``--quick`` (it runs for minutes).  The files the
+  README's commands write are in ``out/`` (ignored by git), so that they
+  leave nothing in the checkout.
 * ``output``: the expected output of the block before it.
 * a block on the line after ``<!-- not run: REASON -->`` is not run;
 * a ``formac`` block on the line after ``<!-- part of PATH -->`` is a piece
@@ -208,6 +210,8 @@ def run_formac(block: Block, scratch: Scratch) -> tuple[int, str]:
 
 
 def _not_run_rule(argv: list[str]) -> str | None:
+    if argv[:4] == ["python", "-m", "rotor_example", "accuracy"] and "--quick" in argv:
+        return None  # seconds, not minutes
     for prefix, reason in NOT_RUN_COMMANDS.items():
         if tuple(argv[: len(prefix)]) == prefix:
             return reason
@@ -238,6 +242,10 @@ def run_sh(block: Block, scratch: Scratch) -> tuple[list[int], str]:
                 argv = [sys.executable, "-m", "formac", *argv[1:]]
             elif argv[0] == "python":
                 argv = [sys.executable, *argv[1:]]
+            elif argv[:2] == ["mkdir", "-p"]:
+                for folder in argv[2:]:
+                    (scratch.root / folder).mkdir(parents=True, exist_ok=True)
+                continue
             else:
                 assert argv[0] == "cat", f"{block.where}: {argv[0]!r} is not a command the " \
                     "documentation tests run (mark the block <!-- not run: REASON -->)"
@@ -371,3 +379,22 @@ def test_the_rules_refer_to_the_pages():
     rules = (REPO / "docs" / "README.md").read_text()
     for prefix in NOT_RUN_COMMANDS:
         assert f"`{' '.join(prefix)}`" in rules, f"docs/README.md does not list {prefix}"
+
+
+# the options of the commands that name a file or folder they write
+WRITES = {"-o", "--output", "--json", "--csv", "--plot", "--punch", "--npz"}
+
+
+def test_the_readme_commands_write_into_the_ignored_out_folder():
+    """Every file a README command writes is under ``out/``, which .gitignore
+    ignores: following the README leaves nothing in the checkout."""
+    assert "/out/" in (REPO / ".gitignore").read_text().splitlines()
+    written = []
+    for block in blocks_of(REPO / "README.md"):
+        if block.lang != "sh":
+            continue
+        for line in block.text.splitlines():
+            words = shlex.split(line, comments=True)
+            written += [(line, b) for a, b in zip(words, words[1:]) if a in WRITES]
+    assert len(written) >= 10  # (the README's ten commands that write files)
+    assert [(line, path) for line, path in written if not path.startswith("out/")] == []
