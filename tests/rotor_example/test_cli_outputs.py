@@ -95,3 +95,17 @@ def test_run_without_the_cache_names_no_cache(capsys):
     assert main(["run", "--no-cache", "--t-end", "1"]) == 0
     first = capsys.readouterr().out.splitlines()[0]
     assert first.endswith("(derived now, the cache not used)") and "cache /" not in first
+
+
+def test_a_scene_reports_every_error_of_its_file(tmp_path, capsys):
+    path = tmp_path / "bad.toml"
+    path.write_text('[scene]\nname = 3\nt_end = -1\n[bodies]\nMB = "x"\nFOO = 1\n'
+                    '[effects.hinge_motor]\nmode = "zz"\n[outputs]\n'
+                    'quantities = ["theta", "nope"]\n')
+    assert main(["simulate", "--scene", str(path)]) == 2
+    out, err = capsys.readouterr()
+    # line:column of each value (or key) counted by hand in the text above
+    where = [line.split(": ")[0] for line in err.splitlines()]
+    assert out == "" and where == [f"{path}:{p}" for p in ("2:8", "3:9", "5:6", "6:1", "8:8",
+                                                             "10:24")]
+    assert "unknown key `FOO` in [bodies]" in err and "unknown output 'nope'" in err
