@@ -47,6 +47,7 @@ from __future__ import annotations
 import contextlib
 import doctest
 import io
+import itertools
 import os
 import re
 import shlex
@@ -395,6 +396,6 @@ def test_the_readme_commands_write_into_the_ignored_out_folder():
             continue
         for line in block.text.splitlines():
             words = shlex.split(line, comments=True)
-            written += [(line, b) for a, b in zip(words, words[1:]) if a in WRITES]
+            written += [(line, b) for a, b in itertools.pairwise(words) if a in WRITES]
     assert len(written) >= 10  # (the README's ten commands that write files)
     assert [(line, path) for line, path in written if not path.startswith("out/")] == []
