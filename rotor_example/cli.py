@@ -57,11 +57,11 @@ def _table_step(t_end: float) -> float:
 _WORK = {e.work: f"work done by {e.name}" for e in fx.EFFECTS.values() if e.work}
 #: How the rotor's report, table and plot name the script's quantities.
 PRESENTATION = Presentation(
-    names={"KE": "K", "HABS": "H", **_WORK},
-    units={"KE": "N-m", "HABS": "kg-m^2/s", **dict.fromkeys(_WORK, "N-m")},
+    names={"KE": "K", "HABS": "H", "JAC": "Jacobi integral", **_WORK},
+    units={"KE": "N-m", "HABS": "kg-m^2/s", "JAC": "N-m", **dict.fromkeys(_WORK, "N-m")},
     time="t (s)", table=(Column("THETA", "theta (deg)", DEG),),
     plot=(Column("THETA", r"$\theta$ (deg)", DEG),), title="",
-    table_step=_table_step, drift=("KE", "HABS"), units_note="units: SI (kg, m, s, N, N-m)",
+    table_step=_table_step, units_note="units: SI (kg, m, s, N, N-m)",
     balance=("KE", tuple(_WORK)))
 
 

@@ -102,6 +102,9 @@ def report(res, model, presentation: Presentation | None = None, out=None) -> No
         for label in model.conserved if pr.drift is None else pr.drift:
             if label in res and not (label == energy and works):
                 lines.append(_drift_line(pr, label, np.asarray(res[label])))
+            elif label not in res and label in res.get("drift", {}):  # not asked for
+                lines.append(f"{pr.name(label)}: largest drift {res['drift'][label]:.2e} "
+                             "relative")
         if works and energy in res:
             lines.append(_balance_line(pr, energy, works, res))
         for label in model.integrals:

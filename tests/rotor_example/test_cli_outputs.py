@@ -109,3 +109,12 @@ def test_a_scene_reports_every_error_of_its_file(tmp_path, capsys):
     assert out == "" and where == [f"{path}:{p}" for p in ("2:8", "3:9", "5:6", "6:1", "8:8",
                                                              "10:24")]
     assert "unknown key `FOO` in [bodies]" in err and "unknown output 'nope'" in err
+
+
+def test_gravity_gradient_reports_its_conserved_integral_and_the_balance(capsys):
+    assert main(["simulate", "--scene", "gravity_gradient.toml", "--t-end", "20"]) == 0
+    out = capsys.readouterr().out
+    # the gravity-gradient torque changes H and K: no drift line for either;
+    # the Jacobi integral is what is conserved, and K's change is the torque's work
+    assert "Jacobi integral: largest drift " in out and "work-energy balance: K(0)" in out
+    assert "H(0)" not in out and "K(0) = 21.5542 N-m      largest drift" not in out
