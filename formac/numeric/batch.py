@@ -11,10 +11,17 @@ column in one call (a model's generated code on arrays, through
     its own ``t``, step, error norm and step-size controller, those of
     SciPy's ``RungeKutta`` (the same initial step, the same safety factor
     0.9, factor limits 0.2 and 10, the same norm), so a column's accepted
-    steps are those of the one-at-a-time run up to rounding (SciPy's sums
-    are BLAS dot products, here they are written out in stage order).  A
-    column whose step is rejected tries again in the next round while the
-    others go on.
+    steps are those of the one-at-a-time run of the same state (the same
+    integrals carried: they are in the error norm) up to rounding.  Not to
+    the bit: SciPy's stage sums are BLAS dot products (fused multiply-adds,
+    blocked), here they are written out in stage order, and the one-state
+    solve is LAPACK's blocked Cholesky; the error estimate is a sum of
+    stages that cancels to about 1e-9 of them, so these last-bit
+    differences move a step by up to about 1e-5 of itself after a few
+    steps.  The count of steps and right-hand sides stays the same (the
+    paper's rotor at rtol 1e-8 over 100 s: 354 to 372 steps, none apart) and
+    the states agree far inside the tolerance.  A column whose step is
+    rejected tries again in the next round while the others go on.
 ``RK4``
     The classical fixed-step method (every column takes the same steps), with
     the per-step ``h rho`` stability guard of the one-at-a-time run.

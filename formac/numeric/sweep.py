@@ -101,6 +101,7 @@ from formac.numeric.scene import (
     scene_from_tables,
 )
 from formac.numeric.schedule import Schedule
+from formac.numeric.simulate import _wanted
 from formac.numeric.status import STATUS, SUCCESS
 
 __all__ = ["DISTRIBUTIONS", "PERCENTILES", "Distribution", "Sweep", "SweepResult",
@@ -824,9 +825,12 @@ def _batch_options(opts: dict) -> dict:
 
 
 def _collected(model, sw: Sweep, scene: Scene | None):
-    """``(final, extremes, drift, integral positions)`` of the sweep: its
+    """``(final, maxima, minima, drift, integral positions)`` of the sweep: its
     ``[sweep.collect]``, else the scene's outputs (else every output), and the
-    drift of every conserved output."""
+    drift of every conserved output.  The integrals carried as states are
+    those collected and those the one-at-a-time run of the scene carries (of
+    its outputs, else every integral): they take part in the error control,
+    so without them a trajectory would take other steps than its own run."""
     def labels(names):
         out = []
         known = Names(model.outputs + model.state_labels)
@@ -843,8 +847,10 @@ def _collected(model, sw: Sweep, scene: Scene | None):
     final = labels(col.get("final") or ())
     maxima, minima = labels(col.get("max") or ()), labels(col.get("min") or ())
     drift = labels(col.get("drift") or ())
-    ints = model.integral_rows([q for q in (*final, *maxima, *minima) if q in model.integrals])
-    return final, maxima, minima, drift, ints
+    collected = model.integral_rows([q for q in (*final, *maxima, *minima)
+                                     if q in model.integrals])
+    carried = _wanted(model, scene.outputs if scene is not None and scene.outputs else None)[1]
+    return final, maxima, minima, drift, tuple(sorted({*collected, *carried}))
 
 
 def _bounds(n: int, chunk: int | None, parallel: int) -> list:

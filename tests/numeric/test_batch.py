@@ -3,11 +3,11 @@
 * closed forms: the oscillator ``q = cos(w t)``, ``w = sqrt(K / M)`` for a
   batch of (M, K), with DOP853, RK45 and RK4;
 * per-trajectory step control: every column takes the steps of the
-  one-at-a-time ``Model.simulate`` of its sample up to rounding (SciPy's sums
-  are BLAS dot products with fused multiply-adds, the batch's are written
-  out, so a step at the edge of acceptance can go the other way): the
-  right-hand sides counted agree to 1 %, most exactly, and the samples to
-  the tolerance;
+  one-at-a-time ``Model.simulate`` of its sample, with the same integrals
+  carried, up to rounding (SciPy's sums are BLAS dot products with fused
+  multiply-adds, the batch's are written out, so a step at the edge of
+  acceptance can go the other way): the right-hand sides counted agree to
+  1 %, most exactly, and the samples to the tolerance;
 * a trajectory's result does not depend on its companions: the same column
   in batches of other sizes and contents is bit-identical, also when a
   companion goes singular or fails;
@@ -89,14 +89,15 @@ def test_the_rotor_takes_the_steps_of_its_own_runs(paper_rotor):
     rows = [{"MB": 480.0}, {"MB": 500.0}, {"MB": 530.0}]
     initial = [{"U(1)": 0.02}, {}, {"U(3)": -0.03}]
     opts = {"method": "DOP853", "rtol": 1e-8, "t_end": 20.0}
-    r = _batch(model, rows, initial, **opts)
+    # the one-at-a-time run carries every integral (the work of F and T) as a
+    # state, and so do these columns: the integrals take part in the error norm
+    r = _batch(model, rows, initial, integrals=model.integral_rows(True), **opts)
     for j, row in enumerate(rows):
         s = _single(model, row, initial[j], **opts)
-        # (the last bits of a 7x7 solve and a long right-hand side part the step
-        # sequences sooner than the oscillator's: a few per cent)
-        assert r.status[j] == SUCCESS and abs(r.nfev[j] - s.nfev) <= 0.05 * s.nfev
+        assert r.status[j] == SUCCESS and abs(r.nfev[j] - s.nfev) <= 0.01 * s.nfev
         theta = model.output_values(r.times, r.samples[:, j], model.params(row).tolist())
-        assert np.abs(theta["THETA"] - s.THETA).max() <= 1e-7
+        assert np.abs(theta["THETA"] - s.THETA).max() <= 1e-9
+        assert np.abs(r.samples[-2:, j] - np.array([s.WF, s.WT])).max() <= 1e-9
 
 
 def test_a_column_is_the_same_in_any_batch(system):

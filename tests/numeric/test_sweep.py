@@ -373,30 +373,31 @@ ROTOR_INITIAL = {"U(1)": {"distribution": "normal", "mean": 0.0, "std": 0.02},
 
 @pytest.mark.slow
 def test_each_rotor_trajectory_agrees_with_its_own_simulation(paper_rotor):
-    """The paper's 100 s case at rtol 1e-8, dispersed: theta to 1e-6 rad; K and
-    |H| drift as the one-at-a-time runs let them.  (The batch's numpy code and
-    the single run's math functions round differently in the last bit, so
-    the step sequences part a little and each drift is another draw of the
-    error at the same tolerance: the batch's largest drift is held to twice
-    the single runs' largest.)"""
+    """The paper's 100 s case at rtol 1e-8, dispersed, against each sample's
+    own ``Model.simulate``: the same number of right-hand sides (to 1 %),
+    theta to 1e-9 rad, and the drift of K and |H| the single run's.  (The
+    two take the same steps up to rounding: the solve and the stage sums
+    round differently in the last bits, which the cancellation in the error
+    estimate lifts to about 1e-5 of a step; the drifts then agree to about
+    1e-5 of themselves.)"""
     model = paper_rotor
     r = model.sweep(6, seed=1977, vary=ROTOR_VARIED, vary_initial=ROTOR_INITIAL, rtol=1e-8,
                     collect={"final": ["THETA"], "max": ["THETA"], "min": ["THETA"],
                              "drift": ["KE", "HABS"]})
     assert r.success.all()
-    single = {"KE": [], "HABS": []}
     for i in range(len(r)):
         params = {k: r[k][i] for k in r.varied if k in model.parameters}
         initial = {k: r[k][i] for k in r.varied if k not in model.parameters}
         s = model.simulate(params, initial=initial, rtol=1e-8)
         assert s.success
-        assert abs(r["THETA.final"][i] - s.THETA[-1]) <= 1e-6
-        assert abs(r["THETA.max"][i] - s.THETA.max()) <= 1e-6
-        assert abs(r["THETA.min"][i] - s.THETA.min()) <= 1e-6
-        for c in single:
-            single[c].append(s.drift[c])
-    for c, drifts in single.items():
-        assert 0 < r[f"{c}.drift"].max() <= 2 * max(drifts), (c, r[f"{c}.drift"], drifts)
+        assert abs(r["nfev"][i] - s.nfev) <= 0.01 * s.nfev, (i, r["nfev"][i], s.nfev)
+        assert abs(r["THETA.final"][i] - s.THETA[-1]) <= 1e-9
+        assert abs(r["THETA.max"][i] - s.THETA.max()) <= 1e-9
+        assert abs(r["THETA.min"][i] - s.THETA.min()) <= 1e-9
+        for c in ("KE", "HABS"):
+            assert 0 < s.drift[c] < 1e-7
+            assert abs(r[f"{c}.drift"][i] - s.drift[c]) <= 1e-3 * s.drift[c], \
+                (c, r[f"{c}.drift"][i], s.drift[c])
 
 
 @pytest.mark.slow
