@@ -35,7 +35,7 @@ from scipy.linalg import lapack
 from formac.numeric.status import SINGULAR, SUCCESS, NonFinite, Singular
 
 __all__ = ["MAX_COND", "MAX_RESIDUAL", "BatchSolve", "Solve", "batch_entries", "batch_solver",
-           "condition", "fast_solver", "singular_message", "solve_udot"]
+           "condition", "fast_solver", "ordered_sum", "singular_message", "solve_udot"]
 
 #: Beyond this condition number the solve loses too many digits to be trusted.
 MAX_COND = 1e13
@@ -255,46 +255,64 @@ def batch_entries(X, Y, m, grid=None, rows=None):
     return X, Y
 
 
+def ordered_sum(a) -> np.ndarray:
+    """``a[0] + a[1] + ...`` over the first axis, added in that order.
+
+    numpy reduces a leading axis row by row (``out = a[0]; out += a[1] ...``),
+    except when each row is a single number: then the rows are one
+    contiguous run, which numpy sums pairwise; that case is added here one
+    row at a time, so a batch of one rounds as every other batch does."""
+    if a.shape[0] > 1 and a[0].size == 1:
+        out = a[0].copy()
+        for row in a[1:]:
+            out += row
+        return out
+    return np.add.reduce(a, axis=0)
+
+
 def _cholesky(X, Y, pivot):
     """Solve ``(-X) x = (-Y)`` column by column of the batch axis (-X symmetric
     positive definite, shape (k, k, m); only its lower triangle is read);
-    ``pivot`` gets the 1-based failing pivot.
+    ``pivot`` gets the 1-based failing pivot (the column's ``x`` is then not
+    finite, or meaningless: the caller zeroes it).
 
     The operations are LAPACK's (``dpotf2``, ``dpotrs``) on -X: a pivot is
     its entry less the sum of the squares before it, a column is scaled by
     the pivot's reciprocal, the triangular solves multiply by the
-    reciprocals of the diagonal.  The signs are carried along rather than
-    -X formed (rounding to nearest is symmetric: ``-a - b`` is ``-(a + b)``
-    to the bit), and only the lower triangle of L is written."""
-    k = X.shape[0]
-    L = np.empty(X.shape)
-    inv = np.empty((k, X.shape[2]))
+    reciprocals of the diagonal; the sums are added in column order
+    (:func:`ordered_sum`).  The signs are carried along rather than -X formed
+    (rounding to nearest is symmetric: ``-a - b`` is ``-(a + b)`` to the
+    bit).  ``LT[c, r]`` holds ``L[r, c]``, so that the entries a sum runs
+    over are one leading axis."""
+    k, m = X.shape[0], X.shape[2]
+    LT = np.empty(X.shape)
+    inv = np.empty((k, m))
+    D = np.empty((k, m))
     for j in range(k):
-        d = -X[j, j]
+        d = np.negative(X[j, j], out=D[j])
         if j:
-            squares = L[j, 0] * L[j, 0]
-            for c in range(1, j):
-                squares += L[j, c] * L[j, c]
-            d -= squares
-        bad = ~(d > 0)  # (NaN too)
-        if bad.any():
-            pivot[bad & (pivot == 0)] = j + 1
-            d[bad] = 1.0
+            row = LT[:j, j]  # L[j, :j]
+            d -= ordered_sum(row * row)
         ljj = np.sqrt(d)
-        L[j, j] = ljj
+        LT[j, j] = ljj
         np.divide(1.0, ljj, out=inv[j])
         if j + 1 < k:
-            col = X[j + 1:, j].copy()  # minus the column of -X
-            for c in range(j):
-                col += L[j + 1:, c] * L[j, c]
-            np.multiply(col, -inv[j], out=L[j + 1:, j])
+            terms = np.empty((j + 1, k - j - 1, m))  # minus the column of -X, then L's products
+            terms[0] = X[j + 1:, j]
+            if j:
+                np.multiply(LT[:j, j + 1:], LT[:j, j][:, None], out=terms[1:])
+            np.multiply(ordered_sum(terms), -inv[j], out=LT[j, j + 1:])
+    bad = ~(D > 0)  # (NaN too)
+    failed = bad.any(axis=0) & (pivot == 0)
+    if failed.any():
+        pivot[failed] = np.argmax(bad[:, failed], axis=0) + 1
     x = np.negative(Y)
     for j in range(k):  # L z = -Y
         x[j] *= inv[j]
-        x[j + 1:] -= L[j + 1:, j] * x[j]
+        x[j + 1:] -= LT[j, j + 1:] * x[j]
     for j in range(k - 1, -1, -1):  # L' x = z
         x[j] *= inv[j]
-        x[:j] -= L[j, :j] * x[j]
+        x[:j] -= LT[:j, j] * x[j]
     return x
 
 

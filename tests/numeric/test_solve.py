@@ -5,7 +5,14 @@ import math
 import numpy as np
 import pytest
 
-from formac.numeric.solve import MAX_COND, batch_solver, condition, fast_solver, solve_udot
+from formac.numeric.solve import (
+    MAX_COND,
+    batch_solver,
+    condition,
+    fast_solver,
+    ordered_sum,
+    solve_udot,
+)
 from formac.numeric.status import SINGULAR, SUCCESS, NonFinite, Singular
 
 
@@ -99,6 +106,33 @@ def test_a_batch_is_solved_column_by_column(spd):
     # the same X for every column (entries without the batch axis) is broadcast
     same = batch_solver(7, spd)(X[:, :, 0], Y, 30)
     np.testing.assert_allclose(same.udot, np.linalg.solve(X[:, :, 0], Y), rtol=1e-11, atol=1e-13)
+
+
+@pytest.mark.parametrize("rows", [1, 2, 7, 8, 9, 17, 40])
+@pytest.mark.parametrize("shape", [(), (1,), (1, 1), (3,), (2, 5), (4, 1)])
+def test_an_ordered_sum_adds_row_after_row(rows, shape):
+    """Also where numpy would sum pairwise (each row a single number)."""
+    rng = np.random.default_rng(rows)
+    a = rng.normal(size=(rows, *shape)) * 10.0 ** rng.integers(-12, 12, size=(rows, *shape))
+    expected = a[0].copy()
+    for row in a[1:]:
+        expected = expected + row
+    assert np.array_equal(ordered_sum(a), expected)
+
+
+@pytest.mark.parametrize("spd", [True, False])
+def test_a_large_batch_system_is_solved_alike_alone_and_in_company(spd):
+    """A 12 x 12 X (sums over 8 and more entries): a column alone is solved to
+    the bit as in a batch of 9."""
+    rng = np.random.default_rng(6)
+    X, Y = _stack(rng, 9, n=12, spd=spd)
+    r = batch_solver(12, spd)(X, Y, 9)
+    assert (r.pivot == 0).all()
+    for j in (0, 4, 8):
+        alone = batch_solver(12, spd)(X[:, :, [j]], Y[:, [j]], 1)
+        assert np.array_equal(alone.udot[:, 0], r.udot[:, j])
+        np.testing.assert_allclose(r.udot[:, j], np.linalg.solve(X[:, :, j], Y[:, j]),
+                                   rtol=1e-10, atol=1e-12)
 
 
 @pytest.mark.parametrize("spd", [True, False])
