@@ -287,7 +287,7 @@ def _initial_step(fun, t0, y0, f0, t1, cols, order, rtol, atol):
 
 
 def _adaptive(tab: _Tableau, fun, t0, t1, y, run: BatchRun, sink: _Sink, rtol, atol,
-              blocks: Blocks, project: bool) -> None:
+              blocks: Blocks, project: bool, advance=None) -> None:
     """The embedded pair ``tab`` on every active column (see the module docstring)."""
     S = tab.stages
     solver = tab.solver
@@ -324,6 +324,8 @@ def _adaptive(tab: _Tableau, fun, t0, t1, y, run: BatchRun, sink: _Sink, rtol, a
         cols = np.flatnonzero(run.active)
         if not cols.size:
             return
+        if advance is not None:
+            advance(run)
         ti = t[cols]
         min_step = 10 * np.abs(np.nextafter(ti, np.inf) - ti)
         hs = h_abs[cols]
@@ -484,7 +486,7 @@ def _hermite(t_old, h, y_old, f_old, y_new, f_new):
 
 
 def _rk4(fun, t0, t1, step, y, run: BatchRun, sink: _Sink, blocks: Blocks, project: bool,
-         check_stability: bool) -> None:
+         check_stability: bool, advance=None) -> None:
     """The classical RK4 with the fixed ``step`` (the last step shortened to end
     at ``t1``) on every active column, as :class:`formac.numeric.integrators.RK4`."""
     steps = max(1, math.ceil((t1 - t0) / step - 1e-9))
@@ -501,6 +503,8 @@ def _rk4(fun, t0, t1, step, y, run: BatchRun, sink: _Sink, blocks: Blocks, proje
         cols = np.flatnonzero(run.active)
         if not cols.size:
             return
+        if advance is not None:
+            advance(run)
         t_new = t1 if k + 1 >= steps else t0 + (k + 1) * step
         h = t_new - t
         yi, k1 = y[:, cols], f[:, cols]
@@ -558,7 +562,7 @@ def _end(run: BatchRun, cols, codes, messages) -> None:
 def integrate_batch(fun, t_span, y0, method: str = "DOP853", *, rtol: float = 1e-10,
                     atol=1e-12, step: float | None = None, t_eval=None, quaternions=(),
                     project: bool = True, check_stability: bool = True, observe=None,
-                    keep: bool = False, active=None) -> BatchRun:
+                    keep: bool = False, active=None, advance=None) -> BatchRun:
     """Integrate the columns of ``y0`` (shape (n, m)) over ``t_span`` in lockstep.
 
     Parameters
@@ -586,6 +590,10 @@ def integrate_batch(fun, t_span, y0, method: str = "DOP853", *, rtol: float = 1e
         Keep every sample in :attr:`BatchRun.samples`.
     active : array of bool, optional
         The columns to integrate (default all).
+    advance : callable, optional
+        ``advance(run)`` before every round of steps, with the
+        :class:`BatchRun` so far (its ``t``, ``status``, ``active``): to
+        follow the run; it must not change it.
 
     Returns
     -------
@@ -609,6 +617,7 @@ def integrate_batch(fun, t_span, y0, method: str = "DOP853", *, rtol: float = 1e
     t_eval = np.zeros(0) if t_eval is None else validate.sample_times("t_eval", t_eval, t0, t1)
     blocks = Blocks(quaternions, n)
     validate.callable_or_none("observe", observe)
+    validate.callable_or_none("advance", advance)
     act = np.ones(m, dtype=bool) if active is None else np.array(active, dtype=bool)
     run = BatchRun(np.full(m, t0), y, np.zeros(m, dtype=int), [DONE] * m,
                    np.zeros(m, dtype=int), np.zeros(m, dtype=int), np.zeros(m, dtype=int),
@@ -616,10 +625,10 @@ def integrate_batch(fun, t_span, y0, method: str = "DOP853", *, rtol: float = 1e
     sink = _Sink(t_eval, run, observe, blocks if project else Blocks(), keep, n, m)
     counted = _Counter(fun, run)
     if fixed:
-        _rk4(counted, t0, t1, step, y, run, sink, blocks, project, check_stability)
+        _rk4(counted, t0, t1, step, y, run, sink, blocks, project, check_stability, advance)
     else:
         _adaptive(BATCH_METHODS[method], counted, t0, t1, y, run, sink, rtol, atol, blocks,
-                  project)
+                  project, advance)
     return run
 
 
@@ -820,7 +829,7 @@ def simulate_batch(model, params, initial, *, t_end=None, method: str = "DOP853"
                    output_step=None, t_eval=None, schedules=None, integrals=(),
                    project: bool = True, max_drift: float | None = None,
                    max_cond: float = MAX_COND, stability_every: int = 500, observe=None,
-                   keep: bool = False) -> BatchResult:
+                   keep: bool = False, progress=None) -> BatchResult:
     """Simulate ``m`` trajectories of ``model`` from t = 0 to ``t_end`` at once.
 
     Parameters
@@ -845,6 +854,10 @@ def simulate_batch(model, params, initial, *, t_end=None, method: str = "DOP853"
         ``p`` there (entries floats or arrays over ``cols``).
     keep : bool
         Keep every sample (for small batches).
+    progress : callable, optional
+        ``progress(fraction)`` as the run goes on: the share of the batch's
+        time integrated (each trajectory's time over ``t_end``, a stopped one
+        counting in full), from 0 to 1; it only reads the run.
 
     Returns
     -------
@@ -853,6 +866,7 @@ def simulate_batch(model, params, initial, *, t_end=None, method: str = "DOP853"
     """
     from formac.numeric.simulate import segments, step_edges
 
+    validate.callable_or_none("progress", progress)
     o = batch_options(model, t_end=t_end, method=method, rtol=rtol, atol=atol, step=step,
                       output_step=output_step, t_eval=t_eval, schedules=schedules,
                       integrals=integrals, project=project, max_drift=max_drift,
@@ -943,10 +957,15 @@ def simulate_batch(model, params, initial, *, t_end=None, method: str = "DOP853"
                 if observe is not None:
                     observe(cols, kk, t, ys, p)
 
+            def advance(run, act_mask=act_mask):
+                t_now = np.where(act_mask & (run.status == SUCCESS), run.t, t_end)
+                progress(float(np.mean(t_now)) / t_end)
+
             run = integrate_batch(system, (ca, cb), y, method, rtol=rtol, atol=atol,
                                   step=step if fixed else None, t_eval=local,
                                   quaternions=model.quaternions, project=project,
-                                  check_stability=fixed, observe=sink, active=act_mask)
+                                  check_stability=fixed, observe=sink, active=act_mask,
+                                  advance=advance if progress is not None else None)
             ran = np.flatnonzero(act_mask)
             nfev[ran] += run.nfev[ran]
             steps[ran] += run.steps[ran]

@@ -256,7 +256,8 @@ def sweep_command(args, checks=(), out=None) -> int:
     progress = Progress(total, unit="trajectories")
     try:
         r = s.run(model, samples=args.samples, seed=args.seed, workers=args.workers,
-                  dask=args.dask, chunk=args.chunk, progress=progress)
+                  dask=args.dask, chunk=args.chunk,
+                  progress=progress if progress.enabled else None)
     finally:
         progress.close()
     written = []

@@ -76,6 +76,7 @@ import csv
 import io
 import json
 import math
+import time
 import zipfile
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -602,10 +603,11 @@ def _model_of(plan: _Plan):
     return model
 
 
-def run_chunk(plan: _Plan, P: np.ndarray, Y0: np.ndarray) -> dict:
+def run_chunk(plan: _Plan, P: np.ndarray, Y0: np.ndarray, progress=None) -> dict:
     """Integrate one chunk: ``P`` the varied parameters (one row each, a
     column per trajectory), ``Y0`` the initial states; the per-trajectory
-    columns of the table (arrays over the chunk)."""
+    columns of the table (arrays over the chunk).  ``progress(fraction)``
+    follows the chunk's integration (:func:`simulate_batch`)."""
     model = _model_of(plan)
     m = Y0.shape[1]
     p = list(plan.params)
@@ -651,7 +653,7 @@ def run_chunk(plan: _Plan, P: np.ndarray, Y0: np.ndarray) -> dict:
             drift[q][cols] = np.fmax(drift[q][cols], relative_change(values[q], v0[q][cols]))
 
     res = simulate_batch(model, p, Y0, integrals=plan.integrals, observe=observe,
-                         **plan.options)
+                         progress=progress, **plan.options)
     out = {}
     for q in plan.final:
         out[f"{q}.final"] = final[q]
@@ -783,7 +785,10 @@ def run_sweep(model, sw: Sweep, scene: Scene | None = None, *, params=None, init
         :data:`DEFAULT_CHUNK` together); it changes the memory and the speed,
         never the table.
     progress : callable, optional
-        ``progress(done, total)`` after every chunk.
+        ``progress(done, total)`` as the chunks are integrated: ``done`` the
+        trajectories' worth of time integrated so far (a float; ``total``
+        when every chunk has finished), on local processes too (on a Dask
+        scheduler: after every chunk).  It never changes the table.
     options
         ``t_end``, ``method``, ``rtol``, ``atol``, ``step``, ``output_step``,
         ``project``, ``max_drift``, ``max_cond``, ``schedules`` (over the scene's).
@@ -862,11 +867,51 @@ def _bounds(n: int, chunk: int | None, parallel: int) -> list:
     return [(a, min(a + chunk, n)) for a in range(0, n, chunk)]
 
 
+#: Seconds between two progress reports of a chunk.
+PROGRESS_EVERY = 0.2
+
+
+class _Throttled:
+    """``report(i, fraction)`` of chunk ``i``, at most every ``every`` seconds."""
+
+    def __init__(self, i: int, report, every: float) -> None:
+        self.i, self.report, self.every, self.last = i, report, every, -math.inf
+
+    def __call__(self, fraction: float) -> None:
+        now = time.monotonic()
+        if now - self.last >= self.every:
+            self.last = now
+            self.report(self.i, fraction)
+
+
+_QUEUE = None  # a worker process's queue of progress reports to its parent
+
+
+def _worker_start(queue, every: float) -> None:
+    """A worker process leaves Ctrl-C to its parent, which ends it, and sends
+    its progress through ``queue`` every ``every`` seconds (None: no
+    progress wanted)."""
+    import signal
+
+    global _QUEUE
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _QUEUE = None if queue is None else (queue, every)
+
+
+def _run_chunk_in_worker(i: int, plan: _Plan, P: np.ndarray, Y0: np.ndarray) -> dict:
+    follow = None
+    if _QUEUE is not None:
+        queue, every = _QUEUE
+        follow = _Throttled(i, lambda j, f: queue.put((j, f)), every)
+    return run_chunk(plan, P, Y0, follow)
+
+
 def _execute(plan, P, Y0, chunk, workers, dask, progress) -> list:
     """The chunks run here, in local processes or on a Dask scheduler; their
     results in chunk order."""
     n = Y0.shape[1]
     done = 0
+    partial: dict = {}  # chunk -> the trajectories' worth of time integrated
     client = own = None
     if dask is not None:
         client, own = _dask_client(dask)
@@ -874,12 +919,23 @@ def _execute(plan, P, Y0, chunk, workers, dask, progress) -> list:
     bounds = _bounds(n, chunk, workers)
     results = [None] * len(bounds)
 
+    def size(i):
+        return bounds[i][1] - bounds[i][0]
+
+    def show():
+        if progress is not None:
+            progress(min(done + sum(partial.values()), n), n)
+
     def report(i, part):
         nonlocal done
         results[i] = part
-        done += bounds[i][1] - bounds[i][0]
-        if progress is not None:
-            progress(done, n)
+        partial.pop(i, None)
+        done += size(i)
+        show()
+
+    def follow(i, fraction):
+        partial[i] = fraction * size(i)
+        show()
 
     args = [(plan, P[:, a:b], Y0[:, a:b]) for a, b in bounds]
     if client is not None:
@@ -898,18 +954,32 @@ def _execute(plan, P, Y0, chunk, workers, dask, progress) -> list:
         return results
     if workers == 1 or len(bounds) == 1:
         for i, a in enumerate(args):
-            report(i, run_chunk(*a))
+            watch = _Throttled(i, follow, PROGRESS_EVERY) if progress is not None else None
+            report(i, run_chunk(*a, watch))
         return results
     import concurrent.futures as cf
     import multiprocessing
+    import queue as queues
 
     ctx = multiprocessing.get_context("spawn")
+    reports = ctx.Queue() if progress is not None else None
     pool = cf.ProcessPoolExecutor(max_workers=min(workers, len(bounds)), mp_context=ctx,
-                                  initializer=_ignore_interrupts)
+                                  initializer=_worker_start, initargs=(reports, PROGRESS_EVERY))
     try:
-        futures = {pool.submit(run_chunk, *a): i for i, a in enumerate(args)}
-        for f in cf.as_completed(futures):
-            report(futures[f], f.result())
+        futures = {pool.submit(_run_chunk_in_worker, i, *a): i for i, a in enumerate(args)}
+        pending = set(futures)
+        while pending:
+            finished, pending = cf.wait(pending, timeout=PROGRESS_EVERY,
+                                        return_when=cf.FIRST_COMPLETED)
+            while reports is not None:
+                try:
+                    i, fraction = reports.get_nowait()
+                except queues.Empty:
+                    break
+                if results[i] is None:
+                    follow(i, fraction)
+            for f in sorted(finished, key=futures.get):
+                report(futures[f], f.result())
     except BaseException:  # Ctrl-C here, or a chunk failed: the workers stop too
         for process in list((getattr(pool, "_processes", None) or {}).values()):
             process.terminate()
@@ -917,13 +987,6 @@ def _execute(plan, P, Y0, chunk, workers, dask, progress) -> list:
         raise
     pool.shutdown()
     return results
-
-
-def _ignore_interrupts() -> None:
-    """A worker process leaves Ctrl-C to its parent, which ends it."""
-    import signal
-
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _dask_client(dask):

@@ -16,6 +16,7 @@ import csv
 import io
 import json
 import math
+from itertools import pairwise
 
 import numpy as np
 import pytest
@@ -163,15 +164,35 @@ def test_tables_are_the_same_bytes_with_any_chunk(where):
     assert fewer.csv_text().splitlines() == runs[0].csv_text().splitlines()[:6]
 
 
+def _moves_within_chunks(seen, chunk, total):
+    """Progress reports: never back, ending at the total, and values between
+    the chunks' ends."""
+    assert all(a <= b for a, b in pairwise(seen)), [(a, b) for a, b in pairwise(seen) if a > b]
+    assert seen[-1] == total
+    assert any(0 < v < total and v % chunk for v in seen), seen
+
+
 @pytest.mark.slow
-def test_tables_are_the_same_bytes_in_local_processes(where):
+def test_tables_are_the_same_bytes_in_local_processes(where, monkeypatch):
     s = load_sweep(_write(where, OSCILLATORS))
     model = s.load_model()
     one = s.run(model, chunk=5)
+    monkeypatch.setattr(sweep_module, "PROGRESS_EVERY", 0.0)  # report every round of steps
     seen = []
     two = s.run(model, chunk=3, workers=2, progress=lambda done, total: seen.append(done))
     assert two.csv_text() == one.csv_text() and two.npz_bytes() == one.npz_bytes()
-    assert sorted(seen) == [3, 6, 9, 12] and seen[-1] == 12
+    _moves_within_chunks(seen, 3, 12)
+
+
+def test_progress_moves_within_a_chunk_and_changes_nothing(where, monkeypatch):
+    s = load_sweep(_write(where, OSCILLATORS))
+    model = s.load_model()
+    quiet = s.run(model, chunk=12)
+    monkeypatch.setattr(sweep_module, "PROGRESS_EVERY", 0.0)
+    seen = []
+    followed = s.run(model, chunk=12, progress=lambda done, total: seen.append(done))
+    assert followed.csv_text() == quiet.csv_text()
+    _moves_within_chunks(seen, 12, 12)
 
 
 def _distributed():

@@ -107,6 +107,37 @@ def test_every_error_of_a_sweep_scene_is_one_located_line(scene, tmp_path, capsy
         main(["sweep", str(scene), "--workers", "0"])
 
 
+@pytest.mark.slow
+def test_the_progress_bar_moves_within_a_chunk_and_changes_nothing(scene, tmp_path):
+    """One chunk of 8 trajectories for a few seconds (the bar shows after a
+    second): the bar (asked for with
+    FORMAC_PROGRESS=1, as a terminal would have it) moves before the chunk
+    ends; the table is the one written without it, and without a terminal
+    nothing is drawn."""
+    long = tmp_path / "long.toml"
+    long.write_text(OSCILLATORS.replace("t_end = 3.0", "t_end = 100.0"))
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    env.pop("FORMAC_PROGRESS", None)
+    tables = {}
+    for shown in ("1", None):
+        table = tmp_path / f"t{shown}.csv"
+        run_env = dict(env, FORMAC_PROGRESS=shown) if shown else env
+        proc = subprocess.run([sys.executable, "-m", "formac", "sweep", str(long), "--csv",
+                               str(table)], cwd=tmp_path, env=run_env, capture_output=True,
+                              timeout=600)
+        err = proc.stderr.decode()  # (bytes: text mode would turn the bar's \r into \n)
+        assert proc.returncode == 0, err
+        tables[shown] = table.read_text()
+        bars = [line for line in err.split("\r") if line.startswith("[")]
+        if shown:
+            below = {b.split("]")[1].split("%")[0].strip() for b in bars[:-1]}
+            assert len(below) >= 2 and "100.0" not in below, err
+            assert bars[-1].startswith("[" + "#" * 30 + "] 100.0%  8/8 trajectories")
+        else:
+            assert err == ""
+    assert tables["1"] == tables[None] == load_sweep(long).run().csv_text()
+
+
 def _children(pid: int) -> list:
     path = Path(f"/proc/{pid}/task/{pid}/children")
     return [int(c) for c in path.read_text().split()] if path.exists() else []
