@@ -74,8 +74,13 @@ def pendulum_by_hand(th1, th2, w1, w2, m1, m2, l1, l2, g):
 
 
 @pytest.fixture(scope="module")
-def pendulum(tmp_path_factory):
-    return load(derive("double_pendulum.formac", tmp_path_factory.mktemp("dp")))
+def pendulum_folder(tmp_path_factory):
+    return derive("double_pendulum.formac", tmp_path_factory.mktemp("dp"))
+
+
+@pytest.fixture(scope="module")
+def pendulum(pendulum_folder):
+    return load(pendulum_folder)
 
 
 def test_the_double_pendulum_declares_its_model(pendulum):
@@ -142,6 +147,31 @@ def _integrate(rhs, outputs, meta, t_end=10.0):
     assert sol.success, sol.message
     assert nq == len(meta["speeds"])
     return np.array([outputs(t, list(y), p)[0] for t, y in zip(sol.t, sol.y.T, strict=True)])
+
+
+def test_the_double_pendulum_swings_at_its_normal_mode_frequencies(pendulum_folder):
+    """Linearised with equal masses m and lengths l: mass matrix m l^2 [[2, 1],
+    [1, 1]], stiffness m g l [[2, 0], [0, 1]], so omega^2 = (2 -+ sqrt 2) g / l
+    with th2 = +-sqrt 2 th1.  Started in a mode at th1 = a, the simulated th1
+    is a cos(omega t) but for the nonlinearity, which grows as a^2: doubling
+    a quadruples the difference (a wrong frequency would double it)."""
+    from formac.numeric.model import Model
+
+    model = Model.load(pendulum_folder)
+    g = 9.81
+    for sign in (-1, 1):
+        omega = np.sqrt((2 + sign * np.sqrt(2)) * g)
+        off = []
+        for a in (1e-3, 2e-3):
+            r = model.simulate(initial={"TH(1)": a, "TH(2)": -sign * np.sqrt(2) * a},
+                               output_step=0.05)
+            assert r.success and r.t[-1] == 10.0
+            off.append(np.abs(r["TH(1)"] - a * np.cos(omega * r.t)).max() / a)
+            # the other rod moves with the mode's shape
+            shape = np.abs(r["TH(2)"] + sign * np.sqrt(2) * a * np.cos(omega * r.t)).max() / a
+            assert shape <= 2 * off[-1] + 1e-9
+        assert off[0] <= 2e-4, (omega, off)
+        assert 3.5 <= off[1] / off[0] <= 4.5, (omega, off)
 
 
 def test_the_double_pendulum_conserves_its_energy(pendulum):
