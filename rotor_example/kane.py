@@ -332,13 +332,48 @@ def _ref(name: str, *pre):
     return ref
 
 
-def _entry(w: _Writer, j, k, squares=(), square_loops=(), masses=()) -> None:
-    """X(j,k) = COEFF(XE(j), UD(k)), with the paper's CQ**2 -> 1-SQ**2 for
-    each ``(cosine, sine)`` of ``squares`` (and of the rotors ``I`` of each
-    ``(first, last)`` of ``square_loops``) and the ``masses`` gathered (the
-    paper's ``REPLACE(X, MR, 0) + MR*COEFF(X, MR)``); then PUNCH_F."""
+def _uds(runs) -> tuple[str, list]:
+    """The UD's of the speeds ``runs`` (``(first, last)`` runs; a run of one
+    may be a text such as ``"I+3"``) as COEFF_LIST's kernels, and each run's
+    position in that list."""
+    names: list[str] = []
+    starts = []
+    for a, b in runs:
+        starts.append(len(names) + 1)
+        names += [f"UD({a})"] if a == b else [f"UD({k})" for k in range(a, b + 1)]
+    return ", ".join(names), starts
+
+
+def _position(k, a, start) -> str:
+    """The position of UD(k) in COEFF_LIST's kernels, ``k`` of the run from
+    ``a`` that starts at ``start`` (``k`` a number or a loop variable)."""
+    if k == a:
+        return str(start)
+    if isinstance(k, int):
+        return str(k - a + start)
+    off = start - a
+    return f"{k}{off:+d}" if off else k
+
+
+def _coefficients(w: _Writer, e: str, runs, let) -> None:
+    """``let(k, c)`` for each speed ``k`` of ``runs``, ``c`` the text of the
+    coefficient of UD(k) in the expanded ``e``: ``COEFF_LIST(e, position,
+    UD's)``, one split of ``e`` for all of them."""
+    uds, starts = _uds(runs)
+    for (a, b), start in zip(runs, starts, strict=True):
+        with _maybe_do(w, "S", a, b) as k:
+            let(k, f"COEFF_LIST({e}, {_position(k, a, start)}, {uds})")
+
+
+def _entry(w: _Writer, j, k, coefficient: str, squares=(), square_loops=(),
+           masses=()) -> None:
+    """X(j,k) = ``coefficient`` (of UD(k) in XE(j)), with the paper's CQ**2 ->
+    1-SQ**2 for each ``(cosine, sine)`` of ``squares`` (and of the rotors
+    ``I`` of each ``(first, last)`` of ``square_loops``) and the ``masses``
+    gathered (the paper's ``REPLACE(X, MR, 0) + MR*COEFF(X, MR)``); then
+    PUNCH_F."""
     x = f"X({j},{k})"
-    w(f"LET({x} = COEFF(XE({j}), UD({k})));")
+    w(f"LET({x} = {coefficient});")
     if squares:
         pairs = ", ".join(f"{c}*{c}, 1-{s}*{s}" for c, s in squares)
         w(f"LET({x} = EXPAND(REPLACE({x}, {pairs})));")
@@ -360,13 +395,9 @@ def _y(w: _Writer, j, speeds, how: str) -> None:
     summed with the accelerations and inertia torques without their UD
     terms).  Then PUNCH_F, and the work arrays are dropped."""
     if how == "coeff":
-        # (negated last: COEFF reads an expanded sum directly, -XE(j) it would
-        # expand again)
-        w(f"LET(Y({j}) = XE({j}));")
-        for a, b in speeds:
-            with _maybe_do(w, "K", a, b) as k:
-                w(f"LET(Y({j}) = COEFF(Y({j}), UD({k}), 0));")
-        w(f"LET(Y({j}) = -Y({j}));")
+        # (negated last: COEFF_LIST reads an expanded sum directly, -XE(j) it
+        # would expand again)
+        w(f"LET(Y({j}) = -COEFF_LIST(XE({j}), 0, {_uds(speeds)[0]}));")
     w(f"PUNCH_F(Y({j}));", f"ATOMIZE(XE({j}); E({j}));")
 
 
@@ -466,13 +497,12 @@ def _split_ud(w: _Writer, value: str, free: str, runs, coefficient=None) -> None
     """``VT = EXPAND(value)`` (linear in the UD's), and ``free``, the part of
     it free of the UD's of the speeds ``runs`` (``(first, last)`` runs; a run
     of one may be a text such as ``"I+3"``), named; ``coefficient(k)``, if
-    given, gets COEFF(VT, UD(k)) for each of those speeds."""
-    w(f"LET(VT = EXPAND({value}));", f"LET({free} = VT);")
-    for a, b in runs:
-        with _maybe_do(w, "S", a, b) as k:
-            if coefficient is not None:
-                w(f"LET({coefficient(k)} = COEFF(VT, UD({k})));")
-            w(f"LET({free} = COEFF({free}, UD({k}), 0));")
+    given, gets the coefficient of UD(k) for each of those speeds (one
+    COEFF_LIST split of VT gives them all)."""
+    w(f"LET(VT = EXPAND({value}));")
+    if coefficient is not None:
+        _coefficients(w, "VT", runs, lambda k, c: w(f"LET({coefficient(k)} = {c});"))
+    w(f"LET({free} = COEFF_LIST(VT, 0, {_uds(runs)[0]}));")
     _name(w, [free])
 
 
@@ -481,9 +511,7 @@ def _name_ud_free(w: _Writer, value: str, free: str, runs) -> None:
     the UD's as ``free``, and write ``value`` as ``free`` plus its UD terms."""
     _split_ud(w, value, free, runs)
     w(f"LET({value} = {free});")
-    for a, b in runs:
-        with _maybe_do(w, "S", a, b) as k:
-            w(f"LET({value} = {value}+COEFF(VT, UD({k}))*UD({k}));")
+    _coefficients(w, "VT", runs, lambda k, c: w(f"LET({value} = {value}+{c}*UD({k}));"))
 
 
 # -- the gyrostat --------------------------------------------------------------------------------
@@ -632,13 +660,15 @@ def _gyrostat(g: Gyrostat, form: str) -> str:
               + (";\n    Y(J) = " + _sum(["Y(J)"] + [f"YR({i})" for i in rotors], 8))
               * abbreviated + ");")
             w("LET(XE(J) = EXPAND(E(J)));")
+            every = _uds([(1, nu)])[0]  # (UD(K) is at position K)
             for a, b in body:
                 with w.do("K", a, b):
-                    _entry(w, "J", "K", square_loops=turning, masses=("MR(1)",) * (n == 1))
+                    _entry(w, "J", "K", f"COEFF_LIST(XE(J), K, {every})", square_loops=turning,
+                           masses=("MR(1)",) * (n == 1))
             for a, b, r in groups:
                 with w.do("I", a, b):
-                    _entry(w, "J", "I+3", squares=[("CQ(I)", "SQ(I)")] * r.turns,
-                           masses=("MR(I)",))
+                    _entry(w, "J", "I+3", f"COEFF_LIST(XE(J), I+3, {every})",
+                           squares=[("CQ(I)", "SQ(I)")] * r.turns, masses=("MR(I)",))
             _y(w, "J", [(1, nu)], how)
     w.comment("U(I+3) moves rotor I")
     for a, b, r in groups:
@@ -647,10 +677,8 @@ def _gyrostat(g: Gyrostat, form: str) -> str:
             with w.do("K", 1, 3):
                 w(_add("E(I+3)", y("Y(I+3)"), r_term("I+3")))
             w("LET(XE(I+3) = EXPAND(E(I+3)));")
-            for lo, hi in [(1, 3), ("I+3", "I+3"), (vb, vb + 2)]:
-                with _maybe_do(w, "K", lo, hi) as k:
-                    _entry(w, "I+3", k, squares=[("CQ(I)", "SQ(I)")] * r.turns,
-                           masses=("MR(I)",))
+            _coefficients(w, "XE(I+3)", rotor_speeds, lambda k, c, r=r: _entry(
+                w, "I+3", k, c, squares=[("CQ(I)", "SQ(I)")] * r.turns, masses=("MR(I)",)))
             _y(w, "I+3", rotor_speeds, how)
     w.depth = 0
     w(f"END {g.name};")
@@ -1169,9 +1197,8 @@ def _chain_equations(w: _Writer, links, base_w, base_v, nu: int, abbreviated: bo
           * abbreviated + ");")
         w(f"LET(XE({r}) = EXPAND(E({r})));")
         columns = sorted({s for lk in movers for s in lk.vc})
-        for a, b in _ranges(columns):
-            with _maybe_do(w, "S", a, b) as s:
-                _entry(w, r, s, squares=squares)
+        _coefficients(w, f"XE({r})", _ranges(columns),
+                      lambda s, c, r=r: _entry(w, r, s, c, squares=squares))
         _y(w, r, _ranges(columns), "built" if abbreviated else "coeff")
 
 

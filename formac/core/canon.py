@@ -58,6 +58,7 @@ from formac.errors import FormacEvalError
 __all__ = [
     "ONE",
     "ZERO",
+    "SumBuilder",
     "add",
     "add_seq",
     "as_term",
@@ -431,25 +432,63 @@ def build_mul(coeff, d: dict) -> Term:
     return _build_mul(coeff, d)
 
 
+class SumBuilder:
+    """A sum collected term by term, without rebuilding it: ``add(x, k)``
+    adds ``k*x`` (any term, ``k`` a number) to the collected coefficients in
+    place, and :meth:`term` is the canonical sum of what was added (built
+    once per call, by the one constructor every sum goes through, so it is
+    exactly the term ``add_seq`` would give).  Adding a term to a large sum
+    one at a time with ``add`` copies the sum each time; this does not.
+
+    >>> from formac import parse
+    >>> b = SumBuilder()
+    >>> for x in ("A", "2*B", "3-A", "B*C"):
+    ...     b.add(parse(x))
+    >>> str(b.term())
+    '3+2*B+B*C'
+    """
+
+    __slots__ = ("const", "terms")
+
+    def __init__(self, const=0) -> None:
+        self.const = const
+        self.terms: dict = {}  # coefficient-free, non-sum term -> its coefficient
+
+    def add(self, x: Term, k=1) -> None:
+        """Add ``k*x``."""
+        self.add_all(((x, k),))
+
+    def add_all(self, items) -> None:
+        """Add ``k*x`` for each ``(x, k)`` of ``items``."""
+        d = self.terms
+        get = d.get
+        const = self.const
+        for x, k in items:
+            h = x.head
+            if h is NUM:
+                const += k * x.args[0]
+            elif h is ADD:
+                if x.args[0] != 0:  # (a sum without a constant has the exact 0: 1.0*0 is no float)
+                    const += k * x.args[0]
+                for t, c in x.args[1]:
+                    d[t] = get(t, 0) + k * c
+            elif h is MUL and (x.args[0] != 1 or type(x.args[0]) is float):
+                c, t = coeff_rest(x)
+                d[t] = get(t, 0) + k * c
+            else:
+                d[x] = get(x, 0) + k
+        self.const = const
+
+    def term(self) -> Term:
+        """The canonical sum of everything added so far."""
+        return _build_add(self.const, self.terms)
+
+
 def linear_combination(items, const=0) -> Term:
     """The canonical ``const + sum(c*t for t, c in items)`` (t any terms)."""
-    d: dict = {}
-    get = d.get
-    for x, k in items:
-        h = x.head
-        if h is NUM:
-            const += k * x.args[0]
-        elif h is ADD:
-            if x.args[0] != 0:  # (a sum without a constant has the exact 0: 1.0*0 is no float)
-                const += k * x.args[0]
-            for t, c in x.args[1]:
-                d[t] = get(t, 0) + k * c
-        elif h is MUL and (x.args[0] != 1 or type(x.args[0]) is float):
-            c, t = coeff_rest(x)
-            d[t] = get(t, 0) + k * c
-        else:
-            d[x] = get(x, 0) + k
-    return _build_add(const, d)
+    b = SumBuilder(const)
+    b.add_all(items)
+    return b.term()
 
 
 def mul_seq(xs) -> Term:

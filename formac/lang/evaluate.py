@@ -29,7 +29,8 @@ from formac.ops import (
     lowpow,
     numerator,
 )
-from formac.ops.replace import replace_args
+from formac.ops.coeff import coeff_list_entry
+from formac.ops.replace import replace_all_args, replace_args
 
 __all__ = ["OPERATION_TABLE", "Resolver", "run"]
 
@@ -90,6 +91,18 @@ def _op_replace(res, name, args):
     return replace_args(args)
 
 
+def _op_coeff_list(res, name, args):
+    if len(args) < 3:
+        _nargs(name, args, 3, 999)
+    return coeff_list_entry(args[0], _as_int(args[1], "the position in COEFF_LIST"), args[2:])
+
+
+def _op_replace_all(res, name, args):
+    if len(args) > 999 or not args:
+        _nargs(name, args, 1, 999)
+    return replace_all_args(args)
+
+
 def _op_highpow(res, name, args):
     _nargs(name, args, 2)
     return num(highpow(args[0], args[1]))
@@ -116,8 +129,8 @@ def _op_eval(res, name, args):
 
 
 OPERATION_TABLE = {
-    "EXPAND": _op_expand, "COEFF": _op_coeff, "DERIV": _op_deriv, "REPLACE": _op_replace,
-    "HIGHPOW": _op_highpow, "LOWPOW": _op_lowpow, "NUM": _op_num, "DEN": _op_den,
+    "EXPAND": _op_expand, "COEFF": _op_coeff, "COEFF_LIST": _op_coeff_list, "DERIV": _op_deriv,
+    "REPLACE": _op_replace, "REPLACE_ALL": _op_replace_all, "HIGHPOW": _op_highpow, "LOWPOW": _op_lowpow, "NUM": _op_num, "DEN": _op_den,
     "EVAL": _op_eval,
 }
 

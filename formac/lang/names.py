@@ -3,7 +3,7 @@
 from formac.core.functions import FUNCTIONS
 
 OPERATIONS = frozenset(
-    {"EXPAND", "COEFF", "DERIV", "REPLACE", "HIGHPOW", "LOWPOW", "NUM", "DEN", "EVAL", "CHAIN",
-     "DIFF"}
+    {"EXPAND", "COEFF", "COEFF_LIST", "DERIV", "REPLACE", "REPLACE_ALL", "HIGHPOW", "LOWPOW",
+     "NUM", "DEN", "EVAL", "CHAIN", "DIFF"}
 )
 CALLABLE_NAMES = frozenset(FUNCTIONS) | OPERATIONS

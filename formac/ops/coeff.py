@@ -17,11 +17,24 @@ Anything else (a number, a sum, a product of two kernels) raises
 from __future__ import annotations
 
 from formac.core.canon import ONE, build_add, coeff_rest, num, product_of
-from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, mark_expanded
-from formac.errors import NotAKernelError
+from formac.core.term import (
+    ADD,
+    FN,
+    IMPL,
+    MASK_BITS,
+    MUL,
+    NUM,
+    POW,
+    SYM,
+    Term,
+    mark_expanded,
+    term_cache,
+)
+from formac.errors import FormacEvalError, NotAKernelError
+from formac.ops.expand import expand
 from formac.ops.poly import PolyContext
 
-__all__ = ["coeff", "highpow", "kernel_and_power", "lowpow"]
+__all__ = ["coeff", "coeff_list", "coeff_list_entry", "highpow", "kernel_and_power", "lowpow"]
 
 KERNEL_HEADS = (SYM, FN, IMPL, POW)
 
@@ -125,6 +138,98 @@ def _coeff_expanded(t: Term, kern: Term, e) -> Term:
     r = build_add(rest_const, found)
     mark_expanded(r)
     return r
+
+
+def coeff_list(t: Term, kernels) -> tuple[list, Term]:
+    """COEFF of many kernels in one pass: ``([COEFF(t, k) for k in kernels],
+    the part of EXPAND(t) free of every kernel)``.
+
+    Each ``k`` is a kernel or a kernel power, as COEFF's second argument.
+    The expanded sum is read once, whatever the number of kernels: each
+    factor of a monomial is looked up in a table of the kernels (the Bloom
+    masks, which fill up beyond a hundred kernels or so, are used only while
+    they can still prove a monomial free of all of them).  A monomial that
+    holds two of the kernels (``A*B``) goes to both coefficients, as COEFF
+    gives it; so for an ``E`` linear in the kernels, ``E`` is the remainder
+    plus the sum of each coefficient times its kernel.
+
+    >>> from formac import parse
+    >>> cs, rest = coeff_list(parse("(A+B+C)*(1+D)"), [parse("A"), parse("B")])
+    >>> [str(c) for c in cs], str(rest)
+    (['1+D', '1+D'], 'C+C*D')
+    """
+    wanted: dict = {}  # kernel -> [(position, exponent), ...] (never 0: K**0 is 1)
+    bits = 0
+    for pos, k in enumerate(kernels):
+        kern, e = kernel_and_power(k, None, "COEFF_LIST")
+        wanted.setdefault(kern, []).append((pos, e))
+        bits |= kern.mask
+    if not t._xp:
+        t = expand(t)
+    const, members = _expanded_members(t)
+    found: list[dict] = [{} for _ in kernels]  # monomial without the kernel -> coefficient
+    consts = [0] * len(kernels)
+    rest: dict = {}
+    proves = bits.bit_count() < MASK_BITS // 2  # can the masks still prove anything?
+    get = wanted.get
+    for x, c in members:
+        if proves and not x.mask & bits:
+            rest[x] = c
+            continue
+        if x.head is MUL:
+            pairs = x.args[1]
+            free = True
+            for j, (b, be) in enumerate(pairs):
+                ps = get(b)
+                if ps is None:
+                    continue
+                free = False
+                for pos, e in ps:
+                    if e == be:
+                        other = product_of(pairs[:j] + pairs[j + 1:])
+                        if other is ONE:
+                            consts[pos] += c
+                        else:
+                            found[pos][other] = c  # (distinct monomials stay distinct)
+            if free:
+                rest[x] = c
+            continue
+        ps = get(x)
+        if ps is None:
+            rest[x] = c
+            continue
+        for pos, e in ps:
+            if e == 1:
+                consts[pos] += c
+    out = [build_add(k, d) for k, d in zip(consts, found, strict=True)]
+    out.append(build_add(const, rest))
+    for r in out:
+        mark_expanded(r)  # the parts of an expanded form are expanded
+    return out[:-1], out[-1]
+
+
+# (t, kernels) -> coeff_list(t, kernels), for COEFF_LIST(E, I, K1, ..., KN): a
+# script asks for the N + 1 parts of one split one at a time
+_splits = term_cache(limit=1_000_000)
+
+
+def coeff_list_entry(t: Term, i: int, kernels) -> Term:
+    """COEFF_LIST(t, i, k1, ..., kn): the coefficient of ``k_i``
+    (``coeff_list(t, kernels)[0][i - 1]``), or for ``i = 0`` the part free of
+    every kernel.  The split is kept (in a cache the sweep empties, of at
+    most a million monomials), so asking for every part reads ``t`` once."""
+    kernels = tuple(kernels)
+    if not 0 <= i <= len(kernels):
+        raise FormacEvalError(
+            f"COEFF_LIST: the position {i} is not 0 (the part free of the kernels) or the "
+            f"number of one of the {len(kernels)} kernel(s)")
+    key = (t, kernels)
+    parts = _splits.get(key)
+    if parts is None:
+        cs, rest = coeff_list(t, kernels)
+        parts = (rest, *cs)
+        _splits.put(key, parts, 1 + len(t.args[1]) if t.head is ADD else 1)
+    return parts[i]
 
 
 def _exponents(t: Term, k: Term, what: str) -> list:

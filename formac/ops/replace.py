@@ -48,25 +48,31 @@ from formac.core.graph import children, postorder, rebuild_mapped
 from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, term_cache
 from formac.errors import FormacEvalError, ReplaceLimitError
 
-__all__ = ["replace", "replace_args"]
+__all__ = ["replace", "replace_all", "replace_args"]
 
 MAX_COUNT = 100
 
 
-def _substitute(root: Term, f, bits: int, old: Term | None = None,
-                new: Term | None = None, memo: dict | None = None) -> Term:
+def _substitute(root: Term, f, bits: int, targets: dict | None = None,
+                memo: dict | None = None, every: bool = True) -> Term:
     """Rebuild ``root`` bottom-up, where ``f(node, rebuilt)`` may return a
     replacement for a node (``rebuilt`` is the node with new children); with
-    ``f`` None, the node ``old`` is replaced by ``new`` (a kernel target).
-    Subterms whose mask lacks any of ``bits`` cannot hold the target: they are
-    neither entered nor offered to ``f``.  (Not ``graph.postorder``: the walk
-    is fused with the rebuild and prunes on *all* of ``bits``, which REPLACE's
-    many passes feel: about 2 % of Appendix A.)  ``memo`` may hold the
-    results of earlier calls with the same ``f``, ``old`` and ``new``."""
-    if root.mask & bits != bits:
+    ``f`` None, every node that is a key of ``targets`` (kernels) is replaced
+    by its value, all at once: what is inside a target is not entered.
+    Subterms whose mask lacks any of ``bits`` (``every``: the kernels of
+    one target) or, with ``every`` false, has none of them (the bits of many
+    kernel targets) cannot hold a target: they are neither entered nor
+    offered to ``f``.
+    (Not ``graph.postorder``: the walk is fused with the rebuild and prunes
+    on the masks, which REPLACE's many passes feel: about 2 % of Appendix
+    A.)  ``memo`` may hold the results of earlier calls with the same ``f``
+    or ``targets``."""
+    if (root.mask & bits != bits) if every else not root.mask & bits:
         return root
     if memo is None:
         memo = {}
+    if targets is None:
+        targets = {}
     get = memo.get
     stack: list = [root]  # a node to enter, or (node,) once its children are pushed
     push = stack.append
@@ -79,24 +85,26 @@ def _substitute(root: Term, f, bits: int, old: Term | None = None,
         else:
             if t in memo:
                 continue
-            if t is old:  # a kernel target: what is inside it does not matter
+            new = targets.get(t)
+            if new is not None:  # a kernel target: what is inside it does not matter
                 memo[t] = new
                 continue
             h = t.head
             if h is not SYM and h is not NUM:
                 push((t,))
-                if h is ADD or h is MUL:
-                    for c, _ in t.args[1]:
+                kids = [c for c, _ in t.args[1]] if h is ADD or h is MUL else children(t)
+                if every:
+                    for c in kids:
                         if c.mask & bits == bits and c not in memo:
                             push(c)
                 else:
-                    for c in children(t):
-                        if c.mask & bits == bits and c not in memo:
+                    for c in kids:
+                        if c.mask & bits and c not in memo:
                             push(c)
                 continue
             rebuilt = t
         if f is None:
-            memo[t] = new if t is old else rebuilt
+            memo[t] = rebuilt
         else:
             r = f(t, rebuilt)
             memo[t] = rebuilt if r is None else r
@@ -119,7 +127,7 @@ def _replace_kernel(t: Term, old: Term, new: Term) -> Term:
     memo = _kernel_memos.get((old, new))
     if memo is None:
         memo = _kernel_memos[(old, new)] = {}
-    return _substitute(t, None, old.mask, old, new, memo)
+    return _substitute(t, None, old.mask, {old: new}, memo)
 
 
 def _times(have, want) -> int:
@@ -284,12 +292,65 @@ def replace_args(args, literal: bool = False, max_count: int = MAX_COUNT) -> Ter
     return _replace_pairs(args[0], args, 1, literal, max_count)
 
 
-def _replace_pairs(t: Term, seq, first: int, literal: bool, max_count: int) -> Term:
-    """``t`` with the pairs ``seq[first], seq[first + 1], ...`` applied in turn."""
+def replace_all(t: Term, *pairs) -> Term:
+    """REPLACE_ALL(t, old1, new1, old2, new2, ...): every target replaced at
+    once, in one walk; a value is not looked at again, so
+    ``replace_all(A+2*B, A, B, B, A)`` swaps A and B (``2*A+B``) where
+    :func:`replace`, pair after pair, gives ``3*A``.  A target is matched as
+    a node, as :func:`replace` matches a kernel (and as its literal mode
+    matches a product or a sum); a target inside another target (``A`` in
+    ``SIN(A)``) is not replaced there: the outer one is.
+
+    >>> from formac import parse
+    >>> str(replace_all(parse("A+2*B"), parse("A"), parse("B"), parse("B"), parse("A")))
+    '2*A+B'
+    """
+    targets = _pairs_of("REPLACE_ALL", pairs, 0)
+    bits = 0
+    for old, new in list(targets.items()):
+        if old.head is NUM:
+            raise FormacEvalError(f"REPLACE_ALL: a number ({old}) cannot be a target")
+        if old is new:
+            del targets[old]
+        else:
+            bits |= old.mask
+    if not targets:
+        return t
+    if len(targets) == 1:
+        ((old, new),) = targets.items()
+        return _replace_kernel(t, old, new)
+    return _substitute(t, None, bits, targets, every=False)
+
+
+def replace_all_args(args) -> Term:
+    """REPLACE_ALL with its arguments in one sequence, as a script gives them."""
+    return replace_all(args[0], *args[1:])
+
+
+def _check_pairs(what: str, seq, first: int) -> None:
     if (len(seq) - first) % 2:
         raise FormacEvalError(
-            f"REPLACE needs pairs of (old, new) after the expression; got {len(seq) - first} "
+            f"{what} needs pairs of (old, new) after the expression; got {len(seq) - first} "
             "argument(s) there, an odd number")
+
+
+def _pairs_of(what: str, seq, first: int) -> dict:
+    """{old: new} of the pairs ``seq[first], seq[first + 1], ...``; a target
+    given twice with two values is an error."""
+    _check_pairs(what, seq, first)
+    out: dict = {}
+    for k in range(first, len(seq), 2):
+        old, new = canon.as_term(seq[k]), canon.as_term(seq[k + 1])
+        if out.get(old, new) is not new:
+            raise FormacEvalError(
+                f"{what}: the target {old} is given two values, {out[old]} and {new}")
+        out[old] = new
+    return out
+
+
+def _replace_pairs(t: Term, seq, first: int, literal: bool, max_count: int) -> Term:
+    """``t`` with the pairs ``seq[first], seq[first + 1], ...`` applied in turn."""
+    _check_pairs("REPLACE", seq, first)
     for k in range(first, len(seq), 2):
         old = seq[k]
         new = seq[k + 1]
