@@ -130,7 +130,8 @@ def _op_eval(res, name, args):
 
 OPERATION_TABLE = {
     "EXPAND": _op_expand, "COEFF": _op_coeff, "COEFF_LIST": _op_coeff_list, "DERIV": _op_deriv,
-    "REPLACE": _op_replace, "REPLACE_ALL": _op_replace_all, "HIGHPOW": _op_highpow, "LOWPOW": _op_lowpow, "NUM": _op_num, "DEN": _op_den,
+    "REPLACE": _op_replace, "REPLACE_ALL": _op_replace_all, "HIGHPOW": _op_highpow,
+    "LOWPOW": _op_lowpow, "NUM": _op_num, "DEN": _op_den,
     "EVAL": _op_eval,
 }
 
