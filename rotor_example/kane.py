@@ -12,7 +12,10 @@ the script is Kane's method the way Appendix A of Levinson (1977) does it:
 * ``E(J) = F(J) + F*(J)`` (Eq. 25) summed over the bodies that move with
   ``U(J)``, with the partial velocities ``DERIV(V, U(J))``;
 * ``X(J,K) = COEFF(EXPAND(E(J)), UD(K))`` and ``Y(J) = -E(J)`` with every
-  ``UD(K)`` replaced by 0 (Eq. 26);
+  ``UD(K)`` replaced by 0 (Eq. 26), both read off one split of the expanded
+  ``E(J)``: ``COEFF_LIST(XE(J), K, UD(1), ...)`` and ``COEFF_LIST(XE(J), 0,
+  UD(1), ...)``, as are the partial velocities and the parts free of the
+  UD's of the named accelerations;
 * the model statements of ``docs/model.md``: the coordinates and their
   kinematical equations, the speeds, ``DYNAMICS(X, Y, SPD)``, the parameters
   with their standard values, ``INITIAL``, a ``QUATERNION`` for a free base

@@ -68,12 +68,13 @@ from formac import (
     sym,
     testing,
 )
-from formac.core.canon import add_seq, content, mul_seq
+from formac.core.canon import SumBuilder, add_seq, content, linear_combination, mul_seq
 from formac.core.graph import children, rebuild, rebuild_mapped
 from formac.core.term import sweep
 from formac.errors import FormacError
 
 replace_module = importlib.import_module("formac.ops.replace")
+coeff_module = importlib.import_module("formac.ops.coeff")
 
 # hundreds of hypothesis examples per test, seconds each: left out of the fast selection
 pytestmark = pytest.mark.slow
@@ -397,6 +398,87 @@ def test_deriv_uses_chain_rules(e, point):
     # the same derivative with S, C spelled out as functions of Q.(T)
     spelled = replace(e, S, fn("SIN", q_kernel(0)), C, fn("COS", q_kernel(0)))
     assert close(evaluate(deriv(spelled, T), values(t0)), d)
+
+
+# ---- COEFF_LIST: many kernels in one pass ---------------------------------------------
+
+def kernel_lists(x: Term):
+    """Lists of kernels of ``x`` and of other atoms, and integer powers of
+    them (COEFF's second arguments), in any order, some repeated."""
+    pool = (kernels_of(x) or [A]) + [A, X2]
+    one = st.tuples(st.sampled_from(pool), st.sampled_from([1, 1, 2, -1])).map(
+        lambda ke: ke[0] ** ke[1])
+    return st.lists(one, min_size=1, max_size=5)
+
+
+@budget(120)
+@given(st.one_of(polys(), rationals(), trigs()), st.data())
+def test_coeff_list_is_coeff_of_each_kernel_and_the_part_free_of_all(e, data):
+    ks = data.draw(kernel_lists(expand(e)))
+    cs, rest = coeff_module.coeff_list(e, ks)
+    assert cs == [coeff(e, k) for k in ks]
+    free = expand(e)
+    for k in ks:
+        kern, _ = coeff_module.kernel_and_power(k)
+        free = coeff(free, kern, 0)
+    assert rest is free
+    assert (rest, *cs) == tuple(coeff_module.coeff_list_entry(e, i, ks)
+                                for i in range(len(ks) + 1))
+
+
+UDS = tuple(sym("UD", (k,)) for k in range(1, 4))
+
+
+@budget(80)
+@given(polys(3), st.lists(polys(2), min_size=3, max_size=3), rational_points())
+def test_coeff_list_takes_a_linear_form_apart(r, cs, point):
+    # e = r + c1*UD(1) + c2*UD(2) + c3*UD(3), r and the c's free of the UD's:
+    # the split gives them back (expanded), and they reassemble e
+    e = add_seq([r] + [c * u for c, u in zip(cs, UDS, strict=True)])
+    got, rest = coeff_module.coeff_list(e, UDS)
+    assert rest is expand(r)
+    assert got == [expand(c) for c in cs]
+    values = {**point, **{u: Fraction(k + 2, 3) for k, u in enumerate(UDS)}}
+    assert exact(e, values) == exact(
+        linear_combination([(rest, 1)] + [(c * u, 1) for c, u in zip(got, UDS, strict=True)]),
+        values)
+
+
+# ---- REPLACE_ALL: many targets at once ---------------------------------------------------
+
+@budget(100)
+@given(polys(), polys(2), polys(2), rational_points())
+def test_replace_all_substitutes_every_target_at_once(e, pa, pb, point):
+    # the values may hold the targets themselves: they are not looked at again
+    r = replace_module.replace_all(e, A, pa, X1, pb)
+    inner = {**point, A: exact(pa, point), X1: exact(pb, point)}
+    assert exact(r, point) == exact(e, inner)
+
+
+@budget(80)
+@given(st.one_of(polys(), rationals(), trigs()), polys(2, (B, C)), polys(2, (B, C)))
+def test_replace_all_of_kernels_by_values_free_of_them_is_replace_pair_by_pair(e, pa, pb):
+    assert replace_module.replace_all(e, A, pa, X1, pb) is replace(e, A, pa, X1, pb)
+
+
+# ---- SumBuilder: a sum collected in place ---------------------------------------------------
+
+@budget(100)
+@given(st.lists(st.one_of(polys(2), rationals(2), trigs(2), testing.terms(depth=2)),
+                min_size=0, max_size=6), st.lists(COEFFS, min_size=6, max_size=6))
+def test_a_sum_builder_gives_the_canonical_sum(parts, ks):
+    b = SumBuilder()
+    for x in parts:
+        b.add(x)
+    assert b.term() is add_seq(parts)
+    half = len(parts) // 2
+    b = SumBuilder()
+    b.add_all(zip(parts[:half], ks, strict=False))
+    first = b.term()  # reading the sum does not stop the collecting
+    assert first is linear_combination(zip(parts[:half], ks, strict=False))
+    for x, k in zip(parts[half:], ks[half:], strict=False):
+        b.add(x, k)
+    assert b.term() is linear_combination(zip(parts, ks, strict=False))
 
 
 # ---- REPLACE -------------------------------------------------------------------------
