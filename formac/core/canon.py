@@ -37,7 +37,7 @@ from __future__ import annotations
 from fractions import Fraction
 from math import gcd
 
-from formac.core import numbers
+from formac.core import numbers, term
 from formac.core.functions import FUNCTIONS, spec
 from formac.core.numbers import normalize as _norm
 from formac.core.term import (
@@ -148,6 +148,10 @@ def _scaled(c, t: Term) -> Term:
     if c == 1 and type(c) is not float:
         return t
     if t.head is MUL:  # coefficient-free product
+        if term._floats_seen and ((c != 1 and c != -1) or type(c) is float):
+            pairs = list(t.args[1])
+            c = _into_float_sum(c, pairs)
+            return make(MUL, (c, tuple(pairs)))
         return make(MUL, (c, t.args[1]))
     return make(MUL, (c, ((t, 1),)))
 
@@ -401,7 +405,31 @@ def _build_mul(coeff, d: dict) -> Term:
         if b.head is ADD:
             return _distribute(coeff, b)
     pairs.sort(key=_fid)
+    if term._floats_seen and ((coeff != 1 and coeff != -1) or type(coeff) is float):
+        coeff = _into_float_sum(coeff, pairs)
     return make(MUL, (coeff, tuple(pairs)))
+
+
+def _into_float_sum(coeff, pairs: list):
+    """A product's coefficient, but for its sign, multiplied into its first
+    sum with a float in it that stands to the power 1, as a number times one
+    sum is distributed (a float sum cannot give its content up, so this is
+    what makes ``(2*(1.0+A))*B`` and ``2*((1.0+A)*B)`` one term); ``pairs``
+    (sorted) is changed in place.  Returns the coefficient left: 1 or -1, or
+    ``coeff`` when there is no such sum."""
+    for i, (b, e) in enumerate(pairs):
+        if e == 1 and type(e) is int and b.head is ADD and _has_float(b):
+            scaled = _distribute(-coeff if coeff < 0 else coeff, b)
+            if scaled.head is not ADD or len(scaled.args[1]) != len(b.args[1]):
+                return coeff  # (a float underflowed to 0: left as it is)
+            pairs[i] = (scaled, 1)
+            pairs.sort(key=_fid)
+            return -1 if coeff < 0 else 1
+    return coeff
+
+
+def _has_float(s: Term) -> bool:
+    return type(s.args[0]) is float or any(type(c) is float for _, c in s.args[1])
 
 
 def mul_into(coeff, d: dict, x: Term):

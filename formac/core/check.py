@@ -31,7 +31,9 @@ The rules, for a node whose children are canonical:
   product, a number is -1 or a prime (or a composite :func:`numbers.factorise`
   cannot split) to an exponent in (0, 1); a sum to an integer power is
   primitive (:func:`canon.content`), one to a rational power has no positive
-  content other than 1; a symbolic power stands to the power 1
+  content other than 1; beside a sum with a float in it to the power 1 the
+  coefficient is 1 or -1 (the rest of it is in that sum); a symbolic power
+  stands to the power 1
   only, and never beside another symbolic power of its base;
 * a sum has at least one term (two, or a nonzero constant), an exact 0 for no
   constant, strictly sorted terms by ``okey``, none a number or a sum, a
@@ -207,7 +209,7 @@ def _okey(x: Term):
 
 
 def _check_mul(t: Term, a: tuple) -> None:
-    from formac.core.canon import content
+    from formac.core.canon import _has_float, content
 
     c, pairs = _pairs(t, a, "product", "an exponent", "X**0 is 1", _fid)
     if c == 0:
@@ -219,6 +221,10 @@ def _check_mul(t: Term, a: tuple) -> None:
                 _fail(t, "1*X is X")
             if b.head is ADD:
                 _fail(t, "a number times one sum is distributed")
+    if ((c != 1 and c != -1) or type(c) is float) and any(
+            b.head is ADD and e == 1 and type(e) is int and _has_float(b) for b, e in pairs):
+        _fail(t, "a product's coefficient, but for its sign, is multiplied into its first "
+                 "sum with a float in it: 2*A*(1.0+A) is A*(2.0+2*A)")
     pows = []
     for b, e in pairs:
         hb = b.head

@@ -64,13 +64,18 @@ def test_floats_are_kept_apart_from_exact_numbers():
     assert parse("0.5*A") is parse("A*0.5")
 
 
-def test_a_float_sum_factor_gives_up_its_sign_only():
+def test_a_float_sum_factor_gives_up_its_sign_only_and_takes_the_coefficient_in():
     # negating a float is exact, dividing is not: -0.5-0.5*A is -(0.5+0.5*A) as a
-    # factor, but 1.0+1.0*A is not 2.0*(0.5+0.5*A)
+    # factor; the rest of the coefficient goes into the sum (multiplying, as
+    # 2*(0.5+A) is distributed), so 2.0*(0.5+0.5*A) is the sum 1.0+1.0*A there
     e = parse("(-0.5-0.5*A)*B")
     assert e.args[0] == -1 and type(e.args[0]) is int
     assert e is parse("-(0.5+0.5*A)*B") is parse("B*(-1)*(0.5+0.5*A)")
-    assert parse("(1.0+1.0*A)*B") is not parse("2.0*(0.5+0.5*A)*B")
+    assert parse("(1.0+1.0*A)*B") is parse("2.0*(0.5+0.5*A)*B")
+    e = parse("-3*(0.5+A)*B")  # 3*0.5 is 1.5: B*(1.5+3*A), negated
+    assert e.args == (-1, parse("B*(1.5+3*A)").args[1])
+    # the sign stays out, whichever sum it came from
+    assert parse("-3*(0.5+A)*B") is parse("(-1.5-3*A)*B") is parse("(0.5+A)*(-3*B)")
 
 
 def test_float_arguments_fold():

@@ -743,7 +743,8 @@ def test_a_sum_does_not_depend_on_the_order_it_is_built_in(parts, data):
 @given(st.lists(st.one_of(polys(2), rationals(2), trigs(2), testing.terms(depth=2)),
                 min_size=2, max_size=5), st.data())
 def test_a_product_does_not_depend_on_order_or_grouping(parts, data):
-    # (exact terms: a float sum factor is the defect below)
+    # (exact terms: with two sums with floats in them, which one takes the
+    # coefficient in depends on the grouping, docs/canonical_forms.md)
     shuffled = data.draw(st.permutations(parts))
     p = mul_seq(parts)
     assert mul_seq(shuffled) is p
@@ -751,15 +752,19 @@ def test_a_product_does_not_depend_on_order_or_grouping(parts, data):
     assert reduce(mul, reversed(parts)) is p
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "kernel defect: a number times a sum with a float in it is distributed "
-    "(2*(1.0+A) is 2.0+2*A), and a float sum factor is never divided by its content "
-    "again, so 2*(1.0+A)*A is A*(2.0+2*A) built in that grouping and 2*A*(1.0+A) "
-    "built all at once: two terms for one value"))
 def test_a_product_with_a_float_sum_factor_does_not_depend_on_how_it_is_grouped():
-    # found by the property above with formac.testing.terms(floats=True)
+    # found by the property above with formac.testing.terms(floats=True): a number
+    # times a sum with a float in it is distributed (2*(1.0+A) is 2.0+2*A), and a
+    # product's coefficient goes into such a sum too, so every grouping is A*(2.0+2*A)
     s = num(1.0) + A
-    assert mul(mul(2, s), A) is mul_seq([num(2), s, A])
+    want = mul_seq([A, num(2.0) + 2 * A])
+    assert want.args[0] == 1
+    assert mul(mul(2, s), A) is want
+    assert mul_seq([num(2), s, A]) is want
+    assert mul(2, mul(s, A)) is want
+    assert mul(mul(A, 2), s) is want
+    t = num(0.1) + B  # 3*0.1 is not 0.3: the coefficient is multiplied in, never divided out
+    assert mul(mul(3, t), A) is mul_seq([num(3), A, t]) is mul(3, mul(t, A))
 
 
 def test_a_product_does_not_depend_on_how_it_is_grouped():
