@@ -405,7 +405,7 @@ def _build_mul(coeff, d: dict) -> Term:
         if b.head is ADD:
             return _distribute(coeff, b)
     pairs.sort(key=_fid)
-    if term._floats_seen and ((coeff != 1 and coeff != -1) or type(coeff) is float):
+    if (coeff != 1 and coeff != -1 and term._floats_seen) or type(coeff) is float:
         coeff = _into_float_sum(coeff, pairs)
     return make(MUL, (coeff, tuple(pairs)))
 
@@ -488,35 +488,39 @@ class SumBuilder:
 
     def add_all(self, items) -> None:
         """Add ``k*x`` for each ``(x, k)`` of ``items``."""
-        d = self.terms
-        get = d.get
-        const = self.const
-        for x, k in items:
-            h = x.head
-            if h is NUM:
-                const += k * x.args[0]
-            elif h is ADD:
-                if x.args[0] != 0:  # (a sum without a constant has the exact 0: 1.0*0 is no float)
-                    const += k * x.args[0]
-                for t, c in x.args[1]:
-                    d[t] = get(t, 0) + k * c
-            elif h is MUL and (x.args[0] != 1 or type(x.args[0]) is float):
-                c, t = coeff_rest(x)
-                d[t] = get(t, 0) + k * c
-            else:
-                d[x] = get(x, 0) + k
-        self.const = const
+        self.const = _collect(self.terms, self.const, items)
 
     def term(self) -> Term:
         """The canonical sum of everything added so far."""
         return _build_add(self.const, self.terms)
 
 
+def _collect(d: dict, const, items):
+    """Add ``k*x`` for each ``(x, k)`` of ``items`` to the coefficients ``d``
+    (coefficient-free, non-sum term -> coefficient) and the constant
+    ``const``; returns the new constant."""
+    get = d.get
+    for x, k in items:
+        h = x.head
+        if h is NUM:
+            const += k * x.args[0]
+        elif h is ADD:
+            if x.args[0] != 0:  # (a sum without a constant has the exact 0: 1.0*0 is no float)
+                const += k * x.args[0]
+            for t, c in x.args[1]:
+                d[t] = get(t, 0) + k * c
+        elif h is MUL and (x.args[0] != 1 or type(x.args[0]) is float):
+            c, t = coeff_rest(x)
+            d[t] = get(t, 0) + k * c
+        else:
+            d[x] = get(x, 0) + k
+    return const
+
+
 def linear_combination(items, const=0) -> Term:
     """The canonical ``const + sum(c*t for t, c in items)`` (t any terms)."""
-    b = SumBuilder(const)
-    b.add_all(items)
-    return b.term()
+    d: dict = {}
+    return _build_add(_collect(d, const, items), d)
 
 
 def mul_seq(xs) -> Term:

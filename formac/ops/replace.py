@@ -53,26 +53,25 @@ __all__ = ["replace", "replace_all", "replace_args"]
 MAX_COUNT = 100
 
 
-def _substitute(root: Term, f, bits: int, targets: dict | None = None,
-                memo: dict | None = None, every: bool = True) -> Term:
+def _substitute(root: Term, f, bits: int, old: Term | None = None,
+                new: Term | None = None, memo: dict | None = None,
+                targets: dict | None = None) -> Term:
     """Rebuild ``root`` bottom-up, where ``f(node, rebuilt)`` may return a
     replacement for a node (``rebuilt`` is the node with new children); with
-    ``f`` None, every node that is a key of ``targets`` (kernels) is replaced
-    by its value, all at once: what is inside a target is not entered.
-    Subterms whose mask lacks any of ``bits`` (``every``: the kernels of
-    one target) or, with ``every`` false, has none of them (the bits of many
-    kernel targets) cannot hold a target: they are neither entered nor
-    offered to ``f``.
-    (Not ``graph.postorder``: the walk is fused with the rebuild and prunes
-    on the masks, which REPLACE's many passes feel: about 2 % of Appendix
-    A.)  ``memo`` may hold the results of earlier calls with the same ``f``
-    or ``targets``."""
+    ``f`` None, the node ``old`` is replaced by ``new`` (a kernel target), or
+    every node that is a key of ``targets`` by its value, all at once (what
+    is inside a target is not entered).  Subterms whose mask lacks any of
+    ``bits`` (the kernels of one target) or, with ``targets``, has none of
+    them (the bits of many targets) cannot hold a target: they are neither
+    entered nor offered to ``f``.  (Not ``graph.postorder``: the walk is
+    fused with the rebuild and prunes on the masks, which REPLACE's many
+    passes feel: about 2 % of Appendix A.)  ``memo`` may hold the results of
+    earlier calls with the same ``f``, ``old`` and ``new``."""
+    every = targets is None  # all of the bits, or any of them
     if (root.mask & bits != bits) if every else not root.mask & bits:
         return root
     if memo is None:
         memo = {}
-    if targets is None:
-        targets = {}
     get = memo.get
     stack: list = [root]  # a node to enter, or (node,) once its children are pushed
     push = stack.append
@@ -85,21 +84,22 @@ def _substitute(root: Term, f, bits: int, targets: dict | None = None,
         else:
             if t in memo:
                 continue
-            new = targets.get(t)
-            if new is not None:  # a kernel target: what is inside it does not matter
+            if t is old:  # a kernel target: what is inside it does not matter
                 memo[t] = new
+                continue
+            if not every and t in targets:
+                memo[t] = targets[t]
                 continue
             h = t.head
             if h is not SYM and h is not NUM:
                 push((t,))
-                kids = [c for c, _ in t.args[1]] if h is ADD or h is MUL else children(t)
-                if every:
-                    for c in kids:
-                        if c.mask & bits == bits and c not in memo:
+                if h is ADD or h is MUL:
+                    for c, _ in t.args[1]:
+                        if ((c.mask & bits == bits) if every else c.mask & bits) and c not in memo:
                             push(c)
                 else:
-                    for c in kids:
-                        if c.mask & bits and c not in memo:
+                    for c in children(t):
+                        if ((c.mask & bits == bits) if every else c.mask & bits) and c not in memo:
                             push(c)
                 continue
             rebuilt = t
@@ -127,7 +127,7 @@ def _replace_kernel(t: Term, old: Term, new: Term) -> Term:
     memo = _kernel_memos.get((old, new))
     if memo is None:
         memo = _kernel_memos[(old, new)] = {}
-    return _substitute(t, None, old.mask, {old: new}, memo)
+    return _substitute(t, None, old.mask, old, new, memo)
 
 
 def _times(have, want) -> int:
@@ -319,7 +319,7 @@ def replace_all(t: Term, *pairs) -> Term:
     if len(targets) == 1:
         ((old, new),) = targets.items()
         return _replace_kernel(t, old, new)
-    return _substitute(t, None, bits, targets, every=False)
+    return _substitute(t, None, bits, targets=targets)
 
 
 def replace_all_args(args) -> Term:

@@ -36,7 +36,8 @@ TOKENS = [
     "LET", "(", ")", ";", "=", ",", ":", ".", "+", "-", "*", "/", "**", "DO", "TO", "BY", "END",
     "F_END", "F_FUNCTION", "F_PROCEDURE", "F_RETURN", "PROCEDURE", "OPTIONS", "MAIN",
     "PRINT_OUT", "PUNCH_F", "SAVE", "ATOMIZE", "PUT", "SKIP", "FORMAC_OPTIONS", "DIFF", "CHAIN",
-    "EXPAND", "COEFF", "DERIV", "REPLACE", "HIGHPOW", "LOWPOW", "NUM", "DEN", "EVAL", "SIN",
+    "EXPAND", "COEFF", "COEFF_LIST", "DERIV", "REPLACE", "REPLACE_ALL", "HIGHPOW", "LOWPOW", "NUM",
+    "DEN", "EVAL", "SIN",
     "COS", "LOG", "J", "K", "S", "A", "B", "T", "Q", "U", "X", "SQUISH", "0", "1", "2", "7",
     "1.5", '"J"', '"K"', "/*", "*/", "'", "?",
 ]
