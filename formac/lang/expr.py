@@ -91,8 +91,8 @@ def parse_expr(ts: list, i: int, src: str, source: str | None = None,
     ``hot``: the expression will run many times (it is in a DO loop or a
     procedure), so it is compiled on its first run."""
     tok = ts[i]
-    if tok.kind != "OP":  # a lone name, number or string: most expressions (J in X(J,K))
-        nxt = ts[i + 1]
+    if tok.kind != "OP" and tok.kind != "END":  # a lone name, number or string: most
+        nxt = ts[i + 1]  # expressions (J in X(J,K)); (the END token is the last)
         if nxt.kind != "OP" or (nxt.text not in _BINARY and nxt.text != "(" and nxt.text != "."):
             kind = tok.kind
             if kind == "NAME":
