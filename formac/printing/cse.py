@@ -31,8 +31,10 @@ product whose factors include all the factors of another product of the DAG
 of another sum, is printed with that node as one factor or term, which then
 becomes a temporary; a power ``b**n`` (``n >= 2``) found in several products
 is such a node too.  Apart from those powers this only looks up nodes that
-already exist (one subset test per product or sum, against candidates
-indexed by their first factor); it never invents a subexpression.
+already exist (each candidate is filed under the one of its factors (terms)
+that fewest products (sums) have, and a product or sum is tested against the
+candidates filed under its own factors only); it never invents a
+subexpression.
 
 There is no tree-matching pass over expression trees.
 
@@ -57,7 +59,7 @@ from formac.core.term import ADD, IMPL, MUL, NUM, SYM, Term
 from formac.errors import NoRuleError
 
 __all__ = ["OpCount", "Plan", "Schedule", "Step", "leaves_of", "lhs_term", "plan", "power_mults",
-           "schedule"]
+           "prefix", "schedule"]
 
 LEAF_HEADS = (NUM, SYM, IMPL)
 
@@ -181,12 +183,14 @@ def _walk(roots, seen: set, kids=_kids) -> list:
     return out
 
 
-def _prefix(taken, base: str = "T") -> str:
+def prefix(taken, base: str = "T") -> str:
+    """``base``, or ``base`` repeated until no name of ``taken`` is it followed
+    by digits: the prefix of generated names (``T1``, ``TT1``)."""
     taken = {t.upper() for t in taken}
-    prefix = base
-    while any(re.fullmatch(re.escape(prefix) + r"\d+", t) for t in taken):
-        prefix += base
-    return prefix
+    stem = base
+    while any(re.fullmatch(re.escape(stem) + r"\d+", t) for t in taken):
+        stem += base
+    return stem
 
 
 def _is_power(b: Term, e) -> bool:
@@ -229,37 +233,54 @@ def _covers(nodes: list, dirty: set) -> dict:
 
 
 def _cover_all(targets: list, cands: list, index: dict, full: bool) -> dict:
-    by_first: dict = {}
+    """The rewrites of ``targets`` by ``cands`` (see :func:`_covers`).
+
+    A candidate fits a target when each of its (factor, exponent) pairs, or
+    each with the exponent negated, is one of the target's: the targets it
+    fits are the intersection of the sets of targets holding each pair,
+    smallest set first, so no target is tried pair by pair.  The candidates
+    that fit a whole target are then taken largest first (ties: first in
+    postorder), each if its factors are still uncovered -- the same as
+    searching again after every choice, since covering a factor never makes
+    another candidate fit.
+    """
+    holding: dict = {}
+    for k, m in enumerate(targets):
+        for pair in m.args[1]:
+            holding.setdefault(pair, set()).add(k)
+    fits: dict = {}
+    empty: frozenset = frozenset()
     for n in cands:
-        by_first.setdefault(n.args[1][0][0], []).append(n)
-    for lst in by_first.values():
-        lst.sort(key=lambda n: (-len(n.args[1]), index[n]))
+        npairs = n.args[1]
+        taken: set = set()
+        for sign in (1, -1):
+            sets = sorted((holding.get((b, sign * e), empty) for b, e in npairs), key=len)
+            found = set(sets[0]) - taken  # (exactly first, then all inverted)
+            for other in sets[1:]:
+                if not found:
+                    break
+                found &= other
+            taken |= found
+            for k in sorted(found):
+                m = targets[k]
+                if n is m:
+                    continue
+                if len(npairs) == len(m.args[1]) and (index[n] > index.get(m, -1)
+                                                      or (not full and m.args[0] == 0)):
+                    continue  # equal sizes (A**2 and A**-2) cover only one way: no cycle;
+                    # and a sum is not rewritten as one other sum
+                fits.setdefault(k, []).append(((-len(npairs), index[n]), n, sign))
     out: dict = {}
-    for m in targets:
+    for k in sorted(fits):
+        m = targets[k]
         coeff, pairs = m.args
         rest = dict(pairs)
         used: list = []
-        while True:
-            best = None
-            for x in rest:
-                for n in by_first.get(x, ()):
-                    if n is m or (best is not None and (-len(n.args[1]), index[n]) >= best[0]):
-                        continue
-                    npairs = n.args[1]
-                    if len(npairs) == len(pairs) and index[n] > index.get(m, -1):
-                        continue  # equal sizes (A**2 and A**-2) cover only one way: no cycle
-                    if not full and len(npairs) == len(rest) and not used and coeff == 0:
-                        continue  # a sum is not rewritten as one other sum
-                    for sign in (1, -1):
-                        if all(rest.get(b) == sign * e for b, e in npairs):
-                            best = ((-len(npairs), index[n]), n, sign)
-                            break
-            if best is None:
-                break
-            _, n, sign = best
-            used.append((n, sign))
-            for b, _ in n.args[1]:
-                del rest[b]
+        for _, n, sign in sorted(fits[k], key=lambda f: f[0]):
+            if all(b in rest for b, _ in n.args[1]):
+                used.append((n, sign))
+                for b, _ in n.args[1]:
+                    del rest[b]
         if used:
             out[m] = (coeff, tuple(used) + tuple(rest.items()))
     return out
@@ -339,12 +360,12 @@ def schedule(assignments, cse: bool = False, taken=(), single: bool = False) -> 
     for (lhs, rhs), nodes in zip(pairs, order, strict=True):
         if rhs in shared_set and nodes and nodes[-1] is rhs and count[lhs] == 1:
             temps[rhs] = lhs
-    prefix = _prefix(taken)
+    stem = prefix(taken)
     n = 0
     for t in shared:
         if t not in temps:
             n += 1
-            temps[t] = f"{prefix}{n}"
+            temps[t] = f"{stem}{n}"
     steps: list = []
     emitted: set = set()
     for (lhs, rhs), nodes in zip(pairs, order, strict=True):
