@@ -37,7 +37,7 @@ from __future__ import annotations
 from fractions import Fraction
 from math import gcd
 
-from formac.core import numbers
+from formac.core import numbers, term
 from formac.core.functions import FUNCTIONS, spec
 from formac.core.numbers import normalize as _norm
 from formac.core.term import (
@@ -58,6 +58,7 @@ from formac.errors import FormacEvalError
 __all__ = [
     "ONE",
     "ZERO",
+    "SumBuilder",
     "add",
     "add_seq",
     "as_term",
@@ -147,6 +148,10 @@ def _scaled(c, t: Term) -> Term:
     if c == 1 and type(c) is not float:
         return t
     if t.head is MUL:  # coefficient-free product
+        if term._floats_seen and ((c != 1 and c != -1) or type(c) is float):
+            pairs = list(t.args[1])
+            c = _into_float_sum(c, pairs)
+            return make(MUL, (c, tuple(pairs)))
         return make(MUL, (c, t.args[1]))
     return make(MUL, (c, ((t, 1),)))
 
@@ -400,7 +405,31 @@ def _build_mul(coeff, d: dict) -> Term:
         if b.head is ADD:
             return _distribute(coeff, b)
     pairs.sort(key=_fid)
+    if (coeff != 1 and coeff != -1 and term._floats_seen) or type(coeff) is float:
+        coeff = _into_float_sum(coeff, pairs)
     return make(MUL, (coeff, tuple(pairs)))
+
+
+def _into_float_sum(coeff, pairs: list):
+    """A product's coefficient, but for its sign, multiplied into its first
+    sum with a float in it that stands to the power 1, as a number times one
+    sum is distributed (a float sum cannot give its content up, so this is
+    what makes ``(2*(1.0+A))*B`` and ``2*((1.0+A)*B)`` one term); ``pairs``
+    (sorted) is changed in place.  Returns the coefficient left: 1 or -1, or
+    ``coeff`` when there is no such sum."""
+    for i, (b, e) in enumerate(pairs):
+        if e == 1 and type(e) is int and b.head is ADD and _has_float(b):
+            scaled = _distribute(-coeff if coeff < 0 else coeff, b)
+            if scaled.head is not ADD or len(scaled.args[1]) != len(b.args[1]):
+                return coeff  # (a float underflowed to 0: left as it is)
+            pairs[i] = (scaled, 1)
+            pairs.sort(key=_fid)
+            return -1 if coeff < 0 else 1
+    return coeff
+
+
+def _has_float(s: Term) -> bool:
+    return type(s.args[0]) is float or any(type(c) is float for _, c in s.args[1])
 
 
 def mul_into(coeff, d: dict, x: Term):
@@ -431,9 +460,45 @@ def build_mul(coeff, d: dict) -> Term:
     return _build_mul(coeff, d)
 
 
-def linear_combination(items, const=0) -> Term:
-    """The canonical ``const + sum(c*t for t, c in items)`` (t any terms)."""
-    d: dict = {}
+class SumBuilder:
+    """A sum collected term by term, without rebuilding it: ``add(x, k)``
+    adds ``k*x`` (any term, ``k`` a number) to the collected coefficients in
+    place, and :meth:`term` is the canonical sum of what was added (built
+    once per call, by the one constructor every sum goes through, so it is
+    exactly the term ``add_seq`` would give).  Adding a term to a large sum
+    one at a time with ``add`` copies the sum each time; this does not.
+
+    >>> from formac import parse
+    >>> b = SumBuilder()
+    >>> for x in ("A", "2*B", "3-A", "B*C"):
+    ...     b.add(parse(x))
+    >>> str(b.term())
+    '3+2*B+B*C'
+    """
+
+    __slots__ = ("const", "terms")
+
+    def __init__(self, const=0) -> None:
+        self.const = const
+        self.terms: dict = {}  # coefficient-free, non-sum term -> its coefficient
+
+    def add(self, x: Term, k=1) -> None:
+        """Add ``k*x``."""
+        self.add_all(((x, k),))
+
+    def add_all(self, items) -> None:
+        """Add ``k*x`` for each ``(x, k)`` of ``items``."""
+        self.const = _collect(self.terms, self.const, items)
+
+    def term(self) -> Term:
+        """The canonical sum of everything added so far."""
+        return _build_add(self.const, self.terms)
+
+
+def _collect(d: dict, const, items):
+    """Add ``k*x`` for each ``(x, k)`` of ``items`` to the coefficients ``d``
+    (coefficient-free, non-sum term -> coefficient) and the constant
+    ``const``; returns the new constant."""
     get = d.get
     for x, k in items:
         h = x.head
@@ -449,7 +514,13 @@ def linear_combination(items, const=0) -> Term:
             d[t] = get(t, 0) + k * c
         else:
             d[x] = get(x, 0) + k
-    return _build_add(const, d)
+    return const
+
+
+def linear_combination(items, const=0) -> Term:
+    """The canonical ``const + sum(c*t for t, c in items)`` (t any terms)."""
+    d: dict = {}
+    return _build_add(_collect(d, const, items), d)
 
 
 def mul_seq(xs) -> Term:
