@@ -63,6 +63,7 @@ def test_python_dash_m_gives_the_same_values(appendix_a, capsys):
     assert "\nX(5,5) = -MB - MR\n" in proc.stdout
 
 
+@pytest.mark.slow
 def test_output_is_byte_identical_whatever_the_hash_seed(appendix_a):
     outs = []
     for seed in ("0", "1", "2", "5"):
@@ -275,6 +276,7 @@ def test_console_script():
     assert proc.stdout == (VALID / "paper_examples.linear").read_text()
 
 
+@pytest.mark.slow
 def test_emit_writes_a_routine_for_the_punched_values(tmp_path):
     import subprocess as sp
     import sys as _sys
@@ -334,6 +336,7 @@ def test_a_model_error_of_the_end_of_the_run_fails_run_and_emit(tmp_path, capsys
     assert "    Y[0] = -K*sin(TH);\n" in routine.read_text()
 
 
+@pytest.mark.slow
 def test_version(capsys):
     for args in (["--version"],):
         with pytest.raises(SystemExit) as info:
@@ -443,6 +446,7 @@ def _interrupted(args, input_text=None, first_line=True):
 LONG_LOOP = 'DO J = 1 TO 100000000; LET(J="J"); LET(A = J*X); END;'
 
 
+@pytest.mark.slow
 def test_ctrl_c_stops_a_run_without_a_traceback(tmp_path):
     script = tmp_path / "long.formac"
     script.write_text("LET(B = 1); PRINT_OUT(B);\n" + LONG_LOOP + "\n")

@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import textwrap
 
+import pytest
+
 from tests.conftest import assert_same_for_every_hash_seed
 
 SEEDS = range(6)
@@ -76,6 +78,7 @@ WORKLOAD = textwrap.dedent("""
 """)
 
 
+@pytest.mark.slow
 def test_output_is_the_same_for_every_hash_seed():
     first = assert_same_for_every_hash_seed(WORKLOAD, SEEDS)
     assert len(first.splitlines()) > 20

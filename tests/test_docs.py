@@ -320,7 +320,15 @@ def run_page(page: Path, tmp_path: Path) -> int:
     return ran
 
 
-@pytest.mark.parametrize("page", PAGES, ids=lambda p: str(p.relative_to(REPO)))
+#: The pages whose blocks run for seconds (simulations, derivations of model
+#: folders): left out of the fast selection, run by --all and CI.
+SLOW_PAGES = {"README.md", "docs/model.md", "docs/tutorial.md", "examples/README.md"}
+
+
+@pytest.mark.parametrize("page", [
+    pytest.param(p, id=str(p.relative_to(REPO)),
+                 marks=[pytest.mark.slow] if str(p.relative_to(REPO)) in SLOW_PAGES else [])
+    for p in PAGES])
 def test_the_code_blocks_of_a_page_run_and_print_what_it_shows(page, tmp_path):
     assert run_page(page, tmp_path) > 0
 

@@ -9,6 +9,8 @@ import re
 import subprocess
 import sys
 
+import pytest
+
 from tests.conftest import REPO
 
 MODULE = "tests/core/test_deep.py"  # a module with slow and fast tests
@@ -27,6 +29,7 @@ def _collected(*args, ci: bool = False) -> set[str]:
     return {line for line in proc.stdout.splitlines() if "::" in line}
 
 
+@pytest.mark.slow
 def test_slow_tests_are_left_out_unless_asked_for():
     fast = _collected()
     everything = _collected("--all")

@@ -172,6 +172,7 @@ def test_accuracy_reports_a_winner_per_level(tmp_path, capsys):
     assert entry["winners"][0]["ranking"]  # someone reaches 1e-2
 
 
+@pytest.mark.slow
 def test_ctrl_c_stops_without_a_traceback_or_a_file(tmp_path):
     js = tmp_path / "long.json"
     env = dict(os.environ, PYTHONPATH=str(REPO), FORMAC_CACHE=str(tmp_path / "c"))

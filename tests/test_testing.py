@@ -130,6 +130,7 @@ def collected(strategy, n: int) -> set[str]:
 
 # ---- the strategies --------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_terms_generate_every_head_and_shape_of_the_kernel():
     # exact terms, and floats mixed in by products and sums
     floats = st.builds(lambda c, t, u: c * t + u, numbers(floats=True), terms(), terms())
@@ -143,6 +144,7 @@ def test_without_floats_terms_are_exact():
     assert {"NUM Fraction", "POW symbolic", "IMPL derivative kernel"} <= seen
 
 
+@pytest.mark.slow
 def test_function_names_are_every_function_of_the_kernel():
     assert set(FUNCTION_NAMES) == set(FUNCTIONS)
     assert {f"FN {n}" for n in FN_NAMES} <= collected(elementary_functions(), 300)
@@ -331,12 +333,14 @@ def equal(a, b) -> None:
         assume(False)
 
 
+@pytest.mark.slow
 @budget(150)
 @given(terms(), terms(), kernels())
 def test_deriv_obeys_the_product_rule(f, g, x):
     equal(deriv(f * g, x), f * deriv(g, x) + deriv(f, x) * g)
 
 
+@pytest.mark.slow
 @budget(150)
 @given(terms(), kernels())
 def test_deriv_commutes_with_expand(e, x):
@@ -385,6 +389,7 @@ def test_a_negative_float_to_a_fractional_power_is_no_internal_error():
     assert t.head == "MUL" and t.args == (1, ((num(-2.0), Fraction(1, 2)),))
 
 
+@pytest.mark.slow
 def test_terms_with_floats_generate_every_head_and_shape_of_the_kernel():
     assert not EVERY_SHAPE - collected(terms(floats=True), 1000)
 

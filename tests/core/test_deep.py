@@ -76,6 +76,7 @@ def chain_values(a: int, depth: int) -> tuple[int, int]:
 
 # ---- the nest A+SIN(A+SIN(...)), 10**5 deep ------------------------------------------
 
+@pytest.mark.slow
 def test_nest_is_as_deep_as_built(nest):
     # a sum and a SIN per level, and A
     assert node_count(nest) == 2 * DEPTH + 1

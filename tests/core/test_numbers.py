@@ -95,6 +95,7 @@ def _principal(base, exp) -> complex:
     return complex(base) ** float(exp)
 
 
+@pytest.mark.slow
 @settings(max_examples=300, derandomize=True, database=None)
 @given(st.fractions(min_value=-400, max_value=400, max_denominator=50).filter(lambda v: v != 0),
        st.fractions(min_value=-4, max_value=4, max_denominator=6).filter(

@@ -202,6 +202,7 @@ def test_the_chain_conserves_its_energy(tmp_path):
     assert np.max(np.abs(e - e[0])) / abs(e[0]) <= 1e-9
 
 
+@pytest.mark.slow
 def test_model_py_is_the_same_whatever_the_hash_seed(tmp_path):
     code = ("import sys; from pathlib import Path; from formac.derivation import derive_model; "
             "p = Path(sys.argv[1]); "

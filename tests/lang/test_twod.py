@@ -195,6 +195,7 @@ for width in (72, 40):
 """
 
 
+@pytest.mark.slow
 def test_output_is_the_same_every_time(appendix_values):
     # the layout of every Appendix A value at two widths, the same bytes in fresh
     # processes whatever PYTHONHASHSEED, and the same as in this one
@@ -235,6 +236,7 @@ def _terms(draw):
     return pool[-1]
 
 
+@pytest.mark.slow
 @settings(max_examples=300, deadline=None)
 @given(_terms(), st.integers(20, 100))
 def test_reader_round_trip_on_random_terms(t, width):

@@ -95,6 +95,7 @@ def _close(a, b, scale=None):
     return np.abs(np.asarray(a) - np.asarray(b)).max() <= 1e-11 * scale
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("name", "form", "cosines"), PARAMS)
 def test_x_and_y_are_the_newton_euler_ones_at_random_states(models, name, form, cosines):
     model = models(name, form, cosines)

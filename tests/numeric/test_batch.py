@@ -56,6 +56,7 @@ def _single(model, row, initial=None, **options):
     return model.simulate(row or None, initial=initial or None, **options)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method,step,tol", [("DOP853", None, 1e-9), ("RK45", None, 1e-8),
                                              ("RK4", 1e-3, 1e-8)])
 def test_a_batch_of_oscillators_is_the_closed_form(system, method, step, tol):
@@ -69,6 +70,7 @@ def test_a_batch_of_oscillators_is_the_closed_form(system, method, step, tol):
         assert np.abs(r.samples[1, j] + w * np.sin(w * r.times)).max() <= tol * max(1, w)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", ["DOP853", "RK45"])
 def test_each_column_takes_the_steps_of_its_own_run(system, method):
     osc = system("oscillator")
@@ -84,6 +86,7 @@ def test_each_column_takes_the_steps_of_its_own_run(system, method):
     assert same >= 3
 
 
+@pytest.mark.slow
 def test_the_rotor_takes_the_steps_of_its_own_runs(paper_rotor):
     model = paper_rotor
     rows = [{"MB": 480.0}, {"MB": 500.0}, {"MB": 530.0}]

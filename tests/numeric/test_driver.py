@@ -37,6 +37,7 @@ def test_exponential_decay(method):
     np.testing.assert_allclose(r.y_last, r.y[:, -1], rtol=1e-12)  # the sample: dense output
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("method", "tol"), [("DOP853", 1e-8), *((m, 1e-7) for m in (
     "RK45", "LSODA", "Radau", "BDF", "RK4"))])
 def test_every_step_is_recorded_without_t_eval(method, tol):
@@ -124,6 +125,7 @@ def _rotation(t, y):
     return np.array([y[1], -y[0], 2 * y[3], -2 * y[2]])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", [m for m in PLAIN if m != "LSODA"])
 def test_projection_keeps_the_norm_and_the_solution(method):
     t_eval = np.linspace(0.0, 30.0, 61)

@@ -89,6 +89,7 @@ def test_winners_tables_and_report(problem, tmp_path):
     assert json.loads((tmp_path / "wp.json").read_text())["problems"]
 
 
+@pytest.mark.slow
 def test_plots_are_written(problem, tmp_path):
     importable("matplotlib", "an optional extra: pip install -e '.[test]'")
     pts = precision.run_problem(problem, {"DOP853": [1e-6, 1e-8]}, repeats=1)

@@ -76,6 +76,7 @@ def test_random_terms_match_eval_with_cse(term, floats):
     _check(term, floats, cse=True)
 
 
+@pytest.mark.slow
 @settings(max_examples=50, deadline=None)
 @given(TERMS, VALUES)
 def test_batches_match_one_state(term, floats):

@@ -24,6 +24,7 @@ from formac.numeric.status import INVARIANT_DRIFT, SINGULAR, SUCCESS, UNSTABLE_S
 ADAPTIVE = [m for m, v in METHODS.items() if not v.fixed_step]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", list(METHODS))
 def test_oscillator_closed_form(system, method):
     osc = system("oscillator")  # M = 2, K = 8, Q(0) = 1: q = cos(2 t)

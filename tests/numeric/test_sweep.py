@@ -113,6 +113,7 @@ def _law(where, spec, n=20000, size=1):
     return s.sweep.draws(np.arange(n), {"M": np.full(size, 2.0)})["M"][:, 0]
 
 
+@pytest.mark.slow
 def test_each_distribution_has_its_law(where):
     n = 20000
     u = _law(where, '{distribution = "uniform", low = 1.0, high = 3.0}')
@@ -151,6 +152,7 @@ def test_grids_form_a_product_in_order(where):
         _checked(where, bad)
 
 
+@pytest.mark.slow
 def test_tables_are_the_same_bytes_with_any_chunk(where):
     s = load_sweep(_write(where, OSCILLATORS))
     model = s.load_model()

@@ -55,6 +55,7 @@ def test_accuracy_main_rejects_bad_arguments(capsys):
     assert accuracy.accuracy_main(["--repeats", "x"]) == 2
 
 
+@pytest.mark.slow
 def test_quick_runs_three_methods_at_two_settings_over_20_s(tmp_path, capsys):
     out = tmp_path / "quick.json"
     assert accuracy.accuracy_main(["--quick", "--quiet", "--json", str(out)]) == 0

@@ -44,6 +44,7 @@ import random
 from fractions import Fraction
 from functools import reduce
 
+import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
@@ -216,6 +217,7 @@ def new_terms_checked(test):
 
 # ---- properties ------------------------------------------------------------------------
 
+@pytest.mark.slow
 @budget(150)
 @given(recipes(), st.integers(0, 2**32), st.integers(0, 2**32))
 @new_terms_checked
@@ -226,6 +228,7 @@ def test_one_recipe_in_any_order_is_one_object(r, seed1, seed2):
     check_tree(t1)
 
 
+@pytest.mark.slow
 @budget(100)
 @given(recipes(), st.integers(0, 2**32), st.integers(0, 2**32),
        st.sampled_from(POSITIVE), st.sampled_from([Y, Z + 1, X**Fraction(1, 2)]))
@@ -285,6 +288,7 @@ def prime_factors(n: int) -> dict:
     return out
 
 
+@pytest.mark.slow
 @budget(200)
 @given(st.integers(1, 5000), st.integers(1, 400), st.integers(-7, 7).filter(bool),
        st.integers(2, 6), st.integers(0, 2**32))

@@ -130,6 +130,7 @@ def _run(cmd, cwd):
     return r
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("cse", [False, True], ids=["plain", "cse"])
 @pytest.mark.parametrize("double", [False, True], ids=["single", "double"])
 def test_gfortran_compiles_and_agrees(tmp_path, double, cse):

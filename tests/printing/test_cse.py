@@ -101,6 +101,7 @@ print(numpy_code.function_source(deck, cse=True))
 """
 
 
+@pytest.mark.slow
 def test_deterministic():
     # the temporaries of the Appendix B deck, named and ordered the same in fresh
     # processes whatever PYTHONHASHSEED, and the same as in this one

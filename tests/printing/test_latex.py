@@ -173,6 +173,7 @@ SETTINGS = settings(derandomize=True, deadline=None, max_examples=300, database=
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(TERMS)
 def test_the_reader_reads_back_every_term(t):

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import time
 
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -84,6 +85,7 @@ def _print_nest_seconds(depth: int, leaf: str) -> float:
     return elapsed
 
 
+@pytest.mark.slow
 def test_a_deep_nest_of_sums_prints_in_linear_time():
     # A+B*(A+B*(...)): each level's text holds the one below; remembering them
     # all would copy a growing text at every level (quadratic).  Four times the

@@ -32,6 +32,7 @@ def test_python_names():
         numpy_code.function_source([("Z", sym("B_1") + sym("B", (1,)))])
 
 
+@pytest.mark.slow
 def test_a_sum_of_thousands_of_terms_is_accumulated_and_compiles(monkeypatch):
     """5,000 terms in one expression exceed the depth Python's compiler can
     nest; the printer accumulates them 200 at a time, the same value."""

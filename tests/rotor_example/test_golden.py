@@ -112,6 +112,7 @@ def test_the_recorded_theta_is_fig_2():
     assert deg[4] == pytest.approx(32.65, abs=0.01) and deg[5] == pytest.approx(8.59, abs=0.01)
 
 
+@pytest.mark.slow
 def test_the_recorded_theta_is_the_newton_euler_motion():
     """q, u from X u' = Y of the hand-written reference, the Euler parameters by
     Eqs. 27-30, theta by Eq. 43: no generated code."""

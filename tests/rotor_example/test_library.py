@@ -38,6 +38,7 @@ def _files(folder) -> dict:
             if p.is_file() and p.name != "timings.json"}
 
 
+@pytest.mark.slow
 def test_the_index_lists_every_configuration_and_its_files(library):
     index = json.loads((library / "index.json").read_text())
     entries = {e["name"]: e for e in index["configurations"]}
@@ -57,6 +58,7 @@ def test_the_index_lists_every_configuration_and_its_files(library):
     assert set(timings) == set(NAMES) and all(t["derive_seconds"] > 0 for t in timings.values())
 
 
+@pytest.mark.slow
 def test_the_library_is_the_same_bytes_whatever_the_hash_seed(library, tmp_path):
     """A second run, in another process with another PYTHONHASHSEED."""
     env = dict(os.environ, PYTHONHASHSEED="12345")
@@ -134,6 +136,7 @@ def _fortran(value: float) -> str:
     return f"{value!r}".replace("e", "D") if "e" in f"{value!r}" else f"{value!r}D0"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", NAMES)
 def test_the_deck_compiles_and_agrees_with_the_numpy_code(library, tmp_path, name):
     """gfortran compiles NAME.f with a driver that sets the state and every

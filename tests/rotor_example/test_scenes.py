@@ -101,6 +101,7 @@ def test_the_paper_scene_is_the_paper_program_and_derives_appendix_b():
         assert outs[lhs] is formac.parse(rhs), lhs
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("effect", TERM_EFFECTS)
 def test_a_scene_without_an_effect_has_none_of_its_terms(effect):
     base = model()
@@ -300,6 +301,7 @@ def test_pd_motor_holds_the_rotor_rate():
     assert np.abs(r.u[3, r.t >= 5] - 1.0).max() <= 0.03
 
 
+@pytest.mark.slow
 def test_motor_in_the_paper_configuration_keeps_h_and_works():
     text = SCENES.joinpath("spin_up.toml").read_text()
     text = text.replace("kd = 2000.0", "kd = 200.0").replace("kp = 1000.0", "kp = 50.0")
@@ -479,6 +481,7 @@ def test_gravity_gradient_on_the_locked_body_is_the_rigid_body_torque():
 
 
 # -- the paper's scene and the outputs ------------------------------------------------------------
+@pytest.mark.slow
 def test_paper_scene_reproduces_the_paper_and_plain_simulate():
     sc = load_scene("paper.toml")
     r = sc.run()
