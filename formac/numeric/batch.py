@@ -811,7 +811,7 @@ def batch_options(model, *, t_end=None, method: str = "DOP853", rtol: float = 1e
     if any(r >= len(model.integrals) for r in rows):
         raise ValueError(f"`integrals`: the model has {len(model.integrals)} integrals")
     if not isinstance(project, bool):
-        raise ValueError(f"`project` must be true or false, got {project!r}")
+        raise ValueError(f"`project` must be true or false, got {validate.shown(project)}")
     return {"t_end": t_end, "method": method, "step": step,
             "rtol": validate.number("rtol", rtol, positive=True),
             "atol": validate.atol_value(atol, len(model.coordinates) + len(model.speeds)

@@ -84,6 +84,7 @@ from pathlib import Path
 import numpy as np
 from scipy import special
 
+from formac.numeric import validate
 from formac.numeric.batch import batch_options, simulate_batch
 from formac.numeric.labels import Names
 from formac.numeric.result import relative_change
@@ -533,9 +534,7 @@ class SweepScene:
         if samples is not None:
             sw = replace(sw, samples=_positive("samples", samples))
         if seed is not None:
-            if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-                raise ValueError(f"`seed` must be an integer, 0 or more, got {seed!r}")
-            sw = replace(sw, seed=seed)
+            sw = replace(sw, seed=validate.integer("seed", seed, minimum=0))
         return run_sweep(model, sw, self.scene, workers=workers, dask=dask,
                          chunk=chunk, progress=progress)
 
@@ -565,9 +564,7 @@ def load_sweep(path) -> SweepScene:
 
 
 def _positive(name, v) -> int:
-    if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-        raise ValueError(f"`{name}` must be a positive integer, got {v!r}")
-    return int(v)
+    return validate.integer(name, v, minimum=1)
 
 
 # -- the run ---------------------------------------------------------------------------

@@ -379,8 +379,12 @@ def test_the_python_form_and_its_errors(system):
     with pytest.raises(ValueError, match="`method` must be one of DOP853, RK45, RK4"):
         osc.sweep(3, vary={"K": {"distribution": "uniform", "low": 1, "high": 2}},
                   method="LSODA")
-    with pytest.raises(ValueError, match="`workers` must be a positive integer"):
+    with pytest.raises(ValueError, match=r"`workers` must be an integer >= 1"):
         osc.sweep(3, vary={"K": {"distribution": "uniform", "low": 1, "high": 2}}, workers=0)
+    # numpy integers are integers, and a message shows a plain number
+    with pytest.raises(ValueError, match=r"`workers` must be an integer >= 1, got 0$"):
+        osc.sweep(3, vary={"K": {"distribution": "uniform", "low": 1, "high": 2}},
+                  workers=np.int64(0))
 
 
 ROTOR_VARIED = {
