@@ -242,7 +242,7 @@ def cmd_library(args) -> int:
 def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scene", metavar="FILE.toml",
                    help="a scene file (rotor_example/scenes/*.toml; a bare name such as "
-                        "paper.toml is also looked up there; default the paper's)")
+                        "paper.toml, or paper, is also looked up there; default the paper's)")
     run_options(p, "100, or the scene's")
     p.add_argument("--json", metavar="PATH",
                    help="write t (s), theta (rad), K, H, q, u, quat at each output time "

@@ -151,10 +151,12 @@ class Scene:
 # -- reading and checking ------------------------------------------------------------------
 def load_scene(path) -> Scene:
     """Read and check a scene file (a name without a folder is also looked up in
-    the shipped ``scenes/``)."""
+    the shipped ``scenes/``, with ``.toml`` added when it has no suffix:
+    ``spin_up`` is ``scenes/spin_up.toml``)."""
     p = Path(path)
-    if not p.is_file() and not p.parent.name and (SCENES / p.name).is_file():
-        p = SCENES / p.name
+    if not p.is_file() and not p.parent.name:
+        shipped = [SCENES / p.name] + ([SCENES / f"{p.name}.toml"] if not p.suffix else [])
+        p = next((f for f in shipped if f.is_file()), p)
     text, source = general.read_text(p if p.is_file() else path)
     return parse_scene(text, source)
 

@@ -182,8 +182,13 @@ def test_accuracy_is_handed_its_arguments(monkeypatch):
 
 def test_load_scene_finds_shipped_scenes_by_name():
     assert load_scene("paper.toml").name == "paper"
-    with pytest.raises(SceneError, match="cannot read"):
-        load_scene("no_such_scene.toml")
+    # a bare name without its suffix is the shipped file of that name
+    assert load_scene("spin_up").source == load_scene("spin_up.toml").source
+    assert load_scene("spin_up").name == "spin_up"
+    assert Path(load_scene("spin_up").source).parts[-2:] == ("scenes", "spin_up.toml")
+    for missing in ("no_such_scene.toml", "no_such_scene"):
+        with pytest.raises(SceneError, match="cannot read"):
+            load_scene(missing)
 
 
 def test_the_deck_of_every_effect_compiles(tmp_path):
