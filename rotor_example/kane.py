@@ -68,6 +68,7 @@ import textwrap
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from fractions import Fraction
+from numbers import Integral
 
 __all__ = ["FORMS", "LIBRARY", "Chain", "Gyrostat", "KaneError", "Link", "Rotor",
            "boom", "dual_spin", "gyrostat_family", "program", "reaction_wheels",
@@ -83,9 +84,11 @@ class KaneError(ValueError):
 
 # -- numbers ------------------------------------------------------------------------------
 def _exact(x, what: str):
-    """An int, a Fraction or a float, checked finite."""
-    if isinstance(x, bool) or not isinstance(x, int | float | Fraction):
+    """An int, a Fraction or a float, checked finite (numpy's numbers as plain
+    Python ones, so that the program's text is the same)."""
+    if isinstance(x, bool) or not isinstance(x, Integral | float | Fraction):
         raise KaneError(f"{what} must be a number, got {x!r}")
+    x = int(x) if isinstance(x, Integral) else float(x) if isinstance(x, float) else x
     if isinstance(x, float) and not math.isfinite(x):
         raise KaneError(f"{what} must be finite, got {x!r}")
     if isinstance(x, Fraction) and x.denominator == 1:
@@ -98,8 +101,8 @@ def _text(x) -> str:
     if isinstance(x, Fraction):
         return f"{x.numerator}/{x.denominator}" if x.denominator != 1 else str(x.numerator)
     if isinstance(x, float):
-        return repr(x)
-    return str(x)
+        return repr(float(x))  # (numpy's floats too: 0.25, not np.float64(0.25))
+    return str(int(x)) if isinstance(x, Integral) else str(x)
 
 
 def _vector(v, what: str, unit: bool = False) -> tuple:

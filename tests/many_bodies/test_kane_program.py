@@ -108,3 +108,18 @@ def test_a_bad_form_or_system_is_a_clear_error():
         kane.program(3)
     with pytest.raises(KaneError, match="at most"):
         kane.gyrostat_family(10 ** 4)
+
+
+def test_numpy_numbers_write_the_program_plain_numbers_do():
+    # a mass, an axis and moments given as numpy numbers are the same numbers:
+    # the program's text must not depend on their type (no "np.float64(...)")
+    import numpy as np
+
+    plain = Gyrostat(rotors=(Rotor(axis=(0, 1, 0), mass=2.5, inertia=(3, 0.25)),))
+    numpy = Gyrostat(rotors=(Rotor(axis=tuple(np.array([0, 1, 0])), mass=np.float64(2.5),
+                                   inertia=(np.int64(3), np.float64(0.25))),))
+    text = kane.program(numpy)
+    assert text == kane.program(plain)
+    assert "np." not in text and "2.5" in text
+    with pytest.raises(KaneError, match=r"must be finite, got inf$"):
+        kane.program(Gyrostat(rotors=(Rotor(mass=np.float64("inf")),)))
