@@ -217,8 +217,8 @@ def _distribute(c, s: Term) -> Term:
     """``c * s`` for a number ``c`` and a sum ``s``: every coefficient times c."""
     const = _norm(c * s.args[0])
     pairs = tuple((t, _norm(c * ci)) for t, ci in s.args[1])
-    if any(ci == 0 for _, ci in pairs):  # float underflow
-        return add_seq([num(const)] + [_scaled(ci, t) for t, ci in pairs])
+    if any(ci == 0 for _, ci in pairs):  # float underflow: those terms are gone
+        return add_seq([num(const)] + [_scaled(ci, t) for t, ci in pairs if ci != 0])
     return make(ADD, (const if const != 0 else 0, pairs))
 
 

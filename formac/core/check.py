@@ -221,8 +221,12 @@ def _check_mul(t: Term, a: tuple) -> None:
                 _fail(t, "1*X is X")
             if b.head is ADD:
                 _fail(t, "a number times one sum is distributed")
-    if ((c != 1 and c != -1) or type(c) is float) and any(
-            b.head is ADD and e == 1 and type(e) is int and _has_float(b) for b, e in pairs):
+    floats = [b for b, e in pairs
+              if b.head is ADD and e == 1 and type(e) is int and _has_float(b)]
+    k = -c if c < 0 else c
+    # (unless a term of the first such sum would underflow to 0 there: then it is left)
+    if ((c != 1 and c != -1) or type(c) is float) and floats and all(
+            k * ci != 0 for _, ci in floats[0].args[1]):
         _fail(t, "a product's coefficient, but for its sign, is multiplied into its first "
                  "sum with a float in it: 2*A*(1.0+A) is A*(2.0+2*A)")
     pows = []
