@@ -78,6 +78,41 @@ def test_a_float_sum_factor_gives_up_its_sign_only_and_takes_the_coefficient_in(
     assert parse("-3*(0.5+A)*B") is parse("(-1.5-3*A)*B") is parse("(0.5+A)*(-3*B)")
 
 
+def test_a_float_sum_factor_takes_in_a_coefficient_between_0_and_1_with_its_sign():
+    # 1/2 is positive: it goes into 0.5+A whole, 0.5/2 = 0.25 and A/2, and the
+    # product is B*(0.25+A/2) with the coefficient 1 (not -1 and -(0.25+A/2))
+    e = parse("(1/2)*(0.5+A)*B")
+    assert e.args[0] == 1 and type(e.args[0]) is int
+    assert e is parse("B*(0.25+A/2)")
+
+
+def test_a_sum_with_floats_only_in_its_terms_takes_the_coefficient_in_too():
+    # 1+0.5*A has the exact constant 1 and the float 0.5: 3 goes in, 3+1.5*A
+    e = parse("3*(1+0.5*A)*B")
+    assert e.args[0] == 1 and type(e.args[0]) is int
+    assert e is parse("B*(3+1.5*A)")
+
+
+def test_a_float_sum_to_a_power_other_than_1_does_not_take_the_coefficient_in():
+    # (0.5+A)**2 times 2 is not (1.0+2*A)**2 nor (1.0+2*A): the 2 stays outside
+    e = parse("2*(0.5+A)**2*B")
+    assert e.args == (2, ((sym("B"), 1), (parse("0.5+A"), 2)))
+
+
+def test_a_float_sum_that_would_lose_a_term_to_underflow_keeps_its_coefficient():
+    # 1e-300 * 1e-300 is 1e-600, below the smallest double (about 4.9e-324): it
+    # is 0.0, so taking the 1e-300 into 1e-300*A+B+C would drop the A term; the
+    # product stays 1e-300 * X * (1e-300*A+B+C)
+    from formac.core.canon import add_seq, mul_seq
+
+    a, b, c, x = (sym(s) for s in "ABCX")
+    s = add_seq([mul_seq([num(1e-300), a]), b, c])
+    assert len(s.args[1]) == 3
+    e = mul_seq([num(1e-300), s, x])
+    assert e.args[0] == 1e-300
+    assert sorted(str(f) for f, _ in e.args[1]) == sorted([str(s), "X"])
+
+
 def test_float_arguments_fold():
     assert parse("SIN(0.5)").value == pytest.approx(0.479425538604203)
 

@@ -9,7 +9,7 @@ import importlib
 
 import pytest
 
-from formac import ZERO, coeff, parse, replace, sym
+from formac import ZERO, coeff, num, parse, replace, sym
 from formac.core.canon import SumBuilder, add_seq
 from formac.core.term import MASK_BITS
 from formac.errors import FormacEvalError, NotAKernelError
@@ -118,3 +118,42 @@ def test_a_sum_builder_collects_a_long_sum_in_place():
     assert b.term() is add_seq(parts)
     b.add(C, -1)
     assert b.term() is add_seq(parts[:-1])
+
+
+def test_coeff_list_of_three_hundred_kernels_keeps_every_kernel_free_atom():
+    # beyond the masks every member is looked up in the table: C, D and SIN(A)
+    # hold no UD(k), so all three are the rest, whatever their place in the sum
+    n = 300
+    uds = [ud(k) for k in range(1, n + 1)]
+    s = parse("SIN(A)")
+    e = add_seq([C, sym("D"), s] + [k * u for k, u in enumerate(uds, 1)])
+    cs, rest = coeff_list(e, uds)
+    assert rest is add_seq([C, sym("D"), s])
+    assert all(cs[k - 1] is num(k) for k in range(1, n + 1))
+
+
+def test_replace_all_with_its_arguments_in_one_sequence():
+    # as a script gives them: [E, old1, new1, ...]; A and B swapped in A+2*B
+    assert replace_module.replace_all_args([parse("A+2*B"), A, B, B, A]) is parse("2*A+B")
+
+
+def test_replace_all_of_one_target():
+    # one pair: A by B everywhere, inside SIN too; B*A is B**2
+    assert replace_all(parse("SIN(A) + A*B + C"), A, B) is parse("SIN(B) + B**2 + C")
+    # a pair whose target is its value is dropped, leaving the other one
+    assert replace_all(parse("A + 2*C"), C, C, A, X) is parse("X + 2*C")
+
+
+def test_replace_all_names_itself_in_its_errors():
+    with pytest.raises(FormacEvalError, match="^REPLACE_ALL: the target A is given two values"):
+        replace_all(X, A, 1, A, 2)
+    with pytest.raises(FormacEvalError, match="^REPLACE_ALL needs pairs"):
+        replace_all(X, A)
+
+
+def test_a_sum_builder_collects_a_product_with_the_float_coefficient_1():
+    # 1.0*A*B is the term A*B with the coefficient 1.0: A*B + 1.0*A*B = 2.0*A*B
+    b = SumBuilder()
+    b.add(A * B)
+    b.add(parse("1.0*A*B"))
+    assert b.term() is parse("2.0*A*B")
