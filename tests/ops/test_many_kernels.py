@@ -145,9 +145,9 @@ def test_replace_all_of_one_target():
 
 
 def test_replace_all_names_itself_in_its_errors():
-    with pytest.raises(FormacEvalError, match="^REPLACE_ALL: the target A is given two values"):
+    with pytest.raises(FormacEvalError, match=r"^REPLACE_ALL: the target A is given two values"):
         replace_all(X, A, 1, A, 2)
-    with pytest.raises(FormacEvalError, match="^REPLACE_ALL needs pairs"):
+    with pytest.raises(FormacEvalError, match=r"^REPLACE_ALL needs pairs"):
         replace_all(X, A)
 
 
