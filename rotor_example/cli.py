@@ -222,12 +222,9 @@ def cmd_accuracy(args) -> int:
 def cmd_sweep(args) -> int:
     from formac.numeric.command import sweep_command
     from rotor_example.params import physics
-    from rotor_example.scene import SCENES
+    from rotor_example.scene import scene_path
 
-    path = Path(args.scene or "dispersion.toml")
-    if not path.is_file() and not path.parent.name and (SCENES / path.name).is_file():
-        path = SCENES / path.name
-    args.scene = str(path)
+    args.scene = str(scene_path(args.scene or "dispersion.toml"))
     return sweep_command(args, checks=(physics,))
 
 

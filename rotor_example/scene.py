@@ -149,14 +149,20 @@ class Scene:
 
 
 # -- reading and checking ------------------------------------------------------------------
-def load_scene(path) -> Scene:
-    """Read and check a scene file (a name without a folder is also looked up in
-    the shipped ``scenes/``, with ``.toml`` added when it has no suffix:
-    ``spin_up`` is ``scenes/spin_up.toml``)."""
+def scene_path(path) -> Path:
+    """The file of a scene: ``path`` itself, else, for a name without a folder,
+    the shipped ``scenes/`` file of that name, with ``.toml`` added when it has
+    no suffix (``spin_up`` is ``scenes/spin_up.toml``); ``path`` when none is."""
     p = Path(path)
     if not p.is_file() and not p.parent.name:
         shipped = [SCENES / p.name] + ([SCENES / f"{p.name}.toml"] if not p.suffix else [])
         p = next((f for f in shipped if f.is_file()), p)
+    return p
+
+
+def load_scene(path) -> Scene:
+    """Read and check a scene file (found as :func:`scene_path` finds it)."""
+    p = scene_path(path)
     text, source = general.read_text(p if p.is_file() else path)
     return parse_scene(text, source)
 
