@@ -123,7 +123,7 @@ def _options(model, params, initial, t_end, method, rtol, atol, step, t_eval, ou
                          f"{model.name} declares none (use 'RK4')")
     rtol = validate.number("rtol", rtol, positive=True)
     times = validate.output_times(t_end, output_step, t_eval)
-    wanted, rows, all_cond = _wanted(model, outputs)
+    wanted, rows, all_cond = carried(model, outputs)
     atol = validate.atol_value(atol, y0.size + len(rows))
     sched = model.schedules(schedules)
     p = p0
@@ -141,8 +141,11 @@ def _options(model, params, initial, t_end, method, rtol, atol, step, t_eval, ou
                     validate.integer("stability_every", stability_every, minimum=1))
 
 
-def _wanted(model, outputs):
-    """``(output labels, integral rows, cond at every time)`` of ``outputs``."""
+def carried(model, outputs):
+    """``(output labels, integral rows, cond at every time)`` of ``outputs``:
+    what a run of ``model`` computes and carries for them (the integral rows
+    are state rows, so they are in the error norm; a sweep carries the same
+    ones, to take the steps of the one-at-a-time run)."""
     if outputs is None:
         return list(model.outputs), model.integral_rows(True), False
     if isinstance(outputs, str):

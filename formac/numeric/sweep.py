@@ -103,7 +103,7 @@ from formac.numeric.scene import (
     scene_from_tables,
 )
 from formac.numeric.schedule import Schedule
-from formac.numeric.simulate import _wanted
+from formac.numeric.simulate import carried
 from formac.numeric.status import STATUS, SUCCESS
 
 __all__ = ["DISTRIBUTIONS", "PERCENTILES", "Distribution", "Sweep", "SweepResult",
@@ -851,8 +851,8 @@ def _collected(model, sw: Sweep, scene: Scene | None):
     drift = labels(col.get("drift") or ())
     collected = model.integral_rows([q for q in (*final, *maxima, *minima)
                                      if q in model.integrals])
-    carried = _wanted(model, scene.outputs if scene is not None and scene.outputs else None)[1]
-    return final, maxima, minima, drift, tuple(sorted({*collected, *carried}))
+    rows = carried(model, scene.outputs if scene is not None and scene.outputs else None)[1]
+    return final, maxima, minima, drift, tuple(sorted({*collected, *rows}))
 
 
 def _bounds(n: int, chunk: int | None, parallel: int) -> list:
