@@ -989,10 +989,13 @@ def _chain(c: Chain, form: str, cosines: str) -> str:
             if abbreviated:
                 _name_ud_free(w, "AB(J)", "ABT(J)", _ranges(base_w + base_v))
                 _name_ud_free(w, "TB(J)", "TBT(J)", _ranges(base_w))
-    for lk in links:
-        _link_kinematics(w, lk, cos, sin, off, abbreviated)
-    _chain_invariants(w, links, body)
-    _chain_equations(w, links, base_w, base_v, nu, abbreviated, cos, sin, off)
+    if abbreviated:
+        for lk in links:
+            _link_kinematics(w, lk, cos, sin, off, abbreviated)
+    else:
+        _explicit_links(w, links, cos, sin, off, body)
+    _chain_invariants(w, links, body, base_measure=not abbreviated)
+    _chain_equations(w, links, base_w, base_v, nu, abbreviated)
     w.depth = 0
     w(f"END {c.name};")
     return w.text()
@@ -1011,6 +1014,22 @@ def _chain_initial(c: Chain, off: int) -> dict:
     return out
 
 
+def _joint(lk: _Link, cos, sin, off: int) -> tuple[list[list[tuple]], str]:
+    """The direction cosines (axis A of the body link j hangs from).(axis B
+    of link j) of its joint, as monomials (see :func:`_rotation`), and the
+    words for how the joint turns."""
+    link = lk.link
+    qs = [s - off for s in lk.own]
+    mat = _rotation(link.axes[0], cos(qs[0]), sin(qs[0]))
+    if link.dof == 2:
+        mat = _product(mat, _rotation(link.axes[1], cos(qs[1]), sin(qs[1])))
+    parent = f"link {lk.j - 1}" if lk.j > 1 else "the base"
+    how = (f"about axis {link.axes[0]} of {parent} by Q({qs[0]})" if link.dof == 1 else
+           f"about axis {link.axes[0]} of {parent} by Q({qs[0]}), then about its own axis "
+           f"{link.axes[1]} by Q({qs[1]})")
+    return mat, how
+
+
 def _link_kinematics(w: _Writer, lk: _Link, cos, sin, off: int, abbreviated: bool) -> None:
     """Link j: the direction cosines of its joint (Eqs. 1, 2), its angular
     velocity (Eq. 4), the velocity of its joint point and of its mass centre
@@ -1018,14 +1037,8 @@ def _link_kinematics(w: _Writer, lk: _Link, cos, sin, off: int, abbreviated: boo
     torque (Eq. 20); in the abbreviated form each quantity is named as it is
     computed, with a DIFF rule that gives its time derivative."""
     j, p, link = lk.j, lk.j - 1, lk.link
-    qs = [s - off for s in lk.own]
-    mat = _rotation(link.axes[0], cos(qs[0]), sin(qs[0]))
-    if link.dof == 2:
-        mat = _product(mat, _rotation(link.axes[1], cos(qs[1]), sin(qs[1])))
+    mat, how = _joint(lk, cos, sin, off)
     parent = f"link {p}" if p else "the base"
-    how = (f"about axis {link.axes[0]} of {parent} by Q({qs[0]})" if link.dof == 1 else
-           f"about axis {link.axes[0]} of {parent} by Q({qs[0]}), then about its own axis "
-           f"{link.axes[1]} by Q({qs[1]})")
     w.comment(f"****** LINK {j} ******  its joint turns {how}; direction cosines CJ({j},A,B) "
               f"= (axis A of {parent}).(axis B of link {j})")
     w("LET(" + _items([f"CJ({j},{a + 1},{b + 1}) = {_monomial(mat[a][b])}"
@@ -1084,6 +1097,104 @@ def _link_kinematics(w: _Writer, lk: _Link, cos, sin, off: int, abbreviated: boo
             _name_ud_free(w, f"TS({j},J)", f"TST({j},J)", _ranges(lk.w))
 
 
+def _explicit_links(w: _Writer, links: list[_Link], cos, sin, off: int, body: bool) -> None:
+    """The explicit form's links: measure numbers in the base's basis, the
+    direction cosines C0(J,A,B) = (axis A of the base).(axis B of link J)
+    DEFINEd from the coordinates (those the joints make a number, or another
+    link's, are LET so), with DIFF rules that give their rates."""
+    w.comment("****** DIRECTION COSINES ******  C0(J,A,B) = (axis A of the base).(axis B of "
+              "link J), C0(0) the identity, C0(J) = C0(J-1) times the direction cosines of "
+              "joint J: DEFINEd from the coordinates, but the entries the joints make 0, 1 or "
+              "an entry of C0(J-1); their rates: d/dt C0(J,A,B) = (WN(J) x column B of "
+              "C0(J))(A), WN(J,A) the angular velocity of link J relative to the base")
+    with w.do("A", 1, 3):
+        with w.do("B", 1, 3):
+            w("LET(C0(0,A,B) = 0);")
+        w("LET(C0(0,A,A) = 1; WN(0,A) = 0; PO(1,A) = " + ("PA(A)" if body else "0") + ");")
+    # what the program knows of each C0(J-1,A,B): (sign, None) a number, (sign, name) the
+    # atom ``name`` times sign
+    known = [[(int(a == b), None) for b in range(3)] for a in range(3)]
+    for lk in links:
+        known = _explicit_link(w, lk, known, cos, sin, off, body)
+
+
+def _explicit_link(w: _Writer, lk: _Link, known, cos, sin, off: int, body: bool):
+    """Link j in the explicit form (see :func:`_explicit_links`); returns
+    what the program knows of C0(j)."""
+    j, link = lk.j, lk.link
+    mat, how = _joint(lk, cos, sin, off)
+    w.comment(f"****** LINK {j} ******  its joint turns {how}; its direction cosines C0({j})")
+    out, lets, defines, atoms = [], [], [], []
+    for a in range(3):
+        row = []
+        for b in range(3):
+            x = f"C0({j},{a + 1},{b + 1})"
+            terms = [(sign * known[a][k][0], (known[a][k][1],) * (known[a][k][1] is not None)
+                      + factors) for k in range(3) for sign, factors in (mat[k][b],)
+                     if sign and known[a][k][0]]
+            if not terms or (len(terms) == 1 and len(terms[0][1]) == 0):
+                row.append((terms[0][0] if terms else 0, None))
+                lets.append(f"{x} = {row[-1][0]}")
+            elif len(terms) == 1 and len(mat[0][b][1] + mat[1][b][1] + mat[2][b][1]) == 0:
+                sign, (name,) = terms[0]  # (the joint keeps an axis: an entry of C0(J-1))
+                row.append((sign, name))
+                lets.append(f"{x} = {'-' * (sign < 0)}{name}")
+            else:
+                row.append((1, x))
+                atoms.append((a + 1, b + 1))
+                defines.append(f"{x} = " + "".join(f"{'+-'[sign < 0]}{'*'.join(f)}"
+                                                   for sign, f in terms).lstrip("+"))
+        out.append(row)
+    if lets:
+        w("LET(" + _items(lets, 3) + ");")
+    if defines:
+        w("DEFINE(" + _items(defines, 1) + ");")
+    rel = f"U({lk.own[0]})*C0({j - 1},A,{link.axes[0]})"
+    if link.dof == 2:
+        rel += f"+U({lk.own[1]})*C0({j},A,{link.axes[1]})"
+    w.comment(f"the angular velocity of link {j} relative to the base: its joint axes are "
+              f"column {link.axes[0]} of C0({j - 1})"
+              + (f" and column {link.axes[1]} of C0({j})" if link.dof == 2 else ""))
+    with w.do("A", 1, 3):
+        w(f"LET(WN({j},A) = WN({j - 1},A)+{rel});")
+    if len(atoms) == 9:
+        with w.do("A", 1, 3), w.do("B", 1, 3):
+            w(f"LET(DIFF(C0({j},A,B)) = CHAIN(EXPAND("
+              f"WN({j},P1(A))*C0({j},P2(A),B)-WN({j},P2(A))*C0({j},P1(A),B))));")
+    elif atoms:
+        w("LET(" + _items([f"DIFF(C0({j},{a},{b})) = CHAIN(EXPAND("
+                           f"WN({j},{a % 3 + 1})*C0({j},{(a + 1) % 3 + 1},{b})"
+                           f"-WN({j},{(a + 1) % 3 + 1})*C0({j},{a % 3 + 1},{b})))"
+                           for a, b in atoms], 1) + ");")
+    w.comment(f"the position PB({j},A) of its mass centre from "
+              + ("B*" if body else "O") + f" (PO({j},A) that of its joint), its velocity "
+              f"VC({j},A), acceleration AC({j},A), angular velocity WA({j},A) and angular "
+              "acceleration AA({j},A) in the base's basis, the angular velocity W({j},K) "
+              "and acceleration AL({j},K) in its own basis, and DC({j},A,K) = (WA({j}) x "
+              "column K of C0({j}))(A), the rate of its axis K in N".replace("{j}", str(j)))
+    with w.do("A", 1, 3):
+        if j > 1:
+            w(f"LET(PO({j},A) = PO({j - 1},A)+L({j - 1})*C0({j - 1},A,3));")
+        w(f"LET(PB({j},A) = PO({j},A)+LC({j})*C0({j},A,3));")
+    turning = {"PB": "", "VC": "", "WA": ""}
+    if body:
+        turning = {x: "+" + _cross(_ref("OB"), _ref(x, j), "A") for x in turning}
+    with w.do("A", 1, 3):
+        w(f"LET(VC({j},A) = EXPAND({'VB(A)+' * body}DERIV(PB({j},A),T){turning['PB']});\n"
+          f"    WA({j},A) = {'OB(A)+' * body}WN({j},A));")
+    with w.do("A", 1, 3):
+        w(f"LET(AC({j},A) = EXPAND(DERIV(VC({j},A),T){turning['VC']});\n"
+          f"    AA({j},A) = EXPAND(DERIV(WA({j},A),T){turning['WA']}));")
+    with w.do("K", 1, 3):
+        w(f"LET(W({j},K) = EXPAND(C0({j},1,K)*WA({j},1)+C0({j},2,K)*WA({j},2)"
+          f"+C0({j},3,K)*WA({j},3));\n"
+          f"    AL({j},K) = EXPAND(C0({j},1,K)*AA({j},1)+C0({j},2,K)*AA({j},2)"
+          f"+C0({j},3,K)*AA({j},3)));")
+    with w.do("A", 1, 3), w.do("K", 1, 3):
+        w(f"LET(DC({j},A,K) = EXPAND({_cross(_ref('WA', j), lambda i: f'C0({j},{i},K)', 'A')}));")
+    return out
+
+
 def _name_rate(w: _Writer, x: str, free: str, partial: str, speeds, own) -> None:
     """Name ``x`` (an element whose last subscript is the loop's J) and give
     it the DIFF rule of its time derivative, written as ``free`` (the part
@@ -1105,14 +1216,17 @@ def _name_rate(w: _Writer, x: str, free: str, partial: str, speeds, own) -> None
     _name(w, [x])
 
 
-def _chain_invariants(w: _Writer, links: list[_Link], body: bool) -> None:
+def _chain_invariants(w: _Writer, links: list[_Link], body: bool,
+                      base_measure: bool = False) -> None:
     """KE, and H about the system's mass centre (a free base) or about O (a
     fixed one), in the base's basis, from named quantities (in both forms:
     they serve the outputs only): the direction cosines C0(J,A,B) = (axis A
     of the base).(axis B of link J), the positions PO(J,A) of the joint
     points and PB(J,A) of the mass centres from B* (or O), the velocities
     VB0(J,A) of the mass centres and the angular momenta HL(J,A) of the links
-    about them, all in the base's basis."""
+    about them, all in the base's basis.  ``base_measure``: the program has
+    C0, PO and PB already, and VC(J,A) is in the base's basis (the explicit
+    form)."""
     n = len(links)
     w.comment("****** KINETIC ENERGY AND ANGULAR MOMENTUM ******  K = sum (M VC.VC + W.IL.W)/2 "
               + ("+ (MB VB.VB + BETA OB**2)/2; H about the mass centre C* (MT the total mass): "
@@ -1121,32 +1235,23 @@ def _chain_invariants(w: _Writer, links: list[_Link], body: bool) -> None:
                  "; H about O: sum (C0 IL W + M PB x VB0)")
               + ", in the base's basis; C0(J,A,B) = (axis A of the base).(axis B of link J)")
     w("LET(KE = 0);")
-    with w.do("A", 1, 3):
-        w("LET(PO(1,A) = LV(0,A));")
-        with w.do("B", 1, 3):
-            w("LET(C0(0,A,B) = 0);")
-        w("LET(C0(0,A,A) = 1);")
+    if not base_measure:
+        with w.do("A", 1, 3):
+            w("LET(PO(1,A) = LV(0,A));")
+            with w.do("B", 1, 3):
+                w("LET(C0(0,A,B) = 0);")
+            w("LET(C0(0,A,A) = 1);")
     if body:
         with w.do("J", 1, 3):
             w("LET(KE = KE+MB*VB(J)**2+BETA(J)*OB(J)**2);")
     for lk in links:
         j = lk.j
-        with w.do("A", 1, 3):
-            if j > 1:
-                w(f"LET(PO({j},A) = PO({j - 1},A)+C0({j - 1},A,3)*L({j - 1}));")
-            with w.do("B", 1, 3):
-                w(f"LET(C0({j},A,B) = C0({j - 1},A,1)*CJ({j},1,B)+C0({j - 1},A,2)*CJ({j},2,B)"
-                  f"+C0({j - 1},A,3)*CJ({j},3,B));")
-                _name(w, [f"C0({j},A,B)"])
-            if j > 1:
-                _name(w, [f"PO({j},A)"])
-        with w.do("A", 1, 3):
-            w(f"LET(PB({j},A) = PO({j},A)+C0({j},A,3)*LC({j});\n"
-              f"    VB0({j},A) = C0({j},A,1)*VC({j},1)+C0({j},A,2)*VC({j},2)"
-              f"+C0({j},A,3)*VC({j},3);\n"
-              f"    HL({j},A) = C0({j},A,1)*IL({j},1)*W({j},1)+C0({j},A,2)*IL({j},2)*W({j},2)"
-              f"+C0({j},A,3)*IL({j},3)*W({j},3));")
-            _name(w, [f"PB({j},A)", f"VB0({j},A)", f"HL({j},A)"])
+        if base_measure:
+            with w.do("A", 1, 3):
+                w(f"LET(VB0({j},A) = VC({j},A);\n    {_momentum(j)});")
+                _name(w, [f"PB({j},A)", f"VB0({j},A)", f"HL({j},A)"])
+        else:
+            _link_frame(w, j)
         w(f"LET(KL({j}) = 0);")
         with w.do("J", 1, 3):
             w(f"LET(KL({j}) = KL({j})+M({j})*VC({j},J)**2+IL({j},J)*W({j},J)**2);")
@@ -1167,13 +1272,39 @@ def _chain_invariants(w: _Writer, links: list[_Link], body: bool) -> None:
         w("PUNCH_F(H(J));")
 
 
-def _chain_equations(w: _Writer, links, base_w, base_v, nu: int, abbreviated: bool,
-                     cos, sin, off: int) -> None:
+
+def _momentum(j: int) -> str:
+    """The angular momentum of link j about its mass centre, in the base's
+    basis: ``HL(j,A) = ...`` (in a loop over A)."""
+    return (f"HL({j},A) = C0({j},A,1)*IL({j},1)*W({j},1)+C0({j},A,2)*IL({j},2)*W({j},2)"
+            f"+C0({j},A,3)*IL({j},3)*W({j},3)")
+
+
+def _link_frame(w: _Writer, j: int) -> None:
+    """The abbreviated form's C0(j,A,B) from link j's joint cosines CJ, the
+    positions PO(j,A) of its joint and PB(j,A) of its mass centre, VB0(j,A)
+    from VC(j) in link j's basis, and HL(j,A), named."""
+    with w.do("A", 1, 3):
+        if j > 1:
+            w(f"LET(PO({j},A) = PO({j - 1},A)+C0({j - 1},A,3)*L({j - 1}));")
+        with w.do("B", 1, 3):
+            w(f"LET(C0({j},A,B) = C0({j - 1},A,1)*CJ({j},1,B)+C0({j - 1},A,2)*CJ({j},2,B)"
+              f"+C0({j - 1},A,3)*CJ({j},3,B));")
+            _name(w, [f"C0({j},A,B)"])
+        if j > 1:
+            _name(w, [f"PO({j},A)"])
+    with w.do("A", 1, 3):
+        w(f"LET(PB({j},A) = PO({j},A)+C0({j},A,3)*LC({j});\n"
+          f"    VB0({j},A) = C0({j},A,1)*VC({j},1)+C0({j},A,2)*VC({j},2)"
+          f"+C0({j},A,3)*VC({j},3);\n"
+          f"    {_momentum(j)});")
+        _name(w, [f"PB({j},A)", f"VB0({j},A)", f"HL({j},A)"])
+
+
+def _chain_equations(w: _Writer, links, base_w, base_v, nu: int, abbreviated: bool) -> None:
     _equations_comment(w)
     base = base_w + base_v
     n = len(links)
-    squares = [] if abbreviated else [(cos(s - off), sin(s - off)) for lk in links
-                                      for s in lk.own]
     for r in range(1, nu + 1):
         movers = [lk for lk in links if r in lk.vc]
         first = movers[0].j
@@ -1191,9 +1322,14 @@ def _chain_equations(w: _Writer, links, base_w, base_v, nu: int, abbreviated: bo
                 return (f"-M(JL)*{'ACT' if free else 'AC'}(JL,K)*VCP(JL,K,{r})"
                         + f"+{'TST' if free else 'TS'}(JL,K)*WP(JL,K,{r})" * angular)
         else:
-            def term(free, r=r):
+            def term(free, r=r, angular=angular):
+                # the inertia torque -(I.AL + W x I.W) dotted with the partial angular
+                # velocity P, with I = sum IL(K) c_K c_K (c_K the link's axes): -sum IL(K)
+                # (AL(K) c_K.P + W(K) (W x c_K).P), W x c_K = DC(JL,.,K)
+                dc = "+".join(f"DC(JL,{a},K)*DERIV(WA(JL,{a}),U({r}))" for a in (1, 2, 3))
                 return (f"-M(JL)*AC(JL,K)*DERIV(VC(JL,K),U({r}))"
-                        f"+TS(JL,K)*DERIV(W(JL,K),U({r}))")
+                        + f"-IL(JL,K)*(AL(JL,K)*DERIV(W(JL,K),U({r}))+W(JL,K)*({dc}))"
+                        * angular)
         with w.do("JL", first, n):
             w("LET(EL(JL) = 0" + "; YL(JL) = 0" * abbreviated + ");")
             with w.do("K", 1, 3):
@@ -1204,7 +1340,7 @@ def _chain_equations(w: _Writer, links, base_w, base_v, nu: int, abbreviated: bo
         w(f"LET(XE({r}) = EXPAND(E({r})));")
         columns = sorted({s for lk in movers for s in lk.vc})
         _coefficients(w, f"XE({r})", _ranges(columns),
-                      lambda s, c, r=r: _entry(w, r, s, c, squares=squares))
+                      lambda s, c, r=r: _entry(w, r, s, c))
         _y(w, r, _ranges(columns), "built" if abbreviated else "coeff")
 
 
