@@ -1149,50 +1149,72 @@ def _explicit_link(w: _Writer, lk: _Link, known, cos, sin, off: int, body: bool)
         w("LET(" + _items(lets, 3) + ");")
     if defines:
         w("DEFINE(" + _items(defines, 1) + ");")
-    rel = f"U({lk.own[0]})*C0({j - 1},A,{link.axes[0]})"
-    if link.dof == 2:
-        rel += f"+U({lk.own[1]})*C0({j},A,{link.axes[1]})"
-    w.comment(f"the angular velocity of link {j} relative to the base: its joint axes are "
-              f"column {link.axes[0]} of C0({j - 1})"
-              + (f" and column {link.axes[1]} of C0({j})" if link.dof == 2 else ""))
+    # the joint's last axis is column o of C0(j) (a revolute joint keeps it: column o of
+    # C0(j-1) too), turned by U(so); WX is what turns with the other speeds, so that the
+    # products of axis o with the columns of C0(j) are written as what they are
+    o, so = link.axes[-1], lk.own[-1]
+    inner = f"WN({j - 1},A)" + (f"+U({lk.own[0]})*C0({j - 1},A,{link.axes[0]})"
+                                 if link.dof == 2 else "")
+    w.comment(f"the angular velocity WN({j},A) of link {j} relative to the base, WX({j},A) "
+              f"the part that turns with the speeds but U({so}): the joint's axes are "
+              + (f"column {link.axes[0]} of C0({j - 1}) and column {o} of C0({j})"
+                 if link.dof == 2 else f"column {o} of C0({j - 1}) and of C0({j})")
+              + f"; the rates of the direction cosines: d/dt C0({j},A,B) = (WN({j}) x "
+              f"column B of C0({j}))(A), where column {o} x column B of C0({j}) is "
+              "+-its third column, or 0")
     with w.do("A", 1, 3):
-        w(f"LET(WN({j},A) = WN({j - 1},A)+{rel});")
-    if len(atoms) == 9:
-        with w.do("A", 1, 3), w.do("B", 1, 3):
-            w(f"LET(DIFF(C0({j},A,B)) = CHAIN(EXPAND("
-              f"WN({j},P1(A))*C0({j},P2(A),B)-WN({j},P2(A))*C0({j},P1(A),B))));")
-    elif atoms:
-        w("LET(" + _items([f"DIFF(C0({j},{a},{b})) = CHAIN(EXPAND("
-                           f"WN({j},{a % 3 + 1})*C0({j},{(a + 1) % 3 + 1},{b})"
-                           f"-WN({j},{(a + 1) % 3 + 1})*C0({j},{a % 3 + 1},{b})))"
-                           for a, b in atoms], 1) + ");")
+        w(f"LET(WX({j},A) = {inner}; WN({j},A) = WX({j},A)+U({so})*C0({j},A,{o}));")
+    columns: dict = {}
+    for a, b in atoms:
+        columns.setdefault(b, []).append(a)
+    for b, rows in sorted(columns.items()):
+        def rule(a, b=b):
+            return f"DIFF(C0({j},{a},{b})) = CHAIN(EXPAND({_turned(j, a, b, o, so)}))"
+        if len(rows) == 3:
+            with w.do("A", 1, 3):
+                w(f"LET({rule('A')});")
+        else:
+            w("LET(" + _items([rule(a) for a in rows], 1) + ");")
     w.comment(f"the position PB({j},A) of its mass centre from "
               + ("B*" if body else "O") + f" (PO({j},A) that of its joint), its velocity "
-              f"VC({j},A), acceleration AC({j},A), angular velocity WA({j},A) and angular "
-              "acceleration AA({j},A) in the base's basis, the angular velocity W({j},K) "
-              "and acceleration AL({j},K) in its own basis, and DC({j},A,K) = (WA({j}) x "
-              "column K of C0({j}))(A), the rate of its axis K in N".replace("{j}", str(j)))
+              f"VC({j},A), acceleration AC({j},A) and angular velocity WA({j},A) in the "
+              f"base's basis, its angular velocity W({j},K) and acceleration AL({j},K) in its "
+              f"own basis (c_K.WA, whose rate is c_K.(d/dt WA), as WA.(WA x c_K) = 0), and "
+              f"DC({j},A,K) = (WA({j}) x column K of C0({j}))(A), the rate of its axis K in N")
     with w.do("A", 1, 3):
         if j > 1:
             w(f"LET(PO({j},A) = PO({j - 1},A)+L({j - 1})*C0({j - 1},A,3));")
         w(f"LET(PB({j},A) = PO({j},A)+LC({j})*C0({j},A,3));")
-    turning = {"PB": "", "VC": "", "WA": ""}
+    turning = {"PB": "", "VC": ""}
     if body:
         turning = {x: "+" + _cross(_ref("OB"), _ref(x, j), "A") for x in turning}
     with w.do("A", 1, 3):
         w(f"LET(VC({j},A) = EXPAND({'VB(A)+' * body}DERIV(PB({j},A),T){turning['PB']});\n"
-          f"    WA({j},A) = {'OB(A)+' * body}WN({j},A));")
+          f"    WA({j},A) = {'OB(A)+' * body}WN({j},A); WXA(A) = {'OB(A)+' * body}WX({j},A));")
     with w.do("A", 1, 3):
-        w(f"LET(AC({j},A) = EXPAND(DERIV(VC({j},A),T){turning['VC']});\n"
-          f"    AA({j},A) = EXPAND(DERIV(WA({j},A),T){turning['WA']}));")
+        w(f"LET(AC({j},A) = EXPAND(DERIV(VC({j},A),T){turning['VC']}));")
     with w.do("K", 1, 3):
-        w(f"LET(W({j},K) = EXPAND(C0({j},1,K)*WA({j},1)+C0({j},2,K)*WA({j},2)"
-          f"+C0({j},3,K)*WA({j},3));\n"
-          f"    AL({j},K) = EXPAND(C0({j},1,K)*AA({j},1)+C0({j},2,K)*AA({j},2)"
-          f"+C0({j},3,K)*AA({j},3)));")
-    with w.do("A", 1, 3), w.do("K", 1, 3):
-        w(f"LET(DC({j},A,K) = EXPAND({_cross(_ref('WA', j), lambda i: f'C0({j},{i},K)', 'A')}));")
+        w(f"LET(W({j},K) = EXPAND(C0({j},1,K)*WXA(1)+C0({j},2,K)*WXA(2)+C0({j},3,K)*WXA(3)));")
+    w(f"LET(W({j},{o}) = W({j},{o})+U({so}));")
+    with w.do("K", 1, 3):
+        w(f"LET(AL({j},K) = EXPAND(DERIV(W({j},K),T)));")
+        with w.do("A", 1, 3):
+            w(f"LET(DC({j},A,K) = EXPAND(DERIV(C0({j},A,K),T)"
+              + (f"+OB(P1(A))*C0({j},P2(A),K)-OB(P2(A))*C0({j},P1(A),K)" if body else "")
+              + "));")
     return out
+
+
+def _turned(j: int, a, b: int, o: int, so: int) -> str:
+    """(WN(j) x column b of C0(j))(a), WN(j) = WX(j) + U(so) c_o: the cross
+    product with WX written out, and U(so) c_o x c_b as what it is: +-U(so)
+    times the third column's entry (c_1 x c_2 = c_3 in a right-handed
+    basis), or nothing for b = o.  ``a``: a row number or the loop's A."""
+    p1, p2 = (("P1(A)", "P2(A)") if a == "A" else (a % 3 + 1, (a + 1) % 3 + 1))
+    text = f"WX({j},{p1})*C0({j},{p2},{b})-WX({j},{p2})*C0({j},{p1},{b})"
+    if b != o:
+        text += f"{'+' if (b - o) % 3 == 1 else '-'}U({so})*C0({j},{a},{6 - o - b})"
+    return text
 
 
 def _name_rate(w: _Writer, x: str, free: str, partial: str, speeds, own) -> None:
