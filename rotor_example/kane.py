@@ -31,7 +31,21 @@ Two forms of every script (``form=``):
   ``-E`` free of the ``UD``'s: what the paper's ``REPLACE(Y, UD(K), 0)``
   gives, expanded), the sines and cosines of the angles named as atoms
   (``SQ(1)``, ``CQ(1)``, defined from the coordinates) as the paper's ``SQ``
-  and ``CQ`` are;
+  and ``CQ`` are.  A chain's explicit program measures everything in one
+  basis, the base's (N's for a fixed base, b for a body), and names the
+  direction cosines ``C0(J,A,B)`` = (axis A of the base).(axis B of link J)
+  of every link as atoms, ``DEFINE``d from the coordinates (``C0(J)`` is
+  ``C0(J-1)`` times the joint's direction cosines, in ``SQ`` and ``CQ``)
+  with ``DIFF`` rules for their rates: ``d/dt C0(J,A,B)`` is ``(WN(J) x
+  column B of C0(J))(A)``, ``WN(J)`` the angular velocity of link J relative
+  to the base, whose joint axes are columns of ``C0(J-1)`` and ``C0(J)``.
+  Its ``X`` and ``Y`` are polynomials in the ``C0``'s, the speeds and the
+  parameters, of a degree that stays the same from link to link (measure
+  numbers in each link's own basis would nest the products of the joints'
+  sines and cosines over all the links inboard).  The program uses of the
+  orthonormality of a link's basis only what it writes out: a joint's last
+  axis is column o of its link's ``C0``, so ``c_o . c_K`` is 0 or 1 and
+  ``c_o x c_K`` is +-the third column or 0;
 * ``"abbreviated"``: named intermediate quantities, each ``ATOMIZE``d once its
   value is computed (so the model computes it once, before ``X`` and ``Y``):
   direction cosines, positions, angular velocities and velocities with
@@ -45,7 +59,10 @@ For a chain, ``cosines=`` chooses how the program writes the direction
 cosines of the joints: ``"atoms"`` (the default) names the sine and cosine of
 every joint angle, ``SQ(J)`` and ``CQ(J)``, with ``LET(DIFF(SQ(J)) =
 CHAIN(CQ(J)*U(J)))``; ``"sincos"`` writes ``SIN(Q(J))`` and ``COS(Q(J))``
-out, ``Q(J)`` an atom with ``DIFF(Q(J)) = CHAIN(U(J))``.
+out, ``Q(J)`` an atom with ``DIFF(Q(J)) = CHAIN(U(J))``.  In the explicit
+form the sines and cosines appear only in the definitions of the ``C0``'s
+(``DEFINE(C0(1,2,1) = SQ(1)*SQ(2))`` or ``= SIN(Q(1))*SIN(Q(2))``), so both
+give the same ``X`` and ``Y``, in the ``C0``'s.
 
 Why a Python module and not ``.formac`` procedures: what the generator
 decides is structure, known before anything is derived -- which bodies move
@@ -936,7 +953,8 @@ def _chain(c: Chain, form: str, cosines: str) -> str:
         + f"U({off + 1}..{off + m}) the joint rates (Q(K)' = U(K+{off})), "
         + (f"U({m + 4}..{m + 6}) the velocity of B* in b.  Loads: a force F(1..3) at B* and "
            "a torque T(1..3) on B." if body else "the joint rates only.")
-        + "  Measure numbers of link J are in its own basis, of B in b.",
+        + ("  Measure numbers of link J are in its own basis, of B in b." if abbreviated else
+           "  Measure numbers are in the base's basis, " + ("b" if body else "N's") + "."),
     ], form)
     w.comment("what the program is a model of: the state, the kinematical differential "
               "equations, X*UDOT = Y, the parameters and the standard case")
@@ -967,21 +985,25 @@ def _chain(c: Chain, form: str, cosines: str) -> str:
     _outputs(w, None if body else c.links[0].axes[0])
     _cross_subscripts(w)
     _speed_rules(w, nu)
-    with w.do("K", 1, m):
-        if cosines == "atoms":
-            w(f"LET(DIFF(SQ(K)) = CHAIN(CQ(K)*U(K+{off})); "
-              f"DIFF(CQ(K)) = CHAIN(-SQ(K)*U(K+{off})));")
-        else:
-            w(f"LET(DIFF(Q(K)) = CHAIN(U(K+{off})));")
-    w.comment("****** THE BASE ******  its angular velocity W(0,J) and the velocity VO(0,J) "
-              "of its reference point " + ("B*" if body else "O") + " (Eqs. 3, 11), and LV(0,J), "
-              "where link 1 hangs from it")
-    with w.do("J", 1, 3):
-        if body:
-            w(f"LET(OB(J) = U(J); VB(J) = U(J+{m + 3});\n"
-              "    W(0,J) = OB(J); VO(0,J) = VB(J); LV(0,J) = PA(J));")
-        else:
-            w("LET(W(0,J) = 0; VO(0,J) = 0; LV(0,J) = 0);")
+    if abbreviated:  # (the explicit form differentiates the C0's, not the joint angles)
+        with w.do("K", 1, m):
+            if cosines == "atoms":
+                w(f"LET(DIFF(SQ(K)) = CHAIN(CQ(K)*U(K+{off})); "
+                  f"DIFF(CQ(K)) = CHAIN(-SQ(K)*U(K+{off})));")
+            else:
+                w(f"LET(DIFF(Q(K)) = CHAIN(U(K+{off})));")
+    if abbreviated or body:
+        w.comment("****** THE BASE ******  its angular velocity " + "W(0,J) " * abbreviated
+                  + "and the velocity " + "VO(0,J) " * abbreviated + "of its reference point "
+                  + ("B*" if body else "O") + " (Eqs. 3, 11)"
+                  + ", and LV(0,J), where link 1 hangs from it" * abbreviated)
+        with w.do("J", 1, 3):
+            if body:
+                w(f"LET(OB(J) = U(J); VB(J) = U(J+{m + 3})"
+                  + (";\n    W(0,J) = OB(J); VO(0,J) = VB(J); LV(0,J) = PA(J)" * abbreviated)
+                  + ");")
+            else:
+                w("LET(W(0,J) = 0; VO(0,J) = 0; LV(0,J) = 0);")
     if body:
         with w.do("J", 1, 3):
             w(f"LET(AB(J) = DERIV(VB(J),T)+{_cross(_ref('OB'), _ref('VB'))});")
