@@ -3,6 +3,7 @@ evaluated: shared by the tests of the many-body models."""
 
 from __future__ import annotations
 
+import io
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -10,6 +11,8 @@ from pathlib import Path
 import numpy as np
 
 from formac.derivation import derive_model
+from formac.lang.interp import run_script
+from formac.ops.evaluate import evaluate
 from rotor_example import kane
 
 
@@ -34,14 +37,7 @@ class Model:
         """The parameter table: the standard values, or (``rng`` given) each
         scaled by a random factor in [1/2, 3/2], the loads F and T drawn
         from a normal law, the unit axes AX and RF left as they are."""
-        table = dict(self.meta["parameters"])
-        if rng is not None:
-            for label, value in table.items():
-                if label[:3] in ("F(1", "F(2", "F(3", "T(1", "T(2", "T(3"):
-                    table[label] = float(rng.normal())
-                elif not label.startswith(("AX(", "RF(")):
-                    table[label] = value * float(rng.uniform(0.5, 1.5))
-        return table
+        return random_table(dict(self.meta["parameters"]), rng)
 
     def state(self, rng) -> np.ndarray:
         """A random state: angles in [-3, 3], a unit quaternion, positions and
@@ -87,3 +83,41 @@ def derive(system, form: str, folder: Path, cosines: str = "atoms") -> Model:
     namespace: dict = {}
     exec((out / "model.py").read_text(), namespace)
     return Model(system, json.loads((out / "model.json").read_text()), namespace)
+
+
+def random_table(table: dict, rng=None) -> dict:
+    """The parameter table ``table`` (label -> standard value), or (``rng``
+    given) each value scaled by a random factor in [1/2, 3/2], the loads F
+    and T drawn from a normal law, the unit axes AX and RF left as they are."""
+    table = dict(table)
+    if rng is not None:
+        for label, value in table.items():
+            if label[:3] in ("F(1", "F(2", "F(3", "T(1", "T(2", "T(3"):
+                table[label] = float(rng.normal())
+            elif not label.startswith(("AX(", "RF(")):
+                table[label] = value * float(rng.uniform(0.5, 1.5))
+    return table
+
+
+def spec_of(system, form: str = "explicit"):
+    """The model of ``system``'s program, derived but not written out as code
+    (a large explicit form's code takes minutes to write)."""
+    text = kane.program(system, form=form)
+    return run_script(text, "kane_model.formac", out=io.StringIO()).model_spec()
+
+
+def spec_xy(spec, table: dict, y) -> tuple[np.ndarray, np.ndarray]:
+    """``X`` and ``Y`` of a model at the state ``y`` (coordinates, then
+    speeds) and the parameter table ``table`` (label -> value), its terms
+    evaluated one by one in floats: the definitions first, in their order."""
+    names = [q for q, _ in spec.coordinates] + list(spec.speeds)
+    values = {x: float(v) for x, v in zip(names, y, strict=True)}
+    values |= {p: float(table[label]) for p, label in
+               ((p, str(p)) for p, _ in spec.parameters)}
+    for name, value in spec.defines:
+        values[name] = float(evaluate(value, values, exact=False))
+    n = len(spec.speeds)
+    x = np.array([[evaluate(spec.x[i, k], values, exact=False) for k in range(1, n + 1)]
+                  for i in range(1, n + 1)], dtype=float)
+    return x, np.array([evaluate(spec.y[i], values, exact=False) for i in range(1, n + 1)],
+                       dtype=float)

@@ -22,7 +22,7 @@ from scipy.integrate import solve_ivp
 from rotor_example import kane
 from rotor_example.kane import Chain, Gyrostat, Link, Rotor
 from tests.many_bodies import newton_euler
-from tests.many_bodies.models import derive
+from tests.many_bodies.models import derive, random_table, spec_of, spec_xy
 from tests.rotor_example import newton_euler as rotor_reference
 
 #: a gyrostat whose axes are parameters, with an oblique rotor that turns
@@ -58,12 +58,14 @@ SYSTEMS = {
     "chain2_body": kane.universal_chain(2, base="body"),
 }
 #: the systems whose explicit form is derived too: the explicit chains grow
-#: fast, and writing the code of a large expanded Y takes tens of seconds
+#: fast (as n**5), and writing the code of a large expanded Y takes seconds
 #: (chain3: entries of thousands of terms, which model.py accumulates in
-#: several statements, as Python cannot compile one such sum)
+#: several statements, as Python cannot compile one such sum); the 6-link
+#: chain's explicit X and Y are checked without their code, below
 EXPLICIT = ["paper_rotor", "reaction_wheels", "dual_spin", "oblique", "chain2", "arm", "boom2",
-            "chain3"]
-SLOW = {("oblique", "explicit"), ("boom2", "explicit"), ("chain3", "explicit")}
+            "chain3", "chain2_body"]
+SLOW = {("oblique", "explicit"), ("boom2", "explicit"), ("chain3", "explicit"),
+        ("chain2_body", "explicit")}
 CASES = [(name, "abbreviated", "atoms") for name in SYSTEMS]
 CASES += [(name, "explicit", "atoms") for name in EXPLICIT]
 CASES += [("chain2", "explicit", "sincos"), ("arm", "abbreviated", "sincos")]
@@ -118,6 +120,25 @@ def test_x_and_y_are_the_newton_euler_ones_at_random_states(models, name, form, 
         assert _close(out["KE"], ke)
         assert _close([out["H(1)"], out["H(2)"], out["H(3)"]], h)
         assert _close(out["HABS"], np.linalg.norm(h))
+
+
+@pytest.mark.slow
+def test_the_explicit_six_link_chain_is_the_newton_euler_one():
+    """The explicit form of the scale benchmark's 6-link chain (12 speeds,
+    X and Y of some 270,000 terms in the direction cosines C0): its terms
+    evaluated at random states against the Newton-Euler reference."""
+    system = kane.universal_chain(6)
+    spec = spec_of(system)
+    assert len(spec.speeds) == 12
+    rng = np.random.default_rng(6)
+    for _ in range(2):
+        table = random_table({str(p): float(v) for p, v in spec.parameters}, rng)
+        q, u = rng.uniform(-3, 3, size=12), rng.normal(size=12)
+        x, y = spec_xy(spec, table, np.concatenate([q, u]))
+        x_ref, y_ref = newton_euler.xy(system, table, q, u)
+        assert _close(x, x_ref), np.abs(x - x_ref).max()
+        assert _close(y, y_ref), np.abs(y - y_ref).max()
+        assert np.abs(y_ref).max() > 1e-3
 
 
 @pytest.mark.parametrize("name", [_param(n, slow=(n, "explicit") in SLOW) for n in EXPLICIT])

@@ -8,6 +8,7 @@ from fractions import Fraction
 
 import pytest
 
+from formac import parse
 from formac.core.graph import leaves
 from formac.lang.interp import run_script
 from rotor_example import kane
@@ -65,6 +66,27 @@ def test_x_and_y_of_the_explicit_form_use_no_intermediates_the_abbreviated_ones_
     # angular velocities
     for prefix in ("CJ(2,", "W(2,", "WP(3,", "VCP(3,", "ACT(3,", "TST(3,"):
         assert any(n.startswith(prefix) for n in used["abbreviated"]), prefix
+
+
+def test_the_explicit_chain_is_a_polynomial_in_the_direction_cosines_of_its_links():
+    spec = _spec(kane.universal_chain(3), form="explicit")
+    leaves_xy = {str(a) for v in (*spec.x.values(), *spec.y.values()) for a in leaves(v)}
+    assert {name.split("(")[0] for name in leaves_xy} == {"C0", "U", "M", "L", "LC", "IL"}
+    defined = {str(d): v for d, v in spec.defines}
+    # link 1 turns about n1 by Q(1), then about its own axis 2 by Q(2): C0(1) is
+    # Rx(Q(1)) Ry(Q(2)) = [[c2, 0, s2], [s1 s2, c1, -s1 c2], [-c1 s2, s1, c1 c2]]
+    # (worked by hand); its 0 is a number, not an atom
+    assert "C0(1,1,2)" not in defined and "C0(1,1,2)" not in leaves_xy
+    for name, value in (("C0(1,1,1)", "CQ(2)"), ("C0(1,2,1)", "SQ(1)*SQ(2)"),
+                        ("C0(1,2,3)", "-SQ(1)*CQ(2)"), ("C0(1,3,1)", "-CQ(1)*SQ(2)"),
+                        ("C0(1,3,3)", "CQ(1)*CQ(2)")):
+        assert defined[name] == parse(value), name
+    # link 2's are link 1's times its joint's: in C0(1) and the angles 3 and 4 only
+    assert {str(a) for a in leaves(defined["C0(2,2,1)"])} == {
+        "C0(1,2,1)", "C0(1,2,2)", "C0(1,2,3)", "CQ(4)", "SQ(3)", "SQ(4)", "CQ(3)"}
+    # the sines written out give the very same X and Y
+    sincos = _spec(kane.universal_chain(3), form="explicit", cosines="sincos")
+    assert sincos.x == spec.x and sincos.y == spec.y
 
 
 def test_the_sines_written_out_have_no_sine_atoms():
