@@ -167,12 +167,13 @@ def test_the_sines_written_out_give_the_same_model(models):
 
 # The torque-free runs integrate the generated model.py with scipy directly;
 # once ``formac simulate`` runs a model folder they should go through it.
-CONSERVED = [_param(n, slow=n not in ("paper_rotor", "chain3")) for n in SYSTEMS]
+CONSERVED = [_param(n, "abbreviated", slow=n not in ("paper_rotor", "chain3")) for n in SYSTEMS]
+CONSERVED += [_param(n, "explicit", slow=True) for n in ("chain2", "boom2", "chain2_body")]
 
 
-@pytest.mark.parametrize("name", CONSERVED)
-def test_a_torque_free_run_conserves_k_and_h(models, name):
-    model = models(name, "abbreviated")
+@pytest.mark.parametrize(("name", "form"), CONSERVED)
+def test_a_torque_free_run_conserves_k_and_h(models, name, form):
+    model = models(name, form)
     table = model.parameters()
     assert all(table.get(f"{f}({k})", 0) == 0 for f in "FT" for k in (1, 2, 3))
     y0 = np.zeros(len(model.meta["coordinates"]) + len(model.meta["speeds"]))
