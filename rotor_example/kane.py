@@ -1151,14 +1151,17 @@ def _explicit_link(w: _Writer, lk: _Link, known, cos, sin, off: int, body: bool)
         row = []
         for b in range(3):
             x = f"C0({j},{a + 1},{b + 1})"
-            terms = [(sign * known[a][k][0], (known[a][k][1],) * (known[a][k][1] is not None)
-                      + factors) for k in range(3) for sign, factors in (mat[k][b],)
-                     if sign and known[a][k][0]]
-            if not terms or (len(terms) == 1 and len(terms[0][1]) == 0):
+            terms = []  # C0(j,a,b) = sum of C0(j-1,a,k)*CJ(k,b): (sign, factors)
+            for k in range(3):
+                (c, name), (sign, factors) = known[a][k], mat[k][b]
+                if c and sign:
+                    terms.append((c * sign, (() if name is None else (name,)) + factors))
+            kept = not any(mat[k][b][1] for k in range(3))  # the joint keeps axis b
+            if not terms or (len(terms) == 1 and not terms[0][1]):
                 row.append((terms[0][0] if terms else 0, None))
                 lets.append(f"{x} = {row[-1][0]}")
-            elif len(terms) == 1 and len(mat[0][b][1] + mat[1][b][1] + mat[2][b][1]) == 0:
-                sign, (name,) = terms[0]  # (the joint keeps an axis: an entry of C0(J-1))
+            elif len(terms) == 1 and kept:  # an entry of C0(j-1)
+                sign, (name,) = terms[0]
                 row.append((sign, name))
                 lets.append(f"{x} = {'-' * (sign < 0)}{name}")
             else:
