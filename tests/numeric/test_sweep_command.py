@@ -107,13 +107,29 @@ def test_every_error_of_a_sweep_scene_is_one_located_line(scene, tmp_path, capsy
         main(["sweep", str(scene), "--workers", "0"])
 
 
+def test_progress_is_reported_within_a_chunk_and_changes_nothing(scene, monkeypatch):
+    """One chunk of 8 trajectories, its progress reported at every lockstep
+    step (the interval between two reports set to 0): the trajectories' worth
+    done rises through values below 8 before the chunk ends, never falls, and
+    ends at 8/8; the table is the one computed without progress."""
+    from formac.numeric import sweep as sweep_mod
+
+    monkeypatch.setattr(sweep_mod, "PROGRESS_EVERY", 0.0)
+    seen = []
+    with_progress = load_sweep(scene).run(progress=lambda done, total: seen.append((done, total)))
+    assert {total for _, total in seen} == {8}
+    done = [d for d, _ in seen]
+    assert done == sorted(done) and done[-1] == 8
+    within = {d for d in done if 0 < d < 8}
+    assert len(within) >= 10, done  # the lockstep steps of the one chunk, not chunk ends
+    assert with_progress.csv_text() == load_sweep(scene).run().csv_text()
+
+
 @pytest.mark.slow
-def test_the_progress_bar_moves_within_a_chunk_and_changes_nothing(scene, tmp_path):
-    """One chunk of 8 trajectories for a few seconds (the bar shows after a
-    second): the bar (asked for with
-    FORMAC_PROGRESS=1, as a terminal would have it) moves before the chunk
-    ends; the table is the one written without it, and without a terminal
-    nothing is drawn."""
+def test_the_progress_bar_is_drawn_and_changes_nothing(scene, tmp_path):
+    """A run of a few seconds (the bar shows after a second): with
+    FORMAC_PROGRESS=1, as a terminal would have it, the bar is drawn and ends
+    at 100 %; without a terminal nothing is drawn; the table is the same."""
     long = tmp_path / "long.toml"
     long.write_text(OSCILLATORS.replace("t_end = 3.0", "t_end = 100.0"))
     env = dict(os.environ, PYTHONPATH=str(REPO))
@@ -130,9 +146,7 @@ def test_the_progress_bar_moves_within_a_chunk_and_changes_nothing(scene, tmp_pa
         tables[shown] = table.read_text()
         bars = [line for line in err.split("\r") if line.startswith("[")]
         if shown:
-            below = {b.split("]")[1].split("%")[0].strip() for b in bars[:-1]}
-            assert len(below) >= 2 and "100.0" not in below, err
-            assert bars[-1].startswith("[" + "#" * 30 + "] 100.0%  8/8 trajectories")
+            assert bars and bars[-1].startswith("[" + "#" * 30 + "] 100.0%  8/8 trajectories")
         else:
             assert err == ""
     assert tables["1"] == tables[None] == load_sweep(long).run().csv_text()
