@@ -212,6 +212,10 @@ def model_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--effect", action="append", metavar="FILE",
                    help="an effect file composed into the script (may be repeated)")
     p.add_argument("--no-cache", action="store_true", help="derive again, do not use the cache")
+    p.add_argument("--backend", choices=("numpy", "c"), default="numpy",
+                   help="what evaluates the right-hand side: the generated numpy code "
+                        "(default), or c: the whole right-hand side as C, compiled once by "
+                        "gcc into the model's folder")
 
 
 def run_options(p: argparse.ArgumentParser, defaults: str = "the model's") -> None:

@@ -14,6 +14,8 @@ constants) run to a *model folder*, the files the numeric layer reads.
 * ``outputs.txt``: every model term in the one-line form (``X(1,1) = ...``,
   ``RATE(Q) = ...``, definitions, intermediates, outputs);
 * ``deck.f``: a double precision FORTRAN SUBROUTINE of the same quantities;
+* ``model.c`` (for the C backend only): the whole right-hand side in C
+  (:func:`rhs_c`);
 * ``program.formac`` and ``effects/``: the script and the effect files run;
 * ``summary.json``: entries, terms per entry, operation counts with and
   without CSE per generated function, times, and the cache key.
@@ -33,13 +35,13 @@ import textwrap
 import time
 from pathlib import Path
 
-from formac.core.canon import sym
+from formac.core.canon import num, sym
 from formac.core.term import ADD, Term
 from formac.errors import FormacEvalError, NoRuleError
 from formac.lang.model import ModelSpec, label
 
 __all__ = ["CODEGEN_VERSION", "c_code", "cache_dir", "deck", "deck_code", "derive_model",
-           "model_code", "model_key", "routine_assignments", "write_model"]
+           "model_code", "model_key", "rhs_c", "routine_assignments", "write_model"]
 
 CODEGEN_VERSION = "2"  # change it when the files of a model folder change
 FILES = ("model.py", "outputs.txt", "deck.f", "program.formac", "summary.json", "model.json")
@@ -71,22 +73,25 @@ def model_key(text: str, source: str | None, effects=(), constants=None) -> str:
 
 
 def derive_model(text: str, source: str | None, effects=(), constants=None, folder=None,
-                 use_cache: bool = True) -> Path:
+                 use_cache: bool = True, backend: str = "numpy") -> Path:
     """Run the script ``text`` (named ``source``) with the effect files
     (``(name, text)`` pairs, in order) and outside constants, and write its
     model folder; return the folder.
 
     ``folder``: where to write (default: the cache folder of the key).  With
     ``use_cache`` a complete folder of the same key is used as it is.
-    A script that declares no model (no DYNAMICS) is a
-    :class:`~formac.errors.FormacEvalError`, as is every error of the run.
+    ``backend="c"`` also writes ``model.c`` (:func:`rhs_c`); a cached folder
+    without it is derived again.  A script that declares no model (no
+    DYNAMICS) is a :class:`~formac.errors.FormacEvalError`, as is every error
+    of the run.
     """
     from formac.lang.interp import run_script
 
     effects = [(str(name), effect) for name, effect in effects]
     key = model_key(text, source, effects, constants)
     target = Path(folder) if folder is not None else cache_dir() / key
-    if use_cache and _complete(target, key):
+    c = backend == "c"
+    if use_cache and _complete(target, key) and (not c or (target / "model.c").is_file()):
         return target
     t0 = time.perf_counter()
     it = run_script(text, source, out=io.StringIO(), printer="linear", keep_outputs=False,
@@ -96,7 +101,7 @@ def derive_model(text: str, source: str | None, effects=(), constants=None, fold
     if spec is None:
         raise FormacEvalError("the script declares no model: it needs DYNAMICS(X, Y) and the "
                               "statements of docs/model.md", source=source, line=1, column=1)
-    write_model(spec, target, script=text, effects=effects, seconds=seconds, key=key)
+    write_model(spec, target, script=text, effects=effects, seconds=seconds, key=key, c=c)
     return target
 
 
@@ -115,8 +120,10 @@ def _write(path: Path, text: str) -> None:
 
 
 def write_model(spec: ModelSpec, folder, *, script: str = "", effects=(), seconds: float = 0.0,
-                key: str = "") -> dict:
+                key: str = "", c: bool = False) -> dict:
     """Write the files of a model folder for ``spec``; return the summary.
+    With ``c``, ``model.c`` too (:func:`rhs_c`; else an old one is removed, as
+    are the libraries compiled from it).
 
     ``model.json`` is removed first and written last: an interrupted write
     leaves no ``model.json``, so the folder is not taken for a complete one.
@@ -124,6 +131,8 @@ def write_model(spec: ModelSpec, folder, *, script: str = "", effects=(), second
     folder = Path(folder)
     (folder / "effects").mkdir(parents=True, exist_ok=True)
     (folder / "model.json").unlink(missing_ok=True)
+    for old in (folder / "model.c", *folder.glob("model-*.so")):
+        old.unlink(missing_ok=True)
     t0 = time.perf_counter()
     code = model_code(spec)
     terms = model_terms(spec)
@@ -152,6 +161,12 @@ def write_model(spec: ModelSpec, folder, *, script: str = "", effects=(), second
         "derive_seconds": seconds,
         "codegen_seconds": time.perf_counter() - t0,
     }
+    if c:
+        t0 = time.perf_counter()
+        source, (with_cse, plain) = rhs_c(spec)
+        _write(folder / "model.c", source)
+        summary["operations"]["model.c"] = {"cse": with_cse.as_dict(), "plain": plain.as_dict()}
+        summary["c_codegen_seconds"] = time.perf_counter() - t0
     _write(folder / "summary.json", json.dumps(summary, indent=2) + "\n")
     meta = spec.metadata() | {"derive_seconds": seconds}
     _write(folder / "model.json", json.dumps(meta, indent=2) + "\n")
@@ -274,6 +289,176 @@ def c_code(spec: ModelSpec):
 
     return c.generate(routine_assignments(spec), name=_routine_name(spec, "c", "model"),
                       cse=True)
+
+
+#: The fixed part of ``model.c``: the solve of ``X*UDOT = Y`` over the free
+#: speeds and the value of the first-order system (see :func:`rhs_c`).
+_C_FINISH = """\
+/* The speeds' derivatives from X*UDOT = Y over the k free speeds free[0..k-1]
+   (the locked ones' are 0), then the value of the first-order system: the
+   coordinates' rates, the speeds' derivatives, the integrands rows[0..nrows-1].
+   Returns 0; the 1-based pivot that failed (Cholesky of -X: -X is not positive
+   definite; LU with partial pivoting: a zero pivot); -1 when X or Y is not
+   finite; -2 when the value is not finite.  *sign is the sign of det X (LU). */
+static int formac_finish(double X[NS][NS], const double Y[NS], const double *rate,
+                         const int *free, int k, const int *rows, int nrows, double *out,
+                         int *sign)
+{
+    double A[NS][NS], b[NS], x[NS];
+    int i, j, m, info = 0;
+    double total = 0.0;
+    for (i = 0; i < k; i++) {
+        for (j = 0; j < k; j++)
+            A[i][j] = X[free[i]][free[j]];
+        b[i] = Y[free[i]];
+    }
+    *sign = 1;
+#if SPD
+    /* -A = L L' (L in the lower triangle of A), then L z = -b, L' x = z */
+    for (j = 0; j < k && !info; j++) {
+        double d = -A[j][j];
+        for (m = 0; m < j; m++)
+            d -= A[j][m] * A[j][m];
+        if (!(d > 0.0)) {
+            info = j + 1;
+            break;
+        }
+        d = sqrt(d);
+        A[j][j] = d;
+        for (i = j + 1; i < k; i++) {
+            double s = -A[i][j];
+            for (m = 0; m < j; m++)
+                s -= A[i][m] * A[j][m];
+            A[i][j] = s / d;
+        }
+    }
+    if (!info) {
+        for (i = 0; i < k; i++) {
+            double s = -b[i];
+            for (m = 0; m < i; m++)
+                s -= A[i][m] * x[m];
+            x[i] = s / A[i][i];
+        }
+        for (i = k - 1; i >= 0; i--) {
+            double s = x[i];
+            for (m = i + 1; m < k; m++)
+                s -= A[m][i] * x[m];
+            x[i] = s / A[i][i];
+        }
+    }
+#else
+    /* P A = L U (in place, rows swapped in A and b), then U x = L^-1 P b */
+    for (j = 0; j < k && !info; j++) {
+        int piv = j;
+        double big = fabs(A[j][j]);
+        for (i = j + 1; i < k; i++)
+            if (fabs(A[i][j]) > big) {
+                big = fabs(A[i][j]);
+                piv = i;
+            }
+        if (A[piv][j] == 0.0) {
+            info = j + 1;
+            break;
+        }
+        if (piv != j) {
+            for (m = 0; m < k; m++) {
+                double s = A[j][m];
+                A[j][m] = A[piv][m];
+                A[piv][m] = s;
+            }
+            double s = b[j];
+            b[j] = b[piv];
+            b[piv] = s;
+            *sign = -*sign;
+        }
+        if (A[j][j] < 0.0)
+            *sign = -*sign;
+        for (i = j + 1; i < k; i++) {
+            double l = A[i][j] / A[j][j];
+            for (m = j + 1; m < k; m++)
+                A[i][m] -= l * A[j][m];
+            b[i] -= l * b[j];
+        }
+    }
+    if (!info)
+        for (i = k - 1; i >= 0; i--) {
+            double s = b[i];
+            for (m = i + 1; m < k; m++)
+                s -= A[i][m] * x[m];
+            x[i] = s / A[i][i];
+        }
+#endif
+    if (info) {
+        for (i = 0; i < k; i++) {
+            total += Y[free[i]];
+            for (j = 0; j < k; j++)
+                total += X[free[i]][free[j]] - X[free[i]][free[j]];
+        }
+        return isfinite(total) ? info : -1;
+    }
+    for (i = 0; i < NQ; i++)
+        out[i] = rate[i];
+    for (i = 0; i < NS; i++)
+        out[NQ + i] = 0.0;
+    for (i = 0; i < k; i++)
+        out[NQ + free[i]] = x[i];
+    for (i = 0; i < nrows; i++)
+        out[NQ + NS + i] = rate[NQ + rows[i]];
+    for (i = 0; i < NQ + NS + nrows; i++)
+        total += out[i];
+    return isfinite(total) ? 0 : -2;
+}
+"""
+
+
+def rhs_c(spec: ModelSpec):
+    """``(source, (with CSE, without CSE))``: ``model.c``, the whole right-hand
+    side of the first-order system as one C translation unit (the C backend of
+    :mod:`formac.numeric.compiled`), and the operation counts of its terms.
+
+    It defines ``int formac_rhs(double t, const double *y, const double *p,
+    const int *free, int k, const int *rows, int nrows, double *out, int
+    *sign)``: the definitions and intermediates, X, Y and the rates (every
+    one a local variable, computed once, shared subexpressions as
+    temporaries), then the solve of ``X*UDOT = Y`` and the value ``out``;
+    and ``formac_dims`` (speeds, coordinates, integrals).  The state ``y``
+    and the parameters ``p`` are read by position, as in ``model.py``."""
+    from formac.printing import c
+    from formac.printing.cse import comment_lines
+
+    ns, nq, ni = len(spec.speeds), len(spec.coordinates), len(spec.integrals)
+    overrides = {x: f"y({i})" for i, x in enumerate(spec.state, 1)}
+    overrides |= {q: f"p({k})" for k, (q, _) in enumerate(spec.parameters, 1)}
+    if spec.time is not None:
+        overrides[spec.time] = "t"
+    zero = num(0)
+    assignments = list(spec.computed)
+    assignments += [(sym("X_", (i, k)), spec.x.get((i, k), zero))
+                    for i in range(1, ns + 1) for k in range(1, ns + 1)]
+    assignments += [(sym("Y_", (i,)), spec.y.get(i, zero)) for i in range(1, ns + 1)]
+    rates = [r for _, r in (*spec.coordinates, *spec.integrals)]
+    assignments += [(sym("RATE_", (i,)), r) for i, r in enumerate(rates, 1)]
+    b = c.block(assignments, cse=True, overrides=overrides, single=True)
+    unbound = [leaf for v in b.variables if not v.output and v.ident not in ("y", "p", "t")
+               for leaf in v.leaves.values()]
+    if unbound:
+        raise NoRuleError(f"{unbound[0]} is neither a state, a parameter, the time nor "
+                          "computed by the model")
+    lines = [f"/* {spec.name}: the right-hand side of the model of {spec.source or 'a script'},",
+             "   generated by formac (C, CSE): X*UDOT = Y solved in C. */",
+             "#include <math.h>", "",
+             f"#define NS {ns}", f"#define NQ {nq}", f"#define NI {ni}",
+             f"#define SPD {int(bool(spec.spd))}", "",
+             "const int formac_dims[3] = {NS, NQ, NI};", "", _C_FINISH, "",
+             "int formac_rhs(double t, const double *y, const double *p, const int *free, int k,",
+             "               const int *rows, int nrows, double *out, int *sign)", "{"]
+    lines += b.declarations + b.statements
+    ops = b.ops
+    for title, text in comment_lines(*ops, cse=True):
+        lines += [f"    /* {title}", f"         {text} */"]
+    lines += [f"    return formac_finish(X_, Y_, {'RATE_' if rates else '0'}, free, k, rows, "
+              "nrows, out, sign);", "}"]
+    return "\n".join(lines) + "\n", ops
 
 
 def _routine_name(spec: ModelSpec, target: str, default: str) -> str:

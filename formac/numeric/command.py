@@ -15,7 +15,9 @@ the cache), simulates it and reports (:mod:`formac.numeric.report`):
 * ``--t-end``, ``--method``, ``--rtol``, ``--atol``, ``--step``,
   ``--output-step``: the run (default the model's end time, DOP853 at rtol
   1e-10, atol 1e-12, outputs every second);
-* ``--json``, ``--csv``, ``--plot FILE.png`` (or ``.jpg``): the result's files.
+* ``--json``, ``--csv``, ``--plot FILE.png`` (or ``.jpg``): the result's files;
+* ``--backend c``: the right-hand side compiled by gcc
+  (:mod:`formac.numeric.compiled`) instead of the numpy code.
 
 ``formac accuracy SCRIPT.formac`` runs the work-precision engine
 (:mod:`formac.numeric.precision`) on the model's standard case.
@@ -211,7 +213,7 @@ def prepare(args, scene: Scene | None = None, checks=()) -> Run:
     if scene is not None:
         constants = {**scene.constants, **constants}
     model = load_model(script_path, effects=effects, constants=constants or None,
-                       use_cache=use_cache)
+                       use_cache=use_cache, backend=getattr(args, "backend", None) or "numpy")
     model.checks.extend(checks)
     _check_values(model, values, plain)
     options = {}

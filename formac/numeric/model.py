@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from formac.numeric import validate
+from formac.numeric.compiled import BACKENDS, CompiledRhs
 from formac.numeric.evaluator import ModelCode
 from formac.numeric.labels import Names
 from formac.numeric.schedule import Schedule
@@ -104,8 +105,11 @@ class Model:
     """
 
     def __init__(self, meta: dict, source: str, folder: Path | None = None,
-                 filename: str = "model.py") -> None:
+                 filename: str = "model.py", backend: str = "numpy") -> None:
         where = str(folder / "model.json") if folder is not None else "model.json"
+        if backend not in BACKENDS:
+            raise ValueError(f"`backend` must be one of {', '.join(BACKENDS)}, got {backend!r}")
+        self.backend = backend
         self.folder = folder
         self.metadata = meta
         try:
@@ -161,11 +165,19 @@ class Model:
         self.checks: list = []
         self.code = ModelCode(source, filename)
         self._check_shapes()
+        self.compiled = None
+        if backend == "c":
+            if folder is None or not (folder / "model.c").is_file():
+                raise ModelFolderError(f"{where}: the C backend needs the folder's model.c "
+                                       "(derive the script with the C backend)")
+            self.compiled = CompiledRhs(folder / "model.c", len(self.speeds),
+                                        len(self.coordinates), len(self.integrals), self.spd)
 
     # -- loading ------------------------------------------------------------------------
     @classmethod
-    def load(cls, folder) -> Model:
-        """Read the model folder ``folder`` (``model.json`` and ``model.py``)."""
+    def load(cls, folder, backend: str = "numpy") -> Model:
+        """Read the model folder ``folder`` (``model.json`` and ``model.py``;
+        ``model.c`` too for the C backend)."""
         folder = Path(folder)
         try:
             meta = json.loads((folder / "model.json").read_text(encoding="utf-8"))
@@ -177,7 +189,7 @@ class Model:
                 from None
         if not isinstance(meta, dict):
             raise ModelFolderError(f"{folder / 'model.json'}: must hold a JSON object")
-        return cls(meta, source, folder, str(folder / "model.py"))
+        return cls(meta, source, folder, str(folder / "model.py"), backend)
 
     def _check_shapes(self) -> None:
         """One evaluation at the standard state: the generated code returns what
@@ -294,7 +306,10 @@ class Model:
 
     # -- evaluation ---------------------------------------------------------------------
     def function(self, p, dynamic=(), rows=()):
-        """``f(t, y)`` for the parameter vector ``p`` (no checks: see :meth:`rhs`)."""
+        """``f(t, y)`` for the parameter vector ``p`` (no checks: see :meth:`rhs`),
+        by the model's backend."""
+        if self.compiled is not None:
+            return self.compiled.function(p, self.free if self.locked else None, rows, dynamic)
         solve = fast_solver(len(self.speeds), self.spd, self.free if self.locked else None)
         return self.code.function(p, solve, rows, dynamic)
 
@@ -359,7 +374,7 @@ def _values(schedule: Schedule):
 
 
 def load_model(path_or_text, *, effects=(), constants=None, use_cache: bool = True,
-               folder=None) -> Model:
+               folder=None, backend: str = "numpy") -> Model:
     """The model of a ``.formac`` script, derived now or read from the cache.
 
     Parameters
@@ -373,6 +388,9 @@ def load_model(path_or_text, *, effects=(), constants=None, use_cache: bool = Tr
         Outside values of the script's PL/I variables (``{"N": 6}``).
     use_cache, folder
         As :func:`formac.derivation.derive_model`.
+    backend : str
+        The right-hand side's: ``"numpy"`` (the generated Python), or ``"c"``
+        (the whole right-hand side compiled by gcc: :mod:`formac.numeric.compiled`).
     """
     p = Path(path_or_text) if isinstance(path_or_text, str | Path) else None
     try:
@@ -380,8 +398,10 @@ def load_model(path_or_text, *, effects=(), constants=None, use_cache: bool = Tr
         is_file = p is not None and not is_folder and p.is_file()
     except (OSError, ValueError):  # script text too long or odd for a path
         is_folder = is_file = False
+    if backend not in BACKENDS:
+        raise ValueError(f"`backend` must be one of {', '.join(BACKENDS)}, got {backend!r}")
     if is_folder:
-        return Model.load(p)
+        return Model.load(p, backend)
     from formac.derivation import derive_model
 
     if is_file:
@@ -395,5 +415,5 @@ def load_model(path_or_text, *, effects=(), constants=None, use_cache: bool = Tr
         else:
             parts.append((str(e), Path(e).read_text(encoding="utf-8")))
     where = derive_model(text, source, effects=tuple(parts), constants=constants,
-                         folder=folder, use_cache=use_cache)
-    return Model.load(where)
+                         folder=folder, use_cache=use_cache, backend=backend)
+    return Model.load(where, backend)

@@ -30,6 +30,7 @@ subexpressions become ``const double`` temporaries (:mod:`formac.printing.cse`).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from fractions import Fraction
 
 from formac.core.term import Term
@@ -38,7 +39,7 @@ from formac.printing import cse as cse_mod
 from formac.printing.infix import Dialect, Renderer, wrap
 from formac.printing.names import Namer
 
-__all__ = ["FUNCTIONS", "expression", "function", "generate"]
+__all__ = ["FUNCTIONS", "Block", "block", "expression", "function", "generate"]
 
 #: formac function -> C (math.h) function
 FUNCTIONS = {
@@ -127,6 +128,40 @@ def _body(sched, d: Dialect, namer: Namer, scalar_outputs) -> tuple[list[str], c
 def function(assignments, name: str = "rotor", cse: bool = False, overrides=None) -> str:
     """The source of :func:`generate`."""
     return generate(assignments, name, cse, overrides)[0]
+
+
+@dataclass
+class Block:
+    """The statements of a C block whose assigned variables are its own locals
+    (:func:`block`): ``declarations`` (``double X[7][7];``, one per assigned
+    variable), ``statements``, the routine's ``variables``
+    (:class:`formac.printing.names.Variable`: the inputs it reads, which the
+    caller binds, and the locals) and the operation counts ``(with CSE,
+    without CSE)``."""
+
+    declarations: list
+    statements: list
+    variables: list
+    ops: tuple
+
+
+def block(assignments, cse: bool = False, overrides=None, single: bool = False) -> Block:
+    """The statements of ``assignments`` for the body of a C function that
+    keeps everything it assigns in local variables (declared first, each
+    once, so no store can alias an input and the compiler keeps what it
+    can in registers); the inputs are read by their names (``overrides`` may
+    spell them as elements of the function's arguments, ``"y(3)"`` for
+    ``y[2]``).  ``single``: every variable is assigned once, before it is
+    read, so shared subexpressions may read assigned variables
+    (:func:`formac.printing.cse.schedule`)."""
+    namer = Namer("c", overrides)
+    pl = cse_mod.plan(assignments, namer, cse, single)
+    d = dialect(namer)
+    body, ops = _body(pl.chosen, d, namer, frozenset())
+    _, other_ops = _body(pl.other, d, namer, frozenset())
+    decls = [f"    double {v.ident}{''.join(f'[{n}]' for n in v.dims)};"
+             for v in pl.variables if v.output]
+    return Block(decls, body, pl.variables, (ops, other_ops) if cse else (other_ops, ops))
 
 
 def generate(assignments, name: str = "rotor", cse: bool = False, overrides=None):

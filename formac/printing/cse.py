@@ -396,14 +396,15 @@ class Plan:
     cse: bool
 
 
-def plan(assignments, namer, cse: bool = False) -> Plan:
+def plan(assignments, namer, cse: bool = False, single: bool = False) -> Plan:
     """Schedules with and without temporaries for ``assignments``, with every
-    leaf named by ``namer`` (a :class:`formac.printing.names.Namer`)."""
+    leaf named by ``namer`` (a :class:`formac.printing.names.Namer`);
+    ``single`` as :func:`schedule`."""
     from formac.printing.names import variables
 
     assignments = list(assignments)
-    plain = schedule(assignments, cse=False)
+    plain = schedule(assignments, cse=False, single=single)
     varis = variables(namer, plain.leaves, plain.outputs)
-    shared = schedule(assignments, cse=True, taken=namer.idents())
+    shared = schedule(assignments, cse=True, taken=namer.idents(), single=single)
     chosen, other = (shared, plain) if cse else (plain, shared)
     return Plan(chosen, other, varis, cse)
