@@ -3,7 +3,7 @@ through ctypes.
 
 A model folder derived for the C backend holds ``model.c``
 (:func:`formac.derivation.rhs_c`): one function ``formac_rhs`` that computes
-the definitions and intermediates, X, Y and the rates, solves
+the definitions and intermediates, X, Y and the rates (into a workspace), solves
 ``X*UDOT = Y`` (Cholesky of -X where the model declares it symmetric positive
 definite, else LU with partial pivoting) and writes the value of the
 first-order system.  :func:`library` compiles it once into the folder
@@ -40,7 +40,8 @@ __all__ = ["BACKENDS", "FLAGS", "BackendError", "CompiledRhs", "library"]
 #: The backends of a model's right-hand side.
 BACKENDS = ("numpy", "c")
 #: gcc's flags: optimised, and IEEE arithmetic exactly as the source writes it.
-FLAGS = ("-O2", "-std=c99", "-ffp-contract=off", "-fno-fast-math", "-fPIC", "-shared")
+FLAGS = ("-O2", "-fno-tree-slp-vectorize", "-std=c99", "-ffp-contract=off", "-fno-fast-math",
+         "-fPIC", "-shared")
 
 
 class BackendError(ValueError):
@@ -83,18 +84,18 @@ class CompiledRhs:
         path = library(source_path)
         try:
             lib = ctypes.CDLL(str(path))
-            dims = tuple((ctypes.c_int * 3).in_dll(lib, "formac_dims"))
+            dims = tuple((ctypes.c_int * 4).in_dll(lib, "formac_dims"))
             fn = lib.formac_rhs
         except (OSError, AttributeError, ValueError) as e:
             raise BackendError(f"the C backend: {path} is no model library: {e}") from None
-        if dims != (speeds, coordinates, integrals):
+        if dims[:3] != (speeds, coordinates, integrals):
             raise BackendError(f"the C backend: {source_path} has {dims[0]} speeds, {dims[1]} "
                                f"coordinates and {dims[2]} integrals; the model has {speeds}, "
                                f"{coordinates} and {integrals}")
         ptr, num = ctypes.c_void_p, ctypes.c_int
-        fn.argtypes = [ctypes.c_double, ptr, ptr, ptr, num, ptr, num, ptr, ptr]
+        fn.argtypes = [ctypes.c_double, ptr, ptr, ptr, num, ptr, num, ptr, ptr, ptr]
         fn.restype = num
-        self.fn, self.path, self.spd = fn, path, spd
+        self.fn, self.path, self.spd, self.words = fn, path, spd, dims[3]
         self.speeds, self.coordinates, self.integrals = speeds, coordinates, integrals
 
     def function(self, p, free=None, integrals=(), dynamic=()):
@@ -109,12 +110,13 @@ class CompiledRhs:
         y_in = np.zeros(nq + ns + self.integrals)  # (the integrals are not read)
         out = np.zeros(nq + ns + rows.size)
         sign = ctypes.c_int(0)
+        work = np.zeros(self.words)  # what the right-hand side computes on the way
         fn, spd, copy = self.fn, self.spd, out.copy
         args = (y_in.ctypes.data, params.ctypes.data, free_.ctypes.data, free_.size,
                 rows.ctypes.data if rows.size else None, rows.size, out.ctypes.data,
-                ctypes.addressof(sign))
+                ctypes.addressof(sign), work.ctypes.data)
         nb = nq + ns
-        keep = (y_in, params, free_, rows, out, sign)  # (the arrays the pointers point into)
+        keep = (y_in, params, free_, rows, out, sign, work)  # (what the pointers point into)
         dynamic = tuple((tuple(pos), g) for pos, g in dynamic)
         first = [0]  # the sign of det X at the first call (LU)
 

@@ -130,38 +130,108 @@ def function(assignments, name: str = "rotor", cse: bool = False, overrides=None
     return generate(assignments, name, cse, overrides)[0]
 
 
+#: The most tokens (names, numbers, operators) per function of a :func:`block`:
+#: the time a C compiler takes grows faster than linearly with a function's size.
+CHUNK = 4000
+
+
 @dataclass
 class Block:
-    """The statements of a C block whose assigned variables are its own locals
-    (:func:`block`): ``declarations`` (``double X[7][7];``, one per assigned
-    variable), ``statements``, the routine's ``variables``
-    (:class:`formac.printing.names.Variable`: the inputs it reads, which the
-    caller binds, and the locals) and the operation counts ``(with CSE,
-    without CSE)``."""
+    """A routine for the body of a C function, as :func:`block` writes it:
+    the ``struct`` that holds everything it assigns (its lines), the
+    ``functions`` that compute it (their source), the ``calls`` of them in
+    order, the routine's ``variables`` (:class:`formac.printing.names.Variable`:
+    the inputs it reads, which the caller binds, and the assigned ones) and
+    the operation counts ``(with CSE, without CSE)``."""
 
-    declarations: list
-    statements: list
+    struct: list
+    functions: list
+    calls: list
     variables: list
     ops: tuple
 
 
-def block(assignments, cse: bool = False, overrides=None, single: bool = False) -> Block:
-    """The statements of ``assignments`` for the body of a C function that
-    keeps everything it assigns in local variables (declared first, each
-    once, so no store can alias an input and the compiler keeps what it
-    can in registers); the inputs are read by their names (``overrides`` may
-    spell them as elements of the function's arguments, ``"y(3)"`` for
-    ``y[2]``).  ``single``: every variable is assigned once, before it is
-    read, so shared subexpressions may read assigned variables
-    (:func:`formac.printing.cse.schedule`)."""
+def block(assignments, params: str, args: str, name: str = "formac", cse: bool = False,
+          overrides=None, single: bool = False, chunk: int | None = None) -> Block:
+    """``assignments`` as C for a large routine: ``static void NAME_1(PARAMS,
+    struct NAME *restrict w)``, ``NAME_2``, ..., each of about ``chunk``
+    tokens (default :data:`CHUNK`; a longer statement is a function of its
+    own), never inlined into each other, called in order as ``NAME_k(ARGS, w)``.
+
+    Every variable the routine assigns is a member of ``struct NAME`` (read
+    and written through a ``restrict`` pointer, so no store can alias an
+    input); a temporary (``cse``) is a local ``const double`` of the function
+    that computes it, or, when a later function reads it too, an element of
+    the struct's array of shared temporaries.  The inputs are read by their
+    names: ``overrides`` may spell them as elements of the parameters
+    (``"y(3)"`` for ``y[2]``).  ``single``: every variable is assigned once,
+    before it is read (:func:`formac.printing.cse.schedule`)."""
+    chunk = chunk or CHUNK
     namer = Namer("c", overrides)
     pl = cse_mod.plan(assignments, namer, cse, single)
-    d = dialect(namer)
-    body, ops = _body(pl.chosen, d, namer, frozenset())
-    _, other_ops = _body(pl.other, d, namer, frozenset())
-    decls = [f"    double {v.ident}{''.join(f'[{n}]' for n in v.dims)};"
-             for v in pl.variables if v.output]
-    return Block(decls, body, pl.variables, (ops, other_ops) if cse else (other_ops, ops))
+    stored = [v for v in pl.variables if v.output]
+    scalars = {v.ident for v in stored if not v.dims}
+    d = dialect(namer, scalars)
+    sched = pl.chosen
+    r = Renderer(d, sched.atomic(d.leaf), sched.rewrite)
+    rendered = [r.tokens(step.rhs, step.expand) for step in sched.steps]
+    ops = r.ops
+    ops.assigns = len(sched.steps)
+    _, other = _body(pl.other, d, namer, scalars)
+    part, size, parts = 0, 0, []  # the function of each statement
+    for toks in rendered:
+        if size and size + len(toks) > chunk:
+            part, size = part + 1, 0
+        size += len(toks)
+        parts.append(part)
+    # a temporary read by a later function than its own is kept in the struct
+    temps = set(sched.temp_names)
+    home: dict = {}
+    shared: dict = {}
+    for step, toks, k in zip(sched.steps, rendered, parts, strict=True):
+        for tok in toks:
+            if tok in temps and home[tok] != k and tok not in shared:
+                shared[tok] = len(shared)
+        if step.target is None:
+            home[step.temp] = k
+    taken = namer.idents() | temps | {name}
+    store = "shared"
+    while store in taken:
+        store += "_"
+    spelled = {tok: f"{store}[{i}]" for tok, i in shared.items()}
+    struct = [f"struct {name} {{"]
+    struct += [f"    double {v.ident}{''.join(f'[{n}]' for n in v.dims)};" for v in stored]
+    if shared:
+        struct.append(f"    double {store}[{len(shared)}];")
+    struct.append("};")
+    pointers = []
+    for v in stored:
+        if not v.dims:
+            pointers.append(f"    double *restrict {v.ident} = &w->{v.ident};")
+        else:
+            rest = "".join(f"[{n}]" for n in v.dims[1:])
+            star = f"(*restrict {v.ident}){rest}" if rest else f"*restrict {v.ident}"
+            pointers.append(f"    double {star} = w->{v.ident};")
+    if shared:
+        pointers.append(f"    double *restrict {store} = w->{store};")
+    functions, calls = [], []
+    for k in range(part + 1 if parts else 0):
+        fname = f"{name}_{k + 1}"
+        lines = [f"__attribute__((noinline)) static void {fname}({params}, struct {name} "
+                 "*restrict w)", "{", *pointers]
+        for step, toks in [(s, t) for s, t, j in zip(sched.steps, rendered, parts, strict=True)
+                           if j == k]:
+            if step.target is None:
+                lhs = spelled.get(step.temp) or f"const double {step.temp}"
+            else:
+                ident, idx = namer.leaf(step.target)
+                lhs = f"*{ident}" if ident in scalars else element(ident, idx)
+            toks = [spelled.get(t, t) for t in toks] if spelled else toks
+            lines += wrap(f"    {lhs} = ", toks, WIDTH, " " * 8, ";")
+        lines.append("}")
+        functions.append("\n".join(lines) + "\n")
+        calls.append(f"    {fname}({args}, w);")
+    return Block(struct, functions, calls, pl.variables, (ops, other) if cse else (other, ops))
 
 
 def generate(assignments, name: str = "rotor", cse: bool = False, overrides=None):

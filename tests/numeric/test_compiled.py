@@ -1,0 +1,220 @@
+"""The C backend (:mod:`formac.numeric.compiled`): the whole right-hand side
+as formac's C, compiled by gcc, against the numpy code of the same model.
+
+The numpy backend is the reference: at random states and parameters the two
+agree to 1e-12 (relative to the largest entry of the value: the entries
+near 0 of a solved system carry the rounding of the largest ones); a
+simulation of the paper's model through ``formac simulate --backend c``
+reproduces the numpy run's trajectory and its drift of K and H; a singular X
+stops the run at the time worked out by hand (``-COS(Q)`` at pi/2), by the
+Cholesky and by the LU solve; the library and the files are the same on
+every run.  Every test here needs gcc: without it they fail in CI.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from formac.cli import main
+from formac.derivation import derive_model
+from formac.numeric.compiled import BackendError, CompiledRhs
+from formac.numeric.model import Model, ModelFolderError, load_model
+from formac.numeric.status import NonFinite, Singular
+from rotor_example import kane
+from tests.conftest import installed
+
+REPO = Path(__file__).resolve().parents[2]
+ROTOR = REPO / "rotor_example" / "rotor.formac"
+DOUBLE = REPO / "examples" / "double_pendulum.formac"
+
+# X(1,1) = -COS(Q) with Q = t: X is singular at t = pi/2 (see tests/test_simulate.py)
+SINGULAR = """\
+COORDINATE(Q = U); SPEED(U);
+INITIAL(U = 1);
+LET(X(1,1) = -COS(Q); Y(1) = 0);
+DYNAMICS(X, Y{spd});
+TIME(T, 3);
+OUTPUT(C = COS(Q));
+"""
+
+
+@pytest.fixture(autouse=True)
+def gcc(tmp_path, monkeypatch):
+    monkeypatch.setenv("FORMAC_CACHE", str(tmp_path / "cache"))
+    return installed("gcc", "the C backend is not tested")
+
+
+def both(script, **kw) -> tuple[Model, Model]:
+    return load_model(script, **kw), load_model(script, backend="c", **kw)
+
+
+def random_points(model: Model, rng, count: int = 5):
+    """States and parameter vectors: the standard ones, each entry moved by
+    a random factor in [1/2, 3/2], speeds from a normal law; unit quaternions."""
+    base_y, base_p = model.state(), model.params()
+    nq = len(model.coordinates)
+    for _ in range(count):
+        y = base_y * rng.uniform(0.5, 1.5, base_y.size)
+        y[nq:] = rng.normal(size=len(model.speeds))
+        for block in model.quaternions:
+            y[list(block)] /= np.linalg.norm(y[list(block)])
+        yield y, base_p * rng.uniform(0.5, 1.5, base_p.size)
+
+
+def assert_agrees(f_numpy, f_c, t, y):
+    ref, got = f_numpy(t, y), f_c(t, y)
+    assert got.shape == ref.shape
+    np.testing.assert_allclose(got, ref, rtol=1e-12, atol=1e-12 * np.abs(ref).max())
+
+
+@pytest.mark.parametrize("name", ["rotor", "boom2", "dual_spin"])
+def test_the_c_rhs_agrees_with_numpy_at_random_states(name, tmp_path):
+    script = ROTOR if name == "rotor" else kane.program(kane.LIBRARY[name],
+                                                        form="abbreviated")
+    mn, mc = both(script)
+    assert (mn.backend, mc.backend) == ("numpy", "c")
+    rng = np.random.default_rng(16)
+    for y, p in random_points(mn, rng):
+        rows = tuple(range(len(mn.integrals)))
+        assert_agrees(mn.function(p, rows=rows), mc.function(p, rows=rows), 0.3, y)
+
+
+def test_locked_speeds_schedules_and_integrals_follow_the_numpy_path(tmp_path):
+    effect = REPO / "rotor_example" / "effects" / "rotor_locked.formac"
+    mn, mc = both(ROTOR, effects=[effect])
+    assert mn.locked
+    y = mn.state()
+    y[len(mn.coordinates):] = [0.1, -0.2, 0.3, 0.0, 0.5, 0.1, -0.4][:len(mn.speeds)]
+    for k in mn.locked:
+        y[len(mn.coordinates) + k] = 0.0
+    p = mn.params()
+    wave = [((0,), lambda t: [p[0] * (1 + 0.1 * math.sin(t))])]  # a parameter in time
+    rows = tuple(range(len(mn.integrals)))
+    fn, fc = mn.function(p, wave, rows), mc.function(p, wave, rows)
+    for t in (0.0, 0.7, 2.0):
+        assert_agrees(fn, fc, t, np.concatenate([y, np.zeros(len(rows))]))
+    udot = fc(0.0, np.concatenate([y, np.zeros(len(rows))]))[len(mn.coordinates):]
+    assert all(udot[k] == 0.0 for k in mn.locked)
+
+
+def test_lu_agrees_with_numpy(tmp_path):
+    text = DOUBLE.read_text().replace("DYNAMICS(X, Y, SPD);", "DYNAMICS(X, Y);")
+    mn, mc = both(text)
+    assert not mc.spd
+    for y, p in random_points(mn, np.random.default_rng(2)):
+        assert_agrees(mn.function(p), mc.function(p), 0.0, y)
+
+
+def test_failures_raise_as_the_numpy_path_does(tmp_path):
+    mn, mc = both(DOUBLE.read_text())
+    p = mn.params()
+    y = mn.state()
+    masses = p.copy()
+    masses[:2] = -1.0  # M(1), M(2): -X is not positive definite
+    for f in (mn.function(masses), mc.function(masses)):
+        with pytest.raises(Singular, match=r"not positive definite at t = 0\.5 \(Cholesky "
+                                            r"pivot 1\)"):
+            f(0.5, y)
+    nan = p.copy()
+    nan[4] = math.nan  # G: Y is not finite
+    for f in (mn.function(nan), mc.function(nan)):
+        with pytest.raises(NonFinite):
+            f(0.0, y)
+
+
+@pytest.mark.parametrize("spd, message", [(", SPD", "not positive definite"),
+                                          ("", "passed through a singular matrix")])
+def test_a_singular_x_stops_the_c_run_at_pi_over_2(spd, message, tmp_path, capsys):
+    script = tmp_path / "singular.formac"
+    script.write_text(SINGULAR.format(spd=spd))
+    js = tmp_path / "s.json"
+    code = main(["simulate", str(script), "--backend", "c", "--output-step", "0.1",
+                 "--json", str(js)])
+    capsys.readouterr()
+    assert code == 1
+    data = json.loads(js.read_text())
+    assert data["status"] == -3 and message in data["message"]
+    t_stop = float(data["message"].split("t = ")[1].split()[0])
+    assert abs(t_stop - math.pi / 2) <= 1e-5
+
+
+def _drifts(out: str) -> dict:
+    """``{"KE": (value, drift), "HABS": ...}`` of simulate's report."""
+    found = {}
+    for line in out.splitlines():
+        if "largest drift" in line:
+            name = line.split("(0)")[0]
+            value = float(line.split("=")[1].split()[0])
+            found[name] = (value, float(line.split("largest drift")[1].split()[0]))
+    return found
+
+
+def test_the_paper_run_through_c_reproduces_the_numpy_run(tmp_path, capsys):
+    runs = {}
+    for backend in ("numpy", "c", "c"):
+        js = tmp_path / f"{backend}.json"
+        code = main(["simulate", str(ROTOR), "--backend", backend, "--output-step", "10",
+                     "--json", str(js)])
+        out = "\n".join(x for x in capsys.readouterr().out.splitlines()
+                        if not x.startswith("method "))  # (the line with the run's time)
+        assert code == 0
+        first = runs.setdefault(backend, (js.read_bytes(), out))
+        assert (js.read_bytes(), out) == first  # the second C run, from the cache: the same
+    (jn, on), (jc, oc) = runs["numpy"], runs["c"]
+    dn, dc = _drifts(on), _drifts(oc)
+    # the paper's K = 86.4500 and H = 365.7642, conserved to roundoff by both
+    assert set(dn) == set(dc) == {"KE", "HABS"}
+    assert round(dc["KE"][0], 4) == 86.45 and round(dc["HABS"][0], 4) == 365.7642
+    for name, (value, drift) in dn.items():
+        assert dc[name][0] == value
+        assert abs(dc[name][1] - drift) <= 1e-12 * value
+        assert dc[name][1] <= 1e-9 * value
+    a, b = json.loads(jn), json.loads(jc)
+    assert a["t"] == b["t"] and a["status"] == b["status"] == 0
+    for key, va in a.items():
+        if isinstance(va, list) and key != "t":
+            va, vb = np.asarray(va), np.asarray(b[key])
+            np.testing.assert_allclose(vb, va, rtol=0, atol=1e-11 * max(1.0, np.abs(va).max()))
+
+
+def test_the_files_and_the_library_are_the_same_on_every_derivation(tmp_path):
+    text = kane.program(kane.LIBRARY["boom2"], form="abbreviated")
+    folders = [derive_model(text, "boom2.formac", folder=tmp_path / f"d{k}", backend="c")
+               for k in (1, 2)]
+    sources = [(f / "model.c").read_bytes() for f in folders]
+    assert sources[0] == sources[1]
+    libraries = []
+    for f in folders:
+        m = Model.load(f, backend="c")
+        libraries.append(m.compiled.path.read_bytes())
+        assert m.compiled.path.parent == f and m.compiled.path.name.startswith("model-")
+    assert libraries[0] == libraries[1]
+    # a numpy derivation into the same folder drops model.c and its library
+    derive_model(text, "boom2.formac", folder=folders[0], use_cache=False)
+    assert not list(folders[0].glob("model*.c")) and not list(folders[0].glob("*.so"))
+    with pytest.raises(ModelFolderError, match="needs the folder's model.c"):
+        Model.load(folders[0], backend="c")
+
+
+def test_without_gcc_the_command_says_so_in_one_line(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("PATH", str(tmp_path))  # (no gcc there)
+    code = main(["simulate", str(DOUBLE), "--backend", "c"])
+    out, err = capsys.readouterr()
+    assert code != 0 and "Traceback" not in err
+    lines = [x for x in err.splitlines() if x.strip()]
+    assert len(lines) == 1 and "C backend needs gcc" in lines[0], err
+
+
+def test_a_library_that_fails_to_compile_is_one_line(tmp_path):
+    source = tmp_path / "model.c"
+    source.write_text("int formac_rhs(void) { return x; }\n")
+    with pytest.raises(BackendError, match=r"^the C backend: gcc failed on .*model\.c: .*"
+                                           r"error") as e:
+        CompiledRhs(source, 1, 1, 0, True)
+    assert "\n" not in str(e.value)
+    assert not list(tmp_path.glob("*.so"))
