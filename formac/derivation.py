@@ -36,6 +36,7 @@ import time
 from pathlib import Path
 
 from formac.core.canon import num, sym
+from formac.core.graph import needed
 from formac.core.term import ADD, Term
 from formac.errors import FormacEvalError, NoRuleError
 from formac.lang.model import ModelSpec, label
@@ -433,12 +434,13 @@ def rhs_c(spec: ModelSpec):
     if spec.time is not None:
         overrides[spec.time] = "t"
     zero = num(0)
-    assignments = list(spec.computed)
-    assignments += [(sym("X_", (i, k)), spec.x.get((i, k), zero))
-                    for i in range(1, ns + 1) for k in range(1, ns + 1)]
+    assignments = [(sym("X_", (i, k)), spec.x.get((i, k), zero))
+                   for i in range(1, ns + 1) for k in range(1, ns + 1)]
     assignments += [(sym("Y_", (i,)), spec.y.get(i, zero)) for i in range(1, ns + 1)]
     rates = [r for _, r in (*spec.coordinates, *spec.integrals)]
     assignments += [(sym("RATE_", (i,)), r) for i, r in enumerate(rates, 1)]
+    used = needed([v for _, v in assignments], dict(spec.computed))
+    assignments = [(m, v) for m, v in spec.computed if m in used] + assignments
     b = c.block(assignments, "double t, const double *restrict y, const double *restrict p",
                 "t, y, p", name="formac_w", cse=True, overrides=overrides, single=True)
     unbound = [leaf for v in b.variables if not v.output and v.ident not in ("y", "p", "t")

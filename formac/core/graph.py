@@ -13,7 +13,8 @@ from bisect import bisect_left
 from formac.core import canon, numbers
 from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, make
 
-__all__ = ["children", "leaves", "node_count", "postorder", "rebuild", "rebuild_mapped"]
+__all__ = ["children", "leaves", "needed", "node_count", "postorder", "rebuild",
+           "rebuild_mapped"]
 
 
 def children(t: Term):
@@ -81,6 +82,19 @@ def leaves(root: Term, seen: set | None = None) -> list:
             out.append(x)
         elif x.head is not NUM:
             stack.extend(reversed(children(x)))
+    return out
+
+
+def needed(roots, values) -> set:
+    """The names of ``values`` (a mapping name -> its term: the quantities a
+    routine computes) that ``roots`` read, directly or through each other."""
+    out: set = set()
+    stack = [t for root in roots for t in leaves(root) if t in values]
+    while stack:
+        t = stack.pop()
+        if t not in out:
+            out.add(t)
+            stack += [x for x in leaves(values[t]) if x in values]
     return out
 
 

@@ -48,6 +48,7 @@ import math
 from dataclasses import dataclass
 from fractions import Fraction
 
+from formac.core import graph
 from formac.core.canon import sym
 from formac.core.term import ADD, NUM, Term
 from formac.errors import NoRuleError
@@ -423,7 +424,7 @@ def _module_function(f: Function, bindings, computed, values, spell, d, cse):
                 assignments.append((spell.entry(res, idx), t))
                 direct[idx] = assignments[-1][0]
         returned.append((res, direct))
-    needed = _needed(roots, values)
+    needed = graph.needed(roots, values)
     assignments = [(n, v) for n, v in computed if n in needed] + assignments
     taken = set(spell.taken)
     schedules = [cse_mod.schedule(assignments, cse=c, taken=taken, single=True)
@@ -448,18 +449,6 @@ def _module_function(f: Function, bindings, computed, values, spell, d, cse):
         items.append(",")
     lines += wrap("    return (", items, WIDTH, " " * 8, ")")
     return "\n".join(lines) + "\n", (chosen, other) if cse else (other, chosen)
-
-
-def _needed(roots, values) -> set:
-    """The computed names the roots use, directly or through each other."""
-    needed: set = set()
-    stack = [t for root in roots for t in cse_mod.leaves_of(root) if t in values]
-    while stack:
-        t = stack.pop()
-        if t not in needed:
-            needed.add(t)
-            stack += [x for x in cse_mod.leaves_of(values[t]) if x in values]
-    return needed
 
 
 def _returned(res: Result, direct: dict, d: Dialect, batch: str) -> list[str]:

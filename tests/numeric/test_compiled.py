@@ -197,14 +197,14 @@ def test_the_files_and_the_library_are_the_same_on_every_derivation(tmp_path):
     # a numpy derivation into the same folder drops model.c and its library
     derive_model(text, "boom2.formac", folder=folders[0], use_cache=False)
     assert not list(folders[0].glob("model*.c")) and not list(folders[0].glob("*.so"))
-    with pytest.raises(ModelFolderError, match="needs the folder's model.c"):
+    with pytest.raises(ModelFolderError, match=r"needs the folder's model\.c"):
         Model.load(folders[0], backend="c")
 
 
 def test_without_gcc_the_command_says_so_in_one_line(tmp_path, capsys, monkeypatch):
     monkeypatch.setenv("PATH", str(tmp_path))  # (no gcc there)
     code = main(["simulate", str(DOUBLE), "--backend", "c"])
-    out, err = capsys.readouterr()
+    err = capsys.readouterr().err
     assert code != 0 and "Traceback" not in err
     lines = [x for x in err.splitlines() if x.strip()]
     assert len(lines) == 1 and "C backend needs gcc" in lines[0], err
