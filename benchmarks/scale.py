@@ -26,7 +26,12 @@ process (killed at ``--limit`` seconds; the limit is reported when hit):
   numpy array and as a list of floats, the faster shown); for the abbreviated
   form also of X and Y as formac's C (CSE, the intermediates X and Y use),
   compiled with ``gcc -O2`` and called through ctypes, checked against the
-  numpy code's X and Y.
+  numpy code's X and Y;
+* for the abbreviated form, the whole right-hand side of the first-order
+  system (X, Y, the solve of X*UDOT = Y, the rates) through the C backend
+  (``model.c`` compiled by gcc, :mod:`formac.numeric.compiled`) and through
+  the numpy one (``f np``, ``f C``: the median time of one call, ctypes
+  included), the time of the C code generation and gcc's CPU time.
 
 With SymPy installed, ``sympy.physics.mechanics.KanesMethod`` derives the same
 systems in the same run (a child process per size, killed at
@@ -49,7 +54,8 @@ the targets:
 * the 3-link chain derives >= 20x faster than KanesMethod;
 * at every size SymPy finishes, formac's CSE operation count is <= that of
   SymPy's cse of the mass matrix and forcing;
-* one evaluation of the 20-link chain's rhs takes <= 100 us.
+* one evaluation of the 20-link chain's rhs takes <= 100 us (the numpy
+  ``rhs``, X and Y alone in C, and the whole rhs through the C backend).
 
 Prints a table and writes ``benchmarks/results/scale.json``.
 
@@ -179,8 +185,8 @@ def child_formac(kind: str, n: int, form: str, state: dict, limit: float,
     x, yy, _, _ = rhs(0.0, y, p)
     # one state: y as a numpy array, and as a list of floats (numpy's scalars
     # are slower than Python's floats in the generated arithmetic)
-    emit(stage="evaluate", rhs_seconds=per_call(rhs, y, p),
-         rhs_list_seconds=per_call(rhs, y.tolist(), p), X=np.asarray(x).tolist(),
+    emit(stage="evaluate", rhs_seconds=per_call(rhs, 0.0, y, p),
+         rhs_list_seconds=per_call(rhs, 0.0, y.tolist(), p), X=np.asarray(x).tolist(),
          Y=np.asarray(yy).tolist())
     if codegen_seconds > 30:  # (it shares subexpressions again: only where SymPy finishes)
         emit(stage="xy_skipped", reason="X, Y alone not counted: the codegen took over 30 s")
@@ -193,6 +199,39 @@ def child_formac(kind: str, n: int, form: str, state: dict, limit: float,
         emit(stage="c", xy_seconds=seconds,
              agrees=bool(np.allclose(x_c, x, rtol=1e-12, atol=1e-12 * np.abs(x).max())
                          and np.allclose(y_c, yy, rtol=1e-12, atol=1e-12 * np.abs(yy).max())))
+    if form == "abbreviated" and shutil.which("gcc"):
+        emit(stage="c_rhs", **c_backend(spec, y[:len(spec.coordinates) + len(spec.speeds)], p))
+
+
+def c_backend(spec, y, p) -> dict:
+    """The whole right-hand side (X, Y, the solve, the rates) through the C
+    backend (``model.c`` compiled by gcc, called through ctypes) and through
+    the numpy one, at one state: the time of the C code generation and of
+    its compilation (gcc's CPU time), the median time of one call of each
+    (the ctypes call and the copies included), their agreement."""
+    import resource
+    import tempfile
+
+    from formac.derivation import write_model
+    from formac.numeric.model import Model
+
+    with tempfile.TemporaryDirectory() as tmp:
+        summary = write_model(spec, tmp, c=True)
+        numpy_model = Model.load(tmp)
+        c0, t0 = resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime, time.perf_counter()
+        c_model = Model.load(tmp, backend="c")
+        compile_seconds = resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime - c0
+        compile_wall = time.perf_counter() - t0
+        pv = np.asarray(p, dtype=float)
+        f_numpy, f_c = numpy_model.function(pv), c_model.function(pv)
+        ref, got = f_numpy(0.0, y), f_c(0.0, y)
+        return {"codegen_seconds": summary["c_codegen_seconds"],
+                "compile_seconds": compile_seconds, "compile_wall_seconds": compile_wall,
+                "ops_cse": summary["operations"]["model.c"]["cse"]["operations"],
+                "rhs_seconds": per_call(f_c, 0.0, y),
+                "numpy_rhs_seconds": per_call(f_numpy, 0.0, y),
+                "agrees": bool(np.allclose(got, ref, rtol=1e-12,
+                                           atol=1e-12 * np.abs(ref).max()))}
 
 
 def c_rhs(spec, values: dict):
@@ -239,14 +278,7 @@ def c_rhs(spec, values: dict):
             args.append(ctypes.c_double(values[next(iter(v.leaves.values()))]))
     fn = lib.xy
     fn.restype = None
-    per = []
-    for _ in range(7):
-        k, t0 = 0, time.perf_counter()
-        while k < 20 or time.perf_counter() - t0 < 0.05:
-            fn(*args)
-            k += 1
-        per.append((time.perf_counter() - t0) / k)
-    return statistics.median(per), arrays["X"], arrays["Y"]
+    return per_call(fn, *args), arrays["X"], arrays["Y"]
 
 
 def sym_of(name: str, idx: tuple):
@@ -255,13 +287,13 @@ def sym_of(name: str, idx: tuple):
     return sym(name, idx)
 
 
-def per_call(rhs, y, p) -> float:
-    """The median time of one call of ``rhs(0, y, p)``."""
+def per_call(fn, *args) -> float:
+    """The median time of one call of ``fn(*args)``."""
     per = []
     for _ in range(7):
         k, t0 = 0, time.perf_counter()
         while k < 20 or time.perf_counter() - t0 < 0.05:
-            rhs(0.0, y, p)
+            fn(*args)
             k += 1
         per.append((time.perf_counter() - t0) / k)
     return statistics.median(per)
@@ -539,8 +571,8 @@ def measure(kinds: dict, forms, limit: float, codegen_limit: float,
 
 def line(row) -> str:
     st = row.get("stages", {})
-    d, m, c, e, xy, cc = (st.get(k, {}) for k in ("derive", "memory", "codegen", "evaluate", "xy",
-                                                  "c"))
+    d, m, c, e, xy, cc, cr = (st.get(k, {}) for k in ("derive", "memory", "codegen", "evaluate",
+                                                      "xy", "c", "c_rhs"))
 
     def num(v, fmt):
         return format(v, fmt) if v is not None else "-"
@@ -558,14 +590,19 @@ def line(row) -> str:
                 f" {num(c.get('ops_plain'), '9d')} {num(c.get('ops_cse'), '9d')}"
                 f" {num(rhs and rhs * 1e6, '9.1f')} {num(xy.get('ops_cse'), '9d')}"
                 f" {num(cc.get('xy_seconds') and cc['xy_seconds'] * 1e6, '8.1f')}"
-                + ("" if cc.get("agrees", True) else " C DIFFERS"))
+                f" {num(cr.get('numpy_rhs_seconds') and cr['numpy_rhs_seconds'] * 1e6, '9.1f')}"
+                f" {num(cr.get('rhs_seconds') and cr['rhs_seconds'] * 1e6, '8.1f')}"
+                f" {num(cr.get('codegen_seconds'), '7.2f')}"
+                f" {num(cr.get('compile_seconds'), '7.2f')}"
+                + ("" if cc.get("agrees", True) and cr.get("agrees", True) else " C DIFFERS"))
     notes = [row["status"]] if row.get("status") else []
     notes += [st[k]["reason"] for k in ("codegen_skipped", "xy_skipped") if k in st]
     return text + "".join(f"  [{note}]" for note in notes)
 
 
 HEADER = (f"{'system':9} {'form':12} {'n':>3} {'derive s':>9} {'peak MB':>8} {'rhs ops':>9} "
-          f"{'CSE':>9} {'rhs us':>9} {'X,Y CSE':>9} {'C us':>8}")
+          f"{'CSE':>9} {'rhs us':>9} {'X,Y CSE':>9} {'C us':>8} {'f np us':>9} {'f C us':>8} "
+          f"{'C gen s':>7} {'gcc s':>7}")
 
 
 def summary(rows) -> dict:
@@ -640,6 +677,9 @@ def summary(rows) -> dict:
     c20 = get("chain", "abbreviated", 20, "c", "xy_seconds")
     target("(the same X and Y as formac's C, gcc -O2) <= 100 us", c20 and c20 * 1e6, 100.0,
            lambda v: v <= 100, ("chain", "abbreviated", 20))
+    f20 = get("chain", "abbreviated", 20, "c_rhs", "rhs_seconds")
+    target("chain n=20 whole rhs (solve included), C backend <= 100 us", f20 and f20 * 1e6,
+           100.0, lambda v: v <= 100, ("chain", "abbreviated", 20))
     return {"growth": growth, "targets": targets}
 
 
