@@ -16,6 +16,7 @@ module                     its job
 ``quaternion``             unit-quaternion blocks: product, exponential, normalisation
 ``solve``                  the solve of ``X*UDOT = Y``: Cholesky or LU, condition guard
 ``evaluator``              a model folder's ``model.py``, compiled for one state and batches
+``compiled``               the C backend: ``model.c`` compiled by gcc, called through ctypes
 ``stability``              RK4 stability limit (Jacobian) and the per-step ``h rho`` guard
 ``integrators``            ``RK4``, ``LieRK4``, ``Midpoint`` and the ``METHODS`` table
 ``driver``                 the one driver: step loop, projection, sampling, statuses

@@ -92,9 +92,7 @@ class CompiledRhs:
             raise BackendError(f"the C backend: {source_path} has {dims[0]} speeds, {dims[1]} "
                                f"coordinates and {dims[2]} integrals; the model has {speeds}, "
                                f"{coordinates} and {integrals}")
-        ptr, num = ctypes.c_void_p, ctypes.c_int
-        fn.argtypes = [ctypes.c_double, ptr, ptr, ptr, num, ptr, num, ptr, ptr, ptr]
-        fn.restype = num
+        fn.restype = ctypes.c_int  # (no argtypes: the arguments are ctypes objects, made once)
         self.fn, self.path, self.spd, self.words = fn, path, spd, dims[3]
         self.speeds, self.coordinates, self.integrals = speeds, coordinates, integrals
 
@@ -107,24 +105,29 @@ class CompiledRhs:
         rows = np.array([int(i) for i in integrals], dtype=np.intc)
         free_ = np.arange(ns, dtype=np.intc) if free is None else np.array(free, dtype=np.intc)
         params = np.array([float(v) for v in p], dtype=float)
-        y_in = np.zeros(nq + ns + self.integrals)  # (the integrals are not read)
+        y_in = np.zeros(nq + ns + max(self.integrals, rows.size))
+        head = y_in[:nq + ns + rows.size]  # (the state f is given: the integrals are not read)
         out = np.zeros(nq + ns + rows.size)
+        shape = head.shape
         sign = ctypes.c_int(0)
         work = np.zeros(self.words)  # what the right-hand side computes on the way
-        fn, spd, copy = self.fn, self.spd, out.copy
-        args = (y_in.ctypes.data, params.ctypes.data, free_.ctypes.data, free_.size,
-                rows.ctypes.data if rows.size else None, rows.size, out.ctypes.data,
-                ctypes.addressof(sign), work.ctypes.data)
-        nb = nq + ns
+        fn, spd, copy, copyto, double = self.fn, self.spd, out.copy, np.copyto, ctypes.c_double
+        ptr, num = ctypes.c_void_p, ctypes.c_int
+        args = (ptr(y_in.ctypes.data), ptr(params.ctypes.data), ptr(free_.ctypes.data),
+                num(free_.size), ptr(rows.ctypes.data if rows.size else None), num(rows.size),
+                ptr(out.ctypes.data), ctypes.byref(sign), ptr(work.ctypes.data))
         keep = (y_in, params, free_, rows, out, sign, work)  # (what the pointers point into)
         dynamic = tuple((tuple(pos), g) for pos, g in dynamic)
         first = [0]  # the sign of det X at the first call (LU)
 
         def f(t, y):
-            keep[0][:nb] = y[:nb]
+            if y.shape != shape:
+                raise ValueError(f"the state has {np.size(y)} numbers, the right-hand side "
+                                 f"reads {head.size}")
+            copyto(head, y)
             for pos, g in dynamic:
                 params[list(pos)] = g(t)
-            status = fn(t, *args)
+            status = fn(double(t), *args)
             if status:
                 if status > 0:
                     raise Singular(singular_message(spd, t, status), t)
@@ -137,4 +140,5 @@ class CompiledRhs:
             return copy()
 
         f.finite_checked = True
+        f.keep = keep
         return f

@@ -7,7 +7,9 @@
   state, the conserved outputs, the quaternion blocks, the locked speeds,
   whether ``-X`` is symmetric positive definite, the standard end time;
 * ``model.py``: ``rhs(t, y, p) -> (X, Y, RATES, INTEGRANDS)`` and
-  ``outputs(t, y, p)`` (:mod:`formac.numeric.evaluator`).
+  ``outputs(t, y, p)`` (:mod:`formac.numeric.evaluator`);
+* ``model.c``, for the C backend: the whole right-hand side
+  (:mod:`formac.numeric.compiled`).
 
 The state layout is the coordinates, then the speeds, then (when asked for)
 the integrals, in declared order; the parameter vector holds the parameters
@@ -98,6 +100,11 @@ class Model:
         The standard end time (10 s when the script gives none).
     state_labels : tuple of str
         Coordinates, speeds, integrals: the layout of a state with every integral.
+    backend : str
+        What evaluates :meth:`function` (the right-hand side every run
+        integrates): ``"numpy"`` (``model.py``) or ``"c"`` (``model.c``
+        compiled, :attr:`compiled`: :mod:`formac.numeric.compiled`); the
+        outputs and :meth:`xy` are ``model.py``'s either way.
     checks : list of callables
         Extra validation of a parameter set: ``check(values)`` with ``values``
         a dict label -> float, raising ValueError (a client's physics, say

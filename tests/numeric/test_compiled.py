@@ -79,9 +79,12 @@ def test_the_c_rhs_agrees_with_numpy_at_random_states(name, tmp_path):
     mn, mc = both(script)
     assert (mn.backend, mc.backend) == ("numpy", "c")
     rng = np.random.default_rng(16)
+    rows = tuple(range(len(mn.integrals)))
     for y, p in random_points(mn, rng):
-        rows = tuple(range(len(mn.integrals)))
+        y = np.concatenate([y, rng.normal(size=len(rows))])  # (the integrals carried)
         assert_agrees(mn.function(p, rows=rows), mc.function(p, rows=rows), 0.3, y)
+    with pytest.raises(ValueError, match="the state has 1 numbers"):
+        mc.function(p)(0.0, np.zeros(1))
 
 
 def test_locked_speeds_schedules_and_integrals_follow_the_numpy_path(tmp_path):
