@@ -26,7 +26,7 @@ from formac.numeric.compiled import BackendError, CompiledRhs
 from formac.numeric.model import Model, ModelFolderError, load_model
 from formac.numeric.status import NonFinite, Singular
 from rotor_example import kane
-from tests.conftest import installed
+from tests.conftest import assert_same_for_every_hash_seed, installed
 
 REPO = Path(__file__).resolve().parents[2]
 ROTOR = REPO / "rotor_example" / "rotor.formac"
@@ -44,8 +44,12 @@ OUTPUT(C = COS(Q));
 
 
 @pytest.fixture(autouse=True)
-def gcc(tmp_path, monkeypatch):
+def cache(tmp_path, monkeypatch):
     monkeypatch.setenv("FORMAC_CACHE", str(tmp_path / "cache"))
+
+
+@pytest.fixture
+def gcc():
     return installed("gcc", "the C backend is not tested")
 
 
@@ -73,7 +77,7 @@ def assert_agrees(f_numpy, f_c, t, y):
 
 
 @pytest.mark.parametrize("name", ["rotor", "boom2", "dual_spin"])
-def test_the_c_rhs_agrees_with_numpy_at_random_states(name, tmp_path):
+def test_the_c_rhs_agrees_with_numpy_at_random_states(gcc, name, tmp_path):
     script = ROTOR if name == "rotor" else kane.program(kane.LIBRARY[name],
                                                         form="abbreviated")
     mn, mc = both(script)
@@ -87,7 +91,7 @@ def test_the_c_rhs_agrees_with_numpy_at_random_states(name, tmp_path):
         mc.function(p)(0.0, np.zeros(1))
 
 
-def test_locked_speeds_schedules_and_integrals_follow_the_numpy_path(tmp_path):
+def test_locked_speeds_schedules_and_integrals_follow_the_numpy_path(gcc, tmp_path):
     effect = REPO / "rotor_example" / "effects" / "rotor_locked.formac"
     mn, mc = both(ROTOR, effects=[effect])
     assert mn.locked
@@ -105,7 +109,7 @@ def test_locked_speeds_schedules_and_integrals_follow_the_numpy_path(tmp_path):
     assert all(udot[k] == 0.0 for k in mn.locked)
 
 
-def test_lu_agrees_with_numpy(tmp_path):
+def test_lu_agrees_with_numpy(gcc, tmp_path):
     text = DOUBLE.read_text().replace("DYNAMICS(X, Y, SPD);", "DYNAMICS(X, Y);")
     mn, mc = both(text)
     assert not mc.spd
@@ -113,7 +117,7 @@ def test_lu_agrees_with_numpy(tmp_path):
         assert_agrees(mn.function(p), mc.function(p), 0.0, y)
 
 
-def test_failures_raise_as_the_numpy_path_does(tmp_path):
+def test_failures_raise_as_the_numpy_path_does(gcc, tmp_path):
     mn, mc = both(DOUBLE.read_text())
     p = mn.params()
     y = mn.state()
@@ -132,7 +136,7 @@ def test_failures_raise_as_the_numpy_path_does(tmp_path):
 
 @pytest.mark.parametrize("spd, message", [(", SPD", "not positive definite"),
                                           ("", "passed through a singular matrix")])
-def test_a_singular_x_stops_the_c_run_at_pi_over_2(spd, message, tmp_path, capsys):
+def test_a_singular_x_stops_the_c_run_at_pi_over_2(gcc, spd, message, tmp_path, capsys):
     script = tmp_path / "singular.formac"
     script.write_text(SINGULAR.format(spd=spd))
     js = tmp_path / "s.json"
@@ -157,7 +161,7 @@ def _drifts(out: str) -> dict:
     return found
 
 
-def test_the_paper_run_through_c_reproduces_the_numpy_run(tmp_path, capsys):
+def test_the_paper_run_through_c_reproduces_the_numpy_run(gcc, tmp_path, capsys):
     runs = {}
     for backend in ("numpy", "c", "c"):
         js = tmp_path / f"{backend}.json"
@@ -185,7 +189,7 @@ def test_the_paper_run_through_c_reproduces_the_numpy_run(tmp_path, capsys):
             np.testing.assert_allclose(vb, va, rtol=0, atol=1e-11 * max(1.0, np.abs(va).max()))
 
 
-def test_the_files_and_the_library_are_the_same_on_every_derivation(tmp_path):
+def test_the_files_and_the_library_are_the_same_on_every_derivation(gcc, tmp_path):
     text = kane.program(kane.LIBRARY["boom2"], form="abbreviated")
     folders = [derive_model(text, "boom2.formac", folder=tmp_path / f"d{k}", backend="c")
                for k in (1, 2)]
@@ -204,6 +208,17 @@ def test_the_files_and_the_library_are_the_same_on_every_derivation(tmp_path):
         Model.load(folders[0], backend="c")
 
 
+def test_model_c_is_the_same_for_every_hash_seed():
+    code = ("import io\n"
+            "from formac.derivation import rhs_c\n"
+            "from formac.lang.interp import run_script\n"
+            "from rotor_example import kane\n"
+            "text = kane.program(kane.LIBRARY['dual_spin'], form='abbreviated')\n"
+            "print(rhs_c(run_script(text, 'd.formac', out=io.StringIO()).model_spec())[0])\n")
+    out = assert_same_for_every_hash_seed(code, seeds=range(3))
+    assert b"int formac_rhs(" in out
+
+
 def test_without_gcc_the_command_says_so_in_one_line(tmp_path, capsys, monkeypatch):
     monkeypatch.setenv("PATH", str(tmp_path))  # (no gcc there)
     code = main(["simulate", str(DOUBLE), "--backend", "c"])
@@ -213,7 +228,7 @@ def test_without_gcc_the_command_says_so_in_one_line(tmp_path, capsys, monkeypat
     assert len(lines) == 1 and "C backend needs gcc" in lines[0], err
 
 
-def test_a_library_that_fails_to_compile_is_one_line(tmp_path):
+def test_a_library_that_fails_to_compile_is_one_line(gcc, tmp_path):
     source = tmp_path / "model.c"
     source.write_text("int formac_rhs(void) { return x; }\n")
     with pytest.raises(BackendError, match=r"^the C backend: gcc failed on .*model\.c: .*"
