@@ -22,7 +22,7 @@ process (killed at ``--limit`` seconds; the limit is reported when hit):
   (formac's own counter), and the time of the code generation; the same
   counts for X and Y alone (with the intermediates they use), which is what
   compares with SymPy's mass matrix and forcing;
-* the time of one evaluation of ``rhs`` on one state (median; the state as a
+* the CPU time of one evaluation of ``rhs`` on one state (median; the state as a
   numpy array and as a list of floats, the faster shown); for the abbreviated
   form also of X and Y as formac's C (CSE, the intermediates X and Y use),
   compiled with ``gcc -O2`` and called through ctypes, checked against the
@@ -288,14 +288,16 @@ def sym_of(name: str, idx: tuple):
 
 
 def per_call(fn, *args) -> float:
-    """The median time of one call of ``fn(*args)``."""
+    """The median CPU time of one call of ``fn(*args)`` (seven runs of 50 ms
+    or 20 calls: CPU time, so that the other processes of a shared machine
+    count less)."""
     per = []
     for _ in range(7):
-        k, t0 = 0, time.perf_counter()
-        while k < 20 or time.perf_counter() - t0 < 0.05:
+        k, t0 = 0, time.process_time()
+        while k < 20 or time.process_time() - t0 < 0.05:
             fn(*args)
             k += 1
-        per.append((time.perf_counter() - t0) / k)
+        per.append((time.process_time() - t0) / k)
     return statistics.median(per)
 
 
