@@ -25,6 +25,12 @@ Integer powers of a name are products (``R[1]*R[1]``) up to the cube, else
 ``double`` quotients (``1.0/3.0``), never integer division.  Names follow
 :mod:`formac.printing.names` (target ``"c"``); with ``cse=True`` shared
 subexpressions become ``const double`` temporaries (:mod:`formac.printing.cse`).
+
+:func:`block` writes a large routine for the body of a function instead
+(the C backend's ``model.c``): its assigned variables are members of a
+struct, its statements are split into functions of a bounded size (a C
+compiler's time grows faster than a function's size), and a temporary read by
+a later function than its own lives in the struct too.
 """
 
 from __future__ import annotations
