@@ -7,7 +7,9 @@
   state, the conserved outputs, the quaternion blocks, the locked speeds,
   whether ``-X`` is symmetric positive definite, the standard end time;
 * ``model.py``: ``rhs(t, y, p) -> (X, Y, RATES, INTEGRANDS)`` and
-  ``outputs(t, y, p)`` (:mod:`formac.numeric.evaluator`).
+  ``outputs(t, y, p)`` (:mod:`formac.numeric.evaluator`);
+* ``model.c``, for the C backend: the whole right-hand side
+  (:mod:`formac.numeric.compiled`).
 
 The state layout is the coordinates, then the speeds, then (when asked for)
 the integrals, in declared order; the parameter vector holds the parameters
@@ -26,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from formac.numeric import validate
+from formac.numeric.compiled import BACKENDS, CompiledRhs
 from formac.numeric.evaluator import ModelCode
 from formac.numeric.labels import Names
 from formac.numeric.schedule import Schedule
@@ -97,6 +100,11 @@ class Model:
         The standard end time (10 s when the script gives none).
     state_labels : tuple of str
         Coordinates, speeds, integrals: the layout of a state with every integral.
+    backend : str
+        What evaluates :meth:`function` (the right-hand side every run
+        integrates): ``"numpy"`` (``model.py``) or ``"c"`` (``model.c``
+        compiled, :attr:`compiled`: :mod:`formac.numeric.compiled`); the
+        outputs and :meth:`xy` are ``model.py``'s either way.
     checks : list of callables
         Extra validation of a parameter set: ``check(values)`` with ``values``
         a dict label -> float, raising ValueError (a client's physics, say
@@ -104,8 +112,11 @@ class Model:
     """
 
     def __init__(self, meta: dict, source: str, folder: Path | None = None,
-                 filename: str = "model.py") -> None:
+                 filename: str = "model.py", backend: str = "numpy") -> None:
         where = str(folder / "model.json") if folder is not None else "model.json"
+        if backend not in BACKENDS:
+            raise ValueError(f"`backend` must be one of {', '.join(BACKENDS)}, got {backend!r}")
+        self.backend = backend
         self.folder = folder
         self.metadata = meta
         try:
@@ -161,11 +172,19 @@ class Model:
         self.checks: list = []
         self.code = ModelCode(source, filename)
         self._check_shapes()
+        self.compiled = None
+        if backend == "c":
+            if folder is None or not (folder / "model.c").is_file():
+                raise ModelFolderError(f"{where}: the C backend needs the folder's model.c "
+                                       "(derive the script with the C backend)")
+            self.compiled = CompiledRhs(folder / "model.c", len(self.speeds),
+                                        len(self.coordinates), len(self.integrals), self.spd)
 
     # -- loading ------------------------------------------------------------------------
     @classmethod
-    def load(cls, folder) -> Model:
-        """Read the model folder ``folder`` (``model.json`` and ``model.py``)."""
+    def load(cls, folder, backend: str = "numpy") -> Model:
+        """Read the model folder ``folder`` (``model.json`` and ``model.py``;
+        ``model.c`` too for the C backend)."""
         folder = Path(folder)
         try:
             meta = json.loads((folder / "model.json").read_text(encoding="utf-8"))
@@ -177,7 +196,7 @@ class Model:
                 from None
         if not isinstance(meta, dict):
             raise ModelFolderError(f"{folder / 'model.json'}: must hold a JSON object")
-        return cls(meta, source, folder, str(folder / "model.py"))
+        return cls(meta, source, folder, str(folder / "model.py"), backend)
 
     def _check_shapes(self) -> None:
         """One evaluation at the standard state: the generated code returns what
@@ -294,7 +313,10 @@ class Model:
 
     # -- evaluation ---------------------------------------------------------------------
     def function(self, p, dynamic=(), rows=()):
-        """``f(t, y)`` for the parameter vector ``p`` (no checks: see :meth:`rhs`)."""
+        """``f(t, y)`` for the parameter vector ``p`` (no checks: see :meth:`rhs`),
+        by the model's backend."""
+        if self.compiled is not None:
+            return self.compiled.function(p, self.free if self.locked else None, rows, dynamic)
         solve = fast_solver(len(self.speeds), self.spd, self.free if self.locked else None)
         return self.code.function(p, solve, rows, dynamic)
 
@@ -359,7 +381,7 @@ def _values(schedule: Schedule):
 
 
 def load_model(path_or_text, *, effects=(), constants=None, use_cache: bool = True,
-               folder=None) -> Model:
+               folder=None, backend: str = "numpy") -> Model:
     """The model of a ``.formac`` script, derived now or read from the cache.
 
     Parameters
@@ -373,6 +395,9 @@ def load_model(path_or_text, *, effects=(), constants=None, use_cache: bool = Tr
         Outside values of the script's PL/I variables (``{"N": 6}``).
     use_cache, folder
         As :func:`formac.derivation.derive_model`.
+    backend : str
+        The right-hand side's: ``"numpy"`` (the generated Python), or ``"c"``
+        (the whole right-hand side compiled by gcc: :mod:`formac.numeric.compiled`).
     """
     p = Path(path_or_text) if isinstance(path_or_text, str | Path) else None
     try:
@@ -380,8 +405,10 @@ def load_model(path_or_text, *, effects=(), constants=None, use_cache: bool = Tr
         is_file = p is not None and not is_folder and p.is_file()
     except (OSError, ValueError):  # script text too long or odd for a path
         is_folder = is_file = False
+    if backend not in BACKENDS:
+        raise ValueError(f"`backend` must be one of {', '.join(BACKENDS)}, got {backend!r}")
     if is_folder:
-        return Model.load(p)
+        return Model.load(p, backend)
     from formac.derivation import derive_model
 
     if is_file:
@@ -395,5 +422,5 @@ def load_model(path_or_text, *, effects=(), constants=None, use_cache: bool = Tr
         else:
             parts.append((str(e), Path(e).read_text(encoding="utf-8")))
     where = derive_model(text, source, effects=tuple(parts), constants=constants,
-                         folder=folder, use_cache=use_cache)
-    return Model.load(where)
+                         folder=folder, use_cache=use_cache, backend=backend)
+    return Model.load(where, backend)
