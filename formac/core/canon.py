@@ -490,9 +490,47 @@ class SumBuilder:
         """Add ``k*x`` for each ``(x, k)`` of ``items``."""
         self.const = _collect(self.terms, self.const, items)
 
+    def add_exact(self, items) -> bool:
+        """:meth:`add_all`, while the sum stays exact: ``items`` is added and
+        True returned when no float comes in with it (no item is or holds a
+        float coefficient, nor a product with a float sum as a factor); else
+        nothing is added and False returned.  While a builder only ever adds
+        exactly, :meth:`term` is the very term that adding the items one
+        statement at a time (``V = V + x``, rebuilt each time) ends with:
+        exact sums do not depend on how they are grouped.  (Float sums do:
+        the order of the roundings, the zeros dropped between the steps.)"""
+        if term._floats_seen:  # (floats can only be in a term once one was made)
+            for x, k in items:
+                if type(k) is float or not _exact(x):
+                    return False
+        self.const = _collect(self.terms, self.const, items)
+        return True
+
     def term(self) -> Term:
         """The canonical sum of everything added so far."""
         return _build_add(self.const, self.terms)
+
+
+def _exact(x: Term) -> bool:
+    """Whether a sum collects ``x`` (its coefficients, and the members it
+    brings in) without floats: see :meth:`SumBuilder.add_exact`."""
+    h = x.head
+    if h is NUM:
+        return type(x.args[0]) is not float
+    if h is ADD:
+        return type(x.args[0]) is not float and all(
+            type(c) is not float and _no_float_factor(t) for t, c in x.args[1])
+    if h is MUL:
+        return type(x.args[0]) is not float and _no_float_factor(x)
+    return True
+
+
+def _no_float_factor(t: Term) -> bool:
+    """Whether the product ``t`` (or a kernel) has no float sum as a factor
+    to the power 1 (a number times such a product moves into that sum:
+    :func:`_into_float_sum`)."""
+    return t.head is not MUL or not any(
+        e == 1 and b.head is ADD and _has_float(b) for b, e in t.args[1])
 
 
 def _collect(d: dict, const, items):

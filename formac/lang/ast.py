@@ -25,6 +25,7 @@ from dataclasses import dataclass
 from formac.lang.expr import Expr
 
 __all__ = [
+    "Accumulation",
     "Apply",
     "Assign",
     "Atomize",
@@ -69,13 +70,29 @@ class Target:
 
 
 @dataclass(frozen=True, slots=True)
+class Accumulation:
+    """What an assignment ``V = V + e1 - e2 ...`` adds to its target ``V``
+    (``V`` one of the terms of the sum, with a plus sign): the other terms
+    with their signs, in order; ``index``, where ``V`` stands among the
+    terms; ``calls``, the names the terms apply to arguments (an
+    F_PROCEDURE among them could assign ``V`` itself).  The interpreter adds
+    the terms to ``V``'s sum in place instead of rebuilding it."""
+
+    terms: tuple[tuple[Expr, int], ...]
+    index: int
+    calls: frozenset[str]
+
+
+@dataclass(frozen=True, slots=True)
 class Assign:
     """``target = expr`` inside a LET (``LET(J="J")`` is one too: the string
-    names a PL/I variable)."""
+    names a PL/I variable); ``sums`` when the expression adds to the target
+    (:class:`Accumulation`)."""
 
     target: Target
     expr: Expr
     pos: int
+    sums: Accumulation | None = None
 
 
 @dataclass(frozen=True, slots=True)

@@ -42,7 +42,7 @@ from dataclasses import dataclass, field
 
 from formac.lang.lexer import Token, syntax_error
 
-__all__ = ["Expr", "parse_expr", "subscripted_names"]
+__all__ = ["Expr", "parse_expr", "subscripted_names", "sum_operands"]
 
 _BINARY = {"+": (1, False), "-": (1, False), "*": (2, False), "/": (2, False), "**": (4, True)}
 _NEG_PREC = 3
@@ -289,3 +289,45 @@ def _only_integers(ts: list, k: int, j: int) -> bool:
         elif depth == 0 and tok.kind != "INT" and not _is_op(tok, ","):
             return False
     return True
+
+
+def _operands_taken(ins: tuple) -> int:
+    """How many values the instruction ``ins`` takes off the stack."""
+    op = ins[0]
+    if op == "ref":
+        return sum(ins[3]) + max(ins[5], 0)
+    if op == "num" or op == "str":
+        return 0
+    return 1 if op == "neg" else 2
+
+
+def _operand_start(code: tuple, end: int) -> int:
+    """The index of the first instruction of the operand that ends at ``end``."""
+    need = 1
+    while True:
+        need += _operands_taken(code[end]) - 1
+        if need == 0:
+            return end
+        end -= 1
+
+
+def sum_operands(code: tuple) -> list[tuple[tuple, int, int | None]] | None:
+    """The terms of a sum, as running ``code`` collects them: ``A+B*C-D`` is
+    ``[(A, 1, None), (B*C, 1, p), (D, -1, q)]``, each term a slice of the
+    code, the sign it is added with and the offset of the operator that adds
+    it (where an error in making the term is reported; None for the first);
+    None if the expression is not a sum.  These are
+    the operands of the one ``add_seq`` the evaluation makes (a run of ``+``
+    and ``-`` is collected n-ary, parenthesised or not: ``(A+B)+C`` is
+    ``A+B+C``; a sum on the right of ``+`` is one term, ``A+(B+C)`` has two)."""
+    terms = []
+    end = len(code) - 1
+    while code[end][0] == "+" or code[end][0] == "-":
+        start = _operand_start(code, end - 1)
+        terms.append((code[start:end], 1 if code[end][0] == "+" else -1, code[end][1]))
+        end = start - 1
+    if not terms:
+        return None
+    terms.append((code[:end + 1], 1, None))
+    terms.reverse()
+    return terms

@@ -57,7 +57,7 @@ import sys
 import weakref
 from fractions import Fraction
 
-from formac.core.canon import fn, num, sym
+from formac.core.canon import SumBuilder, add_seq, fn, neg, num, sym
 from formac.core.functions import FUNCTIONS
 from formac.core.term import IMPL, NUM, SYM, Term, acyclic, promote_survivors
 from formac.errors import FormacError, FormacEvalError, UnknownFunctionError
@@ -250,6 +250,9 @@ class Interpreter(Resolver):
         self.keep_outputs = keep_outputs
         self.steps = 0
         self.bindings: dict[Term, Term] = {}
+        # names whose sums grow in place (LET(V = V + e)): name -> [SumBuilder, the
+        # term it last built, or None once more was added]; see exec_let_item
+        self._sums: dict[Term, list] = {}
         self.pli: dict[str, int] = {}
         self.procs: dict[str, tuple] = {}
         self.declared: set[str] = set()
@@ -340,7 +343,10 @@ class Interpreter(Resolver):
 
     @acyclic  # terms form no cycles, nor does the interpreter's state
     def _run_body(self, body) -> None:
-        self.exec_block(body)
+        try:
+            self.exec_block(body)
+        finally:
+            self._settle_sums()
         promote_survivors()
 
     def run_text(self, text: str, source: str | None = None) -> None:
@@ -414,6 +420,8 @@ class Interpreter(Resolver):
             v = self.frames[-1].get(name)
             if v is not None:
                 return v
+        if self._sums and name in self._sums:
+            return self._sum_value(name)
         v = self.bindings.get(name)
         if v is not None:
             return v
@@ -591,6 +599,8 @@ class Interpreter(Resolver):
     def _save(self, name: Term) -> None:
         if self.frames and name in self.frames[-1]:
             return  # a parameter lives only as long as the call
+        if self._sums:
+            self._end_sum(name)
         value = self.bindings.pop(name, None)
         if value is None:
             return  # nothing in core: an atom or already saved
@@ -705,7 +715,10 @@ class Interpreter(Resolver):
 
     def exec(self, st: ast.Statement) -> None:
         """Execute one statement; errors are located at it if not already."""
-        self.exec_block((st,))
+        try:
+            self.exec_block((st,))
+        finally:
+            self._settle_sums()
 
     def _exec(self, st: ast.Statement) -> None:
         match st:  # (a LET is run by exec_block itself; the commonest first)
@@ -719,6 +732,8 @@ class Interpreter(Resolver):
                     name = self.target_sym(t)
                     if self.trace:
                         self._trace_line(t.pos, f"ATOMIZE {self.label(name)}")
+                    if self._sums:
+                        self._end_sum(name)
                     if self._keep_atomized:
                         self._remember_atomized(name)
                     self.values_of[name] = name
@@ -795,15 +810,26 @@ class Interpreter(Resolver):
         name = None if target.subscripts else self._names.get(target.name)  # (name_term's)
         if name is None:
             name = self.target_sym(target)
-        f = item.expr.fn  # compiled (what run() would call): the hottest path of a script
-        value = f(self) if f is not None else run(item.expr, self)
-        # bind the name (here, not in a method of its own: every LET comes here)
-        self.values_of[name] = value
         frames = self.frames
+        sums = item.sums
+        if sums is not None and not (self.trace or self.echo or (frames and name in frames[-1])
+                                     or (self.procs and not sums.calls.isdisjoint(self.procs))):
+            value = self._accumulate(name, sums)
+        else:
+            f = item.expr.fn  # compiled (what run() would call): the hottest path of a script
+            value = f(self) if f is not None else run(item.expr, self)
+            if self._sums:
+                self._sums.pop(name, None)  # (a sum it was growing is dropped)
+        # bind the name (here, not in a method of its own: every LET comes here)
         if frames and name in frames[-1]:
+            self.values_of[name] = value
             frames[-1][name] = value
         else:
-            self.bindings[name] = value
+            if value is None:  # its sum grew in place: read, it is built (_lookup)
+                self.values_of.pop(name, None)
+            else:
+                self.values_of[name] = value
+                self.bindings[name] = value
             if self.atomized:
                 self.atomized.discard(name)
             if name in self.saved:  # (_saved_refs holds only saved names)
@@ -814,6 +840,59 @@ class Interpreter(Resolver):
                 self._trace_value(item.pos, self.label(name), value)
             elif not frames:
                 self.show(self.label(name), value)
+
+    # -- sums that grow in place --------------------------------------------------------
+    def _accumulate(self, name: Term, sums: ast.Accumulation) -> Term | None:
+        """``LET(V = V + e1 - e2 ...)``: the terms are added to V's sum in
+        place (a :class:`~formac.core.canon.SumBuilder`, made from V's value
+        the first time), so a loop that adds one term at a time does not
+        rebuild the sum each time; the canonical sum is built when V is read
+        (:meth:`_lookup`), ATOMIZEd or SAVEd, and at the end of the run.
+        Returns None then, or the value to bind when an exact sum could not
+        be kept (a float came in: the sum is made as the expression makes it,
+        ``add_seq`` of its terms in order)."""
+        entry = self._sums.get(name)
+        old = self.values_of[name] if entry is None else None  # (V is read first)
+        items = []
+        for e, sign in sums.terms:
+            items.append((e.fn(self) if e.fn is not None else run(e, self), sign))
+        if entry is None:
+            builder = SumBuilder()
+            if builder.add_exact(((old, 1), *items)):
+                self._sums[name] = [builder, None]
+                return None
+        elif entry[0].add_exact(items):
+            entry[1] = None
+            return None
+        else:
+            old = self._sum_value(name)
+            del self._sums[name]
+        terms = [x if sign == 1 else neg(x) for x, sign in items]
+        terms.insert(sums.index, old)
+        return add_seq(terms)
+
+    def _sum_value(self, name: Term) -> Term:
+        """The canonical sum that ``name`` has grown to (bound, from now on,
+        until more is added)."""
+        entry = self._sums[name]
+        value = entry[1]
+        if value is None:
+            value = entry[1] = entry[0].term()
+            self.bindings[name] = value
+        return value
+
+    def _end_sum(self, name: Term) -> None:
+        """Bind the sum ``name`` has grown to, and grow it no more in place."""
+        if name in self._sums:
+            self._sum_value(name)
+            del self._sums[name]
+            self.values_of.pop(name, None)
+
+    def _settle_sums(self) -> None:
+        """Bind every sum grown in place (the end of a run or a statement run
+        from outside: ``bindings`` is then what the script assigned)."""
+        for name in list(self._sums):
+            self._end_sum(name)
 
     # -- model statements, plain assignments, effects -------------------------------------
     def _here(self, pos: int) -> tuple:

@@ -49,7 +49,7 @@ import difflib
 from formac.core.term import acyclic
 from formac.errors import FormacSyntaxError
 from formac.lang import ast
-from formac.lang.expr import Expr, parse_expr, subscripted_names
+from formac.lang.expr import Expr, parse_expr, subscripted_names, sum_operands
 from formac.lang.lexer import Token, line_col, syntax_error, tokenize
 
 __all__ = ["MAX_DEPTH", "MODEL_LISTS", "parse_effects", "parse_program"]
@@ -188,7 +188,49 @@ def parse_let_item(ctx: _Ctx, i: int) -> tuple[int, ast.Assign | ast.ChainDecl]:
     i, target = parse_target(ctx, i)
     i = expect(ctx, i, "=", f"after the LET target {target.name}")
     i, e = parse_expression(ctx, i)
-    return i, ast.Assign(target, e, pos)
+    return i, ast.Assign(target, e, pos, accumulation(target, e))
+
+
+_PLAIN = frozenset(("num", "neg", "+", "-", "*", "/", "**"))
+
+
+def _bare(code) -> tuple:
+    """``code`` without the offsets (what it computes, wherever it stands)."""
+    return tuple((ins[0], *ins[2:]) for ins in code)
+
+
+def accumulation(target: ast.Target, e: Expr) -> ast.Accumulation | None:
+    """The :class:`~formac.lang.ast.Accumulation` of ``target = e`` when ``e``
+    is a sum with the target itself among its terms, added (``V = V + W``,
+    ``X(J) = A - B + X(J)``); None otherwise.  The target's subscripts must
+    be plain arithmetic of numbers and names (nothing that calls anything),
+    so that naming the target again gives the same variable."""
+    terms = sum_operands(e.code)
+    if terms is None:
+        return None
+    ref: tuple = ()
+    for sub in target.subscripts:
+        for ins in sub.code:
+            if ins[0] not in _PLAIN and not (ins[0] == "ref" and not ins[3] and ins[5] < 0):
+                return None
+        ref += _bare(sub.code)
+    n = len(target.subscripts)
+    sizes = (n,) if n else ()
+
+    def names_target(code) -> bool:  # the reference: ("ref", pos, name, sizes, literal, nimpl)
+        last = code[-1]
+        return (last[0] == "ref" and last[2] == target.name and last[3] == sizes
+                and last[5] < 0 and _bare(code[:-1]) == ref)
+
+    index = next((k for k, (code, sign, _) in enumerate(terms)
+                  if sign == 1 and names_target(code)), None)
+    if index is None:
+        return None
+    others = tuple((Expr(code, e.pos if pos is None else pos, e.runs), sign)
+                   for k, (code, sign, pos) in enumerate(terms) if k != index)
+    calls = frozenset(ins[2] for code, _, _ in terms for ins in code
+                      if ins[0] == "ref" and (ins[3] or ins[5] >= 0))
+    return ast.Accumulation(others, index, calls)
 
 
 def parse_let(ctx: _Ctx, i: int) -> tuple[int, ast.Let]:
