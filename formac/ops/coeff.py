@@ -31,7 +31,6 @@ from formac.core.term import (
     term_cache,
 )
 from formac.errors import FormacEvalError, NotAKernelError
-from formac.ops.expand import expand
 from formac.ops.poly import PolyContext
 
 __all__ = ["coeff", "coeff_list", "coeff_list_entry", "highpow", "kernel_and_power", "lowpow"]
@@ -165,7 +164,7 @@ def coeff_list(t: Term, kernels) -> tuple[list, Term]:
         wanted.setdefault(kern, []).append((pos, e))
         bits |= kern.mask
     if not t._xp:
-        t = expand(t)
+        return _coeff_list_poly(t, wanted, len(kernels))
     const, members = _expanded_members(t)
     found: list[dict] = [{} for _ in kernels]  # monomial without the kernel -> coefficient
     consts = [0] * len(kernels)
@@ -203,6 +202,37 @@ def coeff_list(t: Term, kernels) -> tuple[list, Term]:
                 consts[pos] += c
     out = [build_add(k, d) for k, d in zip(consts, found, strict=True)]
     out.append(build_add(const, rest))
+    for r in out:
+        mark_expanded(r)  # the parts of an expanded form are expanded
+    return out[:-1], out[-1]
+
+
+def _coeff_list_poly(t: Term, wanted: dict, n: int) -> tuple[list, Term]:
+    """:func:`coeff_list` of a term not in expanded form: the split is read
+    off its expanded polynomial, so the expanded sum itself is never built
+    (only the parts are): the same parts as splitting ``expand(t)``, since
+    a monomial less a kernel is the product of the factors left."""
+    ctx = PolyContext()
+    p = ctx.expand_poly(t)
+    index = ctx.index
+    ids = {index[k]: ps for k, ps in wanted.items() if k in index}
+    found: list[dict] = [{} for _ in range(n)]  # monomial without the kernel -> coefficient
+    rest: dict = {}
+    get = ids.get
+    for m, c in p.items():
+        free = True
+        for j, (kid, ke) in enumerate(m):
+            ps = get(kid)
+            if ps is None:
+                continue
+            free = False
+            for pos, e in ps:
+                if e == ke:
+                    found[pos][m[:j] + m[j + 1:]] = c  # (distinct monomials stay distinct)
+        if free:
+            rest[m] = c
+    out = [ctx.to_term(d) for d in found]
+    out.append(ctx.to_term(rest))
     for r in out:
         mark_expanded(r)  # the parts of an expanded form are expanded
     return out[:-1], out[-1]

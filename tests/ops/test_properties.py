@@ -426,6 +426,21 @@ def test_coeff_list_is_coeff_of_each_kernel_and_the_part_free_of_all(e, data):
                                 for i in range(len(ks) + 1))
 
 
+@budget(150)
+@given(st.one_of(testing.terms(floats=True), polys(), rationals(), trigs()), st.data())
+def test_coeff_list_splits_the_raw_form_as_it_splits_the_expanded_form(e, data):
+    # a term not in expanded form is split off its expanded polynomial,
+    # the expanded sum never built: the parts are the very terms the split of
+    # EXPAND(e) gives (read off the expanded sum's members)
+    try:
+        x = expand(e)
+    except FormacError:
+        assume(False)
+    assume(e is not x)  # (an expanded form is split off its members: that is the reference)
+    ks = data.draw(kernel_lists(x))
+    assert coeff_module.coeff_list(e, ks) == coeff_module.coeff_list(x, ks)
+
+
 UDS = tuple(sym("UD", (k,)) for k in range(1, 4))
 
 
