@@ -1201,9 +1201,13 @@ def _chain_equations(w: _Writer, links, base_w, base_v, nu: int, abbreviated: bo
         w(f"LET(E({r}) = " + _sum([f"E({r})"] + [f"EL({lk.j})" for lk in movers], 8)
           + (f";\n    Y({r}) = " + _sum([f"Y({r})"] + [f"YL({lk.j})" for lk in movers], 8))
           * abbreviated + ");")
-        w(f"LET(XE({r}) = EXPAND(E({r})));")
+        if abbreviated:  # (COEFF_LIST splits E(r) as it expands it: XE(r) is never built)
+            split = f"E({r})"
+        else:
+            split = f"XE({r})"
+            w(f"LET({split} = EXPAND(E({r})));")
         columns = sorted({s for lk in movers for s in lk.vc})
-        _coefficients(w, f"XE({r})", _ranges(columns),
+        _coefficients(w, split, _ranges(columns),
                       lambda s, c, r=r: _entry(w, r, s, c, squares=squares))
         _y(w, r, _ranges(columns), "built" if abbreviated else "coeff")
 
