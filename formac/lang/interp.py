@@ -818,8 +818,6 @@ class Interpreter(Resolver):
         else:
             f = item.expr.fn  # compiled (what run() would call): the hottest path of a script
             value = f(self) if f is not None else run(item.expr, self)
-            if self._sums:
-                self._sums.pop(name, None)  # (a sum it was growing is dropped)
         # bind the name (here, not in a method of its own: every LET comes here)
         if frames and name in frames[-1]:
             self.values_of[name] = value
@@ -830,6 +828,8 @@ class Interpreter(Resolver):
             else:
                 self.values_of[name] = value
                 self.bindings[name] = value
+                if self._sums:
+                    self._sums.pop(name, None)  # (a sum it was growing is dropped)
             if self.atomized:
                 self.atomized.discard(name)
             if name in self.saved:  # (_saved_refs holds only saved names)
@@ -860,6 +860,7 @@ class Interpreter(Resolver):
             builder = SumBuilder()
             if builder.add_exact(((old, 1), *items)):
                 self._sums[name] = [builder, None]
+                self.bindings[name] = old  # (its place: the sum is bound there when built)
                 return None
         elif entry[0].add_exact(items):
             entry[1] = None
