@@ -366,6 +366,7 @@ class Interpreter(Resolver):
         read back from the work file)."""
         if self._spec is not False:
             return self._spec
+        self._settle_sums()
         for program, parts in self.effects:
             for name, part in parts.items():
                 if name not in self.applied:

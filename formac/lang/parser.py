@@ -205,9 +205,16 @@ def accumulation(target: ast.Target, e: Expr) -> ast.Accumulation | None:
     ``X(J) = A - B + X(J)``); None otherwise.  The target's subscripts must
     be plain arithmetic of numbers and names (nothing that calls anything),
     so that naming the target again gives the same variable."""
-    terms = sum_operands(e.code)
-    if terms is None:
+    code = e.code
+    name = target.name
+    if code[-1][0] != "+" and code[-1][0] != "-":
+        return None  # (most are not sums: no more to look at)
+    for ins in code:
+        if ins[0] == "ref" and ins[2] == name:
+            break
+    else:
         return None
+    terms = sum_operands(code)
     ref: tuple = ()
     for sub in target.subscripts:
         for ins in sub.code:
@@ -219,7 +226,7 @@ def accumulation(target: ast.Target, e: Expr) -> ast.Accumulation | None:
 
     def names_target(code) -> bool:  # the reference: ("ref", pos, name, sizes, literal, nimpl)
         last = code[-1]
-        return (last[0] == "ref" and last[2] == target.name and last[3] == sizes
+        return (last[0] == "ref" and last[2] == name and last[3] == sizes
                 and last[5] < 0 and _bare(code[:-1]) == ref)
 
     index = next((k for k, (code, sign, _) in enumerate(terms)
