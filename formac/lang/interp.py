@@ -5,7 +5,9 @@ decides what names mean inside expressions) that also executes statements.
 It owns a session's state:
 
 * ``bindings``: FORMAC variables, ``Term`` (a SYM) -> value ``Term``.  An
-  unbound name is an atom: it stands for itself.
+  unbound name is an atom: it stands for itself.  A name whose sum grows in
+  place (``LET(V = V + e)``: :meth:`Interpreter._accumulate`) is bound to
+  its sum when it is read, ATOMIZEd or SAVEd, and at the end of a run.
 * ``pli``: PL/I variables (DO-loop counters), ``str`` -> ``int``, a separate
   namespace; ``LET(J="J")`` imports one into FORMAC as an exact constant.
 * ``procs``: F_PROCEDURE definitions, known before the script starts (as in
