@@ -500,12 +500,13 @@ def _name(w: _Writer, names: list[str]) -> None:
 
 
 def _split_ud(w: _Writer, value: str, free: str, runs, coefficient=None) -> None:
-    """``VT = EXPAND(value)`` (linear in the UD's), and ``free``, the part of
-    it free of the UD's of the speeds ``runs`` (``(first, last)`` runs; a run
-    of one may be a text such as ``"I+3"``), named; ``coefficient(k)``, if
-    given, gets the coefficient of UD(k) for each of those speeds (one
-    COEFF_LIST split of VT gives them all)."""
-    w(f"LET(VT = EXPAND({value}));")
+    """``VT = value`` (linear in the UD's), and ``free``, the part of its
+    expanded form free of the UD's of the speeds ``runs`` (``(first, last)``
+    runs; a run of one may be a text such as ``"I+3"``), named;
+    ``coefficient(k)``, if given, gets the coefficient of UD(k) for each of
+    those speeds (one COEFF_LIST split of VT gives them all, read off VT as
+    it is expanded: the expanded VT is not wanted itself)."""
+    w(f"LET(VT = {value});")
     if coefficient is not None:
         _coefficients(w, "VT", runs, lambda k, c: w(f"LET({coefficient(k)} = {c});"))
     w(f"LET({free} = COEFF_LIST(VT, 0, {_uds(runs)[0]}));")
