@@ -517,12 +517,13 @@ def _name(w: _Writer, names: list[str]) -> None:
 
 
 def _split_ud(w: _Writer, value: str, free: str, runs, coefficient=None) -> None:
-    """``VT = EXPAND(value)`` (linear in the UD's), and ``free``, the part of
-    it free of the UD's of the speeds ``runs`` (``(first, last)`` runs; a run
-    of one may be a text such as ``"I+3"``), named; ``coefficient(k)``, if
-    given, gets the coefficient of UD(k) for each of those speeds (one
-    COEFF_LIST split of VT gives them all)."""
-    w(f"LET(VT = EXPAND({value}));")
+    """``VT = value`` (linear in the UD's), and ``free``, the part of its
+    expanded form free of the UD's of the speeds ``runs`` (``(first, last)``
+    runs; a run of one may be a text such as ``"I+3"``), named;
+    ``coefficient(k)``, if given, gets the coefficient of UD(k) for each of
+    those speeds (one COEFF_LIST split of VT gives them all, read off VT as
+    it is expanded: the expanded VT is not wanted itself)."""
+    w(f"LET(VT = {value});")
     if coefficient is not None:
         _coefficients(w, "VT", runs, lambda k, c: w(f"LET({coefficient(k)} = {c});"))
     w(f"LET({free} = COEFF_LIST(VT, 0, {_uds(runs)[0]}));")
@@ -1384,9 +1385,13 @@ def _chain_equations(w: _Writer, links, base_w, base_v, nu: int, abbreviated: bo
         w(f"LET(E({r}) = " + _sum([f"E({r})"] + [f"EL({lk.j})" for lk in movers], 8)
           + (f";\n    Y({r}) = " + _sum([f"Y({r})"] + [f"YL({lk.j})" for lk in movers], 8))
           * abbreviated + ");")
-        w(f"LET(XE({r}) = EXPAND(E({r})));")
+        if abbreviated:  # (COEFF_LIST splits E(r) as it expands it: XE(r) is never built)
+            split = f"E({r})"
+        else:
+            split = f"XE({r})"
+            w(f"LET({split} = EXPAND(E({r})));")
         columns = sorted({s for lk in movers for s in lk.vc})
-        _coefficients(w, f"XE({r})", _ranges(columns),
+        _coefficients(w, split, _ranges(columns),
                       lambda s, c, r=r: _entry(w, r, s, c))
         _y(w, r, _ranges(columns), "built" if abbreviated else "coeff")
 
