@@ -15,7 +15,9 @@ the script is Kane's method the way Appendix A of Levinson (1977) does it:
   ``UD(K)`` replaced by 0 (Eq. 26), both read off one split of the expanded
   ``E(J)``: ``COEFF_LIST(XE(J), K, UD(1), ...)`` and ``COEFF_LIST(XE(J), 0,
   UD(1), ...)``, as are the partial velocities and the parts free of the
-  UD's of the named accelerations;
+  UD's of the named accelerations (a chain's program splits ``E(J)`` itself:
+  ``COEFF_LIST(E(J), K, ...)`` is the same split of its expanded form, which
+  is then never built as a term);
 * the model statements of ``docs/model.md``: the coordinates and their
   kinematical equations, the speeds, ``DYNAMICS(X, Y, SPD)``, the parameters
   with their standard values, ``INITIAL``, a ``QUATERNION`` for a free base
@@ -410,17 +412,19 @@ def _entry(w: _Writer, j, k, coefficient: str, squares=(), square_loops=(),
     w(f"PUNCH_F({x});")
 
 
-def _y(w: _Writer, j, speeds, how: str) -> None:
+def _y(w: _Writer, j, speeds, how: str, split: str | None = None) -> None:
     """Y(j) = -E(j) with UD(K) = 0 for the speeds ``speeds`` (``(first,
     last)`` runs, a run of one may be a text): ``how`` is ``"coeff"`` (the
-    part of -XE(j) free of each UD(K) in turn, COEFF(Y, UD(K), 0): what the
-    paper's REPLACE(Y, UD(K), 0) gives, expanded) or ``"built"`` (Y(j) was
+    part of -``split`` (default XE(j), the expanded E(j)) free of each UD(K)
+    in turn, COEFF(Y, UD(K), 0): what the paper's REPLACE(Y, UD(K), 0)
+    gives, expanded) or ``"built"`` (Y(j) was
     summed with the accelerations and inertia torques without their UD
     terms).  Then PUNCH_F, and the work arrays are dropped."""
     if how == "coeff":
         # (negated last: COEFF_LIST reads an expanded sum directly, -XE(j) it
         # would expand again)
-        w(f"LET(Y({j}) = -COEFF_LIST(XE({j}), 0, {_uds(speeds)[0]}));")
+        split = f"XE({j})" if split is None else split
+        w(f"LET(Y({j}) = -COEFF_LIST({split}, 0, {_uds(speeds)[0]}));")
     w(f"PUNCH_F(Y({j}));", f"ATOMIZE(XE({j}); E({j}));")
 
 
@@ -1385,15 +1389,11 @@ def _chain_equations(w: _Writer, links, base_w, base_v, nu: int, abbreviated: bo
         w(f"LET(E({r}) = " + _sum([f"E({r})"] + [f"EL({lk.j})" for lk in movers], 8)
           + (f";\n    Y({r}) = " + _sum([f"Y({r})"] + [f"YL({lk.j})" for lk in movers], 8))
           * abbreviated + ");")
-        if abbreviated:  # (COEFF_LIST splits E(r) as it expands it: XE(r) is never built)
-            split = f"E({r})"
-        else:
-            split = f"XE({r})"
-            w(f"LET({split} = EXPAND(E({r})));")
+        split = f"E({r})"  # (COEFF_LIST splits E(r) as it expands it: XE(r) is never built)
         columns = sorted({s for lk in movers for s in lk.vc})
         _coefficients(w, split, _ranges(columns),
                       lambda s, c, r=r: _entry(w, r, s, c))
-        _y(w, r, _ranges(columns), "built" if abbreviated else "coeff")
+        _y(w, r, _ranges(columns), "built" if abbreviated else "coeff", split)
 
 
 # -- configurations ------------------------------------------------------------------------------
