@@ -265,10 +265,9 @@ def _cover_all(targets: list, cands: list, index: dict, full: bool) -> dict:
                 m = targets[k]
                 if n is m:
                     continue
-                if len(npairs) == len(m.args[1]) and (index[n] > index.get(m, -1)
-                                                      or (not full and m.args[0] == 0)):
-                    continue  # equal sizes (A**2 and A**-2) cover only one way: no cycle;
-                    # and a sum is not rewritten as one other sum
+                if sign == -1 and len(npairs) == len(m.args[1]) and index[n] > index[m]:
+                    continue  # equal sizes inverted (A**2, A**-2) or negated (A-B, B-A)
+                    # cover only one way: no cycle
                 fits.setdefault(k, []).append(((-len(npairs), index[n]), n, sign))
     out: dict = {}
     for k in sorted(fits):
