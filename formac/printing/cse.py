@@ -51,17 +51,19 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, fields
+from heapq import heapify, heappop, heappush
 
 from formac.core import canon
-from formac.core.graph import children, leaves
+from formac.core.graph import children, leaves, rebuild_mapped
 from formac.core.labels import name_of
-from formac.core.term import ADD, IMPL, MUL, NUM, SYM, Term
+from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term
 from formac.errors import NoRuleError
 
 __all__ = ["OpCount", "Plan", "Schedule", "Step", "leaves_of", "lhs_term", "plan", "power_mults",
            "prefix", "schedule"]
 
 LEAF_HEADS = (NUM, SYM, IMPL)
+LONG_SUM = 100  # a sum of more terms, inside another node, is a temporary (with CSE)
 
 
 def power_mults(n: int) -> int:
@@ -285,6 +287,130 @@ def _cover_all(targets: list, cands: list, index: dict, full: bool) -> dict:
     return out
 
 
+def _factored(roots: list, nodes: list, dirty: set) -> list:
+    """The roots with the common factors of their sums taken out:
+    ``A*X+A*Y+Z`` is ``A*(X+Y)+Z`` (see :func:`_factor`), the same values.
+
+    A sum's terms are read as they are printed with the covers of
+    :func:`_covers`: a product already printed with a whole node of the DAG
+    (``T10*ART`` for ``B*MR*ART``) has that node as one factor, and a sum
+    printed with another sum keeps it whole, so factoring never undoes what
+    those share; a term that is shared (referenced twice or more, as printed)
+    is one factor.  ``nodes`` is the postorder of the roots."""
+    cover = _covers(nodes, dirty)
+    uses: dict = dict.fromkeys(roots, 1)
+    for t in nodes:
+        for c in [x for x, _ in cover[t][1]] if t in cover else _kids(t):
+            uses[c] = uses.get(c, 0) + 1
+    new: dict = {}
+    get = new.get
+    for t in nodes:
+        h = t.head
+        if h is ADD:
+            y = _factor_sum(t, cover, uses, get)
+        elif h is MUL or h is FN or h is POW:
+            y = rebuild_mapped(t, get)
+        else:
+            continue
+        if y is not t:
+            new[t] = y
+    return [new.get(r, r) for r in roots]
+
+
+def _factor_sum(t: Term, cover: dict, uses: dict, get) -> Term:
+    """The sum ``t`` with its common factors taken out; its children become
+    ``get(c, c)``."""
+    const, pairs = cover.get(t, t.args)
+    terms = []
+    for x, c in pairs:
+        if x.head is MUL and uses.get(x, 0) <= 1:
+            units = tuple((get(b, b), e) for b, e in cover.get(x, x.args)[1])
+            same = all(get(b) is None for b, _ in x.args[1])
+            terms.append((c, units, x if same else None))
+        else:
+            y = get(x, x)
+            terms.append((c, ((y, 1),), y))
+    y = _factor(const, terms)
+    return rebuild_mapped(t, get) if y is None else y
+
+
+def _weight(c, units) -> int:
+    """The factors of a term as printed, its coefficient one of them."""
+    return len(units) + (type(c) is float or abs(c) != 1)
+
+
+def _factor(const, terms: list):
+    """``const + sum(c * prod(b**e))`` over ``terms`` (``(c, ((b, e), ...),
+    whole)``, ``whole`` the product itself if it is a node already, else None)
+    with common factors taken out, greedily: the factor ``b**e`` that most
+    terms of two or more factors hold is taken out of all the terms that
+    hold it, ``b**e*(...)``, the same again inside, and then on the terms
+    left.  Each step saves a multiplication or more.  None when no factor is
+    common."""
+    count: dict = {}
+    holding: dict = {}
+    for k, (c, units, _) in enumerate(terms):
+        heavy = _weight(c, units) >= 2
+        for u in units:
+            holding.setdefault(u, []).append(k)
+            if heavy:
+                count[u] = count.get(u, 0) + 1
+    heap = [(-n, i, u) for i, (u, n) in enumerate(count.items()) if n >= 2]
+    if not heap:
+        return None
+    heapify(heap)
+    done = [False] * len(terms)
+    items = []
+    while heap:
+        n, i, u = heappop(heap)
+        if -n != count[u]:  # (fewer terms hold it now)
+            if count[u] >= 2:
+                heappush(heap, (-count[u], i, u))
+            continue
+        inner = []
+        for k in holding[u]:
+            if done[k]:
+                continue
+            done[k] = True
+            c, units, _ = terms[k]
+            if _weight(c, units) >= 2:
+                for v in units:
+                    count[v] -= 1
+            inner.append((c, tuple(v for v in units if v != u), None))
+        rest = _factor(0, inner)
+        if rest is None:
+            rest = canon.linear_combination([(_monomial(1, units), c) for c, units, _ in inner])
+        items.append((_monomial(1, (u, (rest, 1))), 1))
+    for k, (c, units, whole) in enumerate(terms):
+        if not done[k]:
+            items.append((_monomial(1, units) if whole is None else whole, c))
+    return canon.linear_combination(items, const)
+
+
+def _monomial(c, units) -> Term:
+    """``c * prod(b**e)`` for ``units`` ``((b, e), ...)``, canonical."""
+    d: dict = {}
+    for b, e in units:
+        c = canon.mul_into(c, d, b if e == 1 and type(e) is int else canon.power(b, e))
+    return canon.build_mul(c, d)
+
+
+def _scan(pairs: list, assigned: set, single: bool) -> tuple:
+    """The new nodes of each right-hand side in postorder, and the nodes that
+    read an assigned variable (none when ``single``)."""
+    seen: set = set()
+    walks = []
+    dirty: set = set()
+    for _, rhs in pairs:
+        nodes = _walk([rhs], seen)
+        walks.append(nodes)
+        if not single:
+            for t in nodes:
+                if t in assigned or any(c in dirty for c in _kids(t)):
+                    dirty.add(t)
+    return walks, dirty
+
+
 def schedule(assignments, cse: bool = False, taken=(), single: bool = False) -> Schedule:
     """The steps of a routine for ``assignments`` (``(lhs, rhs)`` pairs).
 
@@ -315,19 +441,12 @@ def schedule(assignments, cse: bool = False, taken=(), single: bool = False) -> 
     leaves: list = []
     seen_leaf: set = set()
     done: set = set()
-    seen_nodes: set = set()
-    nodes_all: list = []
-    dirty: set = set()
-    for lhs, rhs in pairs:
-        nodes = _walk([rhs], seen_nodes)
-        nodes_all += nodes
+    walks, dirty = _scan(pairs, assigned, single)
+    for (lhs, rhs), nodes in zip(pairs, walks, strict=True):
         for t in nodes:
-            if t.head is SYM or t.head is IMPL:
-                if t not in seen_leaf:
-                    seen_leaf.add(t)
-                    leaves.append(t)
-            if not single and (t in assigned or any(c in dirty for c in _kids(t))):
-                dirty.add(t)
+            if (t.head is SYM or t.head is IMPL) and t not in seen_leaf:
+                seen_leaf.add(t)
+                leaves.append(t)
         for t in leaves_of(rhs):
             if t in assigned and t not in done:
                 raise NoRuleError(f"{t} is read before the routine assigns it")
@@ -335,7 +454,11 @@ def schedule(assignments, cse: bool = False, taken=(), single: bool = False) -> 
     if not cse:
         steps = [Step(lhs, None, rhs) for lhs, rhs in pairs]
         return Schedule(steps, {}, outputs, leaves, {})
-    rewrite = _covers(nodes_all, dirty)
+    nodes_all = [t for nodes in walks for t in nodes]
+    roots = _factored([rhs for _, rhs in pairs], nodes_all, dirty)
+    pairs = [(lhs, rhs) for (lhs, _), rhs in zip(pairs, roots, strict=True)]
+    walks, dirty = _scan(pairs, assigned, single)
+    rewrite = _covers([t for nodes in walks for t in nodes], dirty)
 
     def kids(t):
         r = rewrite.get(t)
@@ -347,7 +470,10 @@ def schedule(assignments, cse: bool = False, taken=(), single: bool = False) -> 
     for nodes in order:
         for t in nodes:
             for c in kids(t):
-                uses[c] = uses.get(c, 0) + 1
+                # a long sum inside another node counts as shared: a statement
+                # of its own, which a printer can split
+                long = c.head is ADD and len(rewrite.get(c, c.args)[1]) > LONG_SUM
+                uses[c] = uses.get(c, 0) + (2 if long else 1)
     for _, rhs in pairs:
         uses[rhs] = uses.get(rhs, 0) + 1
     shared = [t for nodes in order for t in nodes

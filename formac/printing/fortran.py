@@ -260,12 +260,20 @@ class _Puncher:
         ]
         big = [i for i, (neg, toks, _) in enumerate(parts)
                if self._fits([lhs, " = ", lhs, "-", *toks]) is None]
+        out: list[str] = []
+        if len(big) > 1 and self.scratch is not None:
+            # each long term but the first is a partial result of its own
+            for i in big[1:]:
+                name = f"{self.scratch}{len(self.partials) + 1}"
+                self.partials.append(name)
+                out += self.assign(name, mags[i], atomic=atomic)
+                parts[i] = (parts[i][0], [name], cse_mod.OpCount())
+            big = big[:1]
         if len(big) > 1:
             raise NoRuleError(
                 f"the statement for {lhs} has {len(big)} terms that are each too long for "
                 f"{MAX_CARDS} cards; it needs temporaries (use cse=True)"
             )
-        out: list[str] = []
         chunk: list = []  # (negative, tokens, ops)
         if big:
             i = big[0]

@@ -131,7 +131,7 @@ def test_products_reuse_temporaries():
     deck = [("Z", parse("SIN(CQ*R)+COS(CQ*R)")), ("W", parse("A*CQ*R+B*CQ*R*S"))]
     text = fortran.subroutine(deck, cse=True)
     assert "      T1 = CQ*R" in text
-    assert "      W = T1*A+T1*B*S" in text
+    assert "      W = T1*(A+B*S)" in text  # (its common factor taken out)
 
 
 def test_nodes_reading_assigned_names_are_not_temporaries():

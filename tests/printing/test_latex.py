@@ -283,7 +283,10 @@ def test_a_document_with_temporaries_reads_back_to_the_same_values(deck):
         for name, known in values.items():
             value = formac.replace(value, name, known)
         values[label] = value
-    assert {str(k): v for k, v in values.items()} == dict(deck)
+    # (a sum may be printed with its common factors taken out: the same
+    # values, expanded)
+    assert {str(k): formac.expand(v) for k, v in values.items()} == {
+        k: formac.expand(v) for k, v in deck}
     assert "X_{3,1} &= X_{1,3}" in text
 
 
