@@ -99,11 +99,12 @@ class Renderer:
             ops, self.ops = self.ops, saved
             return [(False, toks, ops)]
         out = []
-        for negative, items in self._add_parts(t):
-            saved, self.ops = self.ops, OpCount()
+        saved = self.ops
+        for negative, items, ops in self._add_parts(t):
+            self.ops = ops
             toks = self._run(items)
             out.append((negative, toks, self.ops))
-            self.ops = saved
+        self.ops = saved
         return out
 
     # --- the walk -----------------------------------------------------------------
@@ -185,10 +186,11 @@ class Renderer:
         if h is ADD:
             parts = self._add_parts(t)
             self.ops.adds += len(parts) - 1
-            if all(neg for neg, _ in parts):
+            if all(neg for neg, _, _ in parts):
                 self.ops.adds += 1  # -A-B: a unary minus as well
             items = []
-            for i, (neg, sub) in enumerate(parts):
+            for i, (neg, sub, ops) in enumerate(parts):
+                self.ops = self.ops + ops
                 if neg:
                     items.append("-")
                 elif i:
@@ -198,18 +200,24 @@ class Renderer:
         raise NoRuleError(f"no code-generation rule for a {h} term")
 
     def _add_parts(self, t: Term) -> list:
+        """The parts of a sum as ``(negative, items, ops)``: ``ops`` counts
+        what the part's own product (its coefficient and factors) costs."""
         const, pairs = self.args(t)
         parts = []
         if const != 0:
-            parts.append((const < 0, [self.d.number(-const if const < 0 else const, TOP)]))
+            parts.append((const < 0, [self.d.number(-const if const < 0 else const, TOP)],
+                          OpCount()))
+        saved = self.ops
         for x, c in pairs:
             negative = c < 0
             mag = -c if negative else c
+            self.ops = OpCount()
             if x.head is MUL and x not in self.atomic:
                 items, _ = self._product(mag, self.args(x)[1])
             else:
                 items, _ = self._product(mag, ((x, 1),))
-            parts.append((negative, items))
+            parts.append((negative, items, self.ops))
+        self.ops = saved
         return parts
 
     def _product(self, mag, pairs) -> tuple[list, bool]:

@@ -24,6 +24,16 @@ def long_sum():
     return formac.expand(formac.parse("(B(1)+B(2)+B(3)+R(1)+R(2)+R(3)+CQ+SQ)**4"))
 
 
+@lru_cache(maxsize=1)
+def two_long_terms():
+    """``MR*S1+MB*S2``, two expanded cubes of 84 terms: each product needs
+    more than 19 continuation cards."""
+    def cube(x):
+        return formac.expand(formac.parse(f"(B(1)+B(2)+B(3)+R(1)+R(2)+R(3)+{x})**3"))
+
+    return formac.parse("MR") * cube("CQ") + formac.parse("MB") * cube("SQ")
+
+
 def compiler(name: str) -> str:
     """Path of ``name`` (gfortran, gcc); fails in CI (``CI=true``), where .ci/run
     installs it, and skips with the reason elsewhere."""

@@ -1,7 +1,8 @@
 """The generated code really compiles and computes what the numpy code does.
 
 The deck is Appendix B (49 X(J,K) and Y(2)) plus two statements long enough to
-be split (W, a 330-term sum; V = MR*W), one with rational coefficients (P,
+be split (W, a 330-term sum; V = MR*W; L, two products each too long for
+its cards), one with rational coefficients (P,
 which is also checked against the formula computed here by hand, so ``1/3``
 written as an integer division, 0, would fail), and Z with the two-argument
 ATAN2 and ACOS (the states are in [-1, 1], so ACOS(SQ/2) is defined).  gfortran
@@ -34,6 +35,7 @@ from tests.printing.helpers import (
     long_sum,
     magnitude,
     rotor_assignments,
+    two_long_terms,
 )
 
 STATES = 3
@@ -44,7 +46,7 @@ RATIONAL = "MR/3+2*B(1)**2/7-B(2)*R(3)/(3*MR)+(B(3)+R(1))**2/5"
 
 def deck():
     return [*rotor_assignments(), ("W", long_sum()), ("V", parse("MR") * long_sum()),
-            ("P", parse(RATIONAL)),
+            ("L", two_long_terms()), ("P", parse(RATIONAL)),
             ("Z", parse("ATAN2(B(1), -CQ) + ACOS(SQ/2)"))]
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import re
 
+import numpy as np
 import pytest
 
 from formac import NoRuleError, parse
@@ -132,6 +133,38 @@ def test_products_reuse_temporaries():
     text = fortran.subroutine(deck, cse=True)
     assert "      T1 = CQ*R" in text
     assert "      W = T1*(A+B*S)" in text  # (its common factor taken out)
+
+
+@pytest.mark.parametrize(("deck", "printed", "counts"), [
+    # A*X+A*Y = A*(X+Y): one multiplication instead of two
+    ([("Z", "A*X+A*Y+B")], ["      Z = A*(X+Y)+B"], (2, 1, 0)),
+    # A out of all three terms, then B out of two of them
+    ([("Z", "A*B*X+A*B*Y+A*C")], ["      Z = A*(B*(X+Y)+C)"], (2, 2, 0)),
+    # the minus comes out with the factor: one subtraction is a unary minus
+    ([("Z", "-A*X-A*Y")], ["      Z = -A*(X+Y)"], (2, 1, 0)),
+    # a common divisor: one division
+    ([("Z", "X/A+Y/A+B")], ["      Z = (X+Y)/A+B"], (2, 0, 1)),
+    # a term computed for P stays whole: A is not taken out of P's A*X
+    ([("P", "A*X"), ("Z", "A*X+A*Y")], ["      P = A*X", "      Z = P+A*Y"], (1, 2, 0)),
+    # the sum P inside Q stays whole (U is not taken out of U*V); the rest
+    # is factored
+    ([("P", "U*V-W*S"), ("Q", "U*V-W*S+A*U*B+A*W*C")],
+     ["      P = -S*W+U*V", "      Q = P+A*(B*U+C*W)"], (3, 5, 0)),
+])
+def test_common_factors_of_sums_are_taken_out(deck, printed, counts):
+    deck = [(lhs, parse(rhs)) for lhs, rhs in deck]
+    text = fortran.subroutine(deck, cse=True)
+    assert [line for line in text.splitlines() if " = " in line] == printed
+    adds, mults, divs = counts
+    assert f"C       {adds} ADDS/SUBTRACTS, {mults} MULTIPLIES, {divs} DIVIDES" in text
+    # the same values as the code without CSE, at random points
+    rng = np.random.default_rng(5)
+    fast, plain = (compile_function(deck, cse=c) for c in (True, False))
+    for _ in range(3):
+        vals = {leaf: float(rng.uniform(0.5, 2)) for v in fast.variables if not v.output
+                for leaf in v.leaves.values()}
+        for got, want in zip(fast.call_terms(vals), plain.call_terms(vals), strict=True):
+            assert got == pytest.approx(want, rel=1e-13)
 
 
 def test_nodes_reading_assigned_names_are_not_temporaries():

@@ -19,7 +19,7 @@ import formac
 from formac import NoRuleError, num, parse, sym
 from formac.errors import FormacEvalError
 from formac.printing import fortran
-from tests.printing.helpers import compiler, long_sum, rotor_assignments
+from tests.printing.helpers import compiler, long_sum, rotor_assignments, two_long_terms
 
 DATA = Path(__file__).resolve().parent.parent / "data" / "fortran"
 
@@ -62,6 +62,20 @@ def test_golden_subroutine_x_cse():
     if os.environ.get("FORMAC_REGEN_GOLDEN") == "1":
         path.write_text(got)
     assert got == path.read_text()
+
+
+def test_several_terms_too_long_for_the_cards_are_partial_results():
+    """Each product of U is too long for 20 cards: the second is the partial
+    result S1 (declared), the first is computed in U, then U = U+S1."""
+    deck = fortran.subroutine([("U", two_long_terms())])
+    lines = deck.splitlines()
+    check_deck(lines)
+    assert "      REAL S1" in lines
+    starts = [line[6:line.index(" = ")] for line in lines if line[:6] == "      " and " = " in line]
+    assert starts[0] == "S1" and starts.count("S1") >= 2 and starts[-1] == "U"
+    assert "      U = U+S1" in lines
+    with pytest.raises(NoRuleError, match="2 terms that are each too long"):
+        fortran.statement_cards("U", two_long_terms())  # (loose cards: no partial results)
 
 
 def check_deck(lines, max_cont=19):
