@@ -264,7 +264,8 @@ def deck_code(spec: ModelSpec):
     leaves = [*spec.state, *(p for p, _ in spec.parameters), *(lhs for lhs, _ in assignments),
               *(spec.time,) * (spec.time is not None)]
     return fortran.generate(assignments, name=_routine_name(spec, "fortran", "MODEL"),
-                            double=True, cse=True, overrides=_fortran_names(leaves))
+                            double=True, cse=True, overrides=_fortran_names(leaves),
+                            single=True)
 
 
 def c_code(spec: ModelSpec):

@@ -199,7 +199,7 @@ def _is_power(b: Term, e) -> bool:
     return type(e) is int and abs(e) >= 2
 
 
-def _covers(nodes: list, dirty: set) -> dict:
+def _covers(nodes: list, dirty: set, targets=None) -> dict:
     """Rewrites of products and sums that contain a whole other node.
 
     Candidates are the DAG's pure products (coefficient 1) with two or more
@@ -209,6 +209,7 @@ def _covers(nodes: list, dirty: set) -> dict:
     candidate, exactly or all inverted (negated), is rewritten to use it; the
     largest candidate is taken first (ties: first in postorder), then again on
     what remains.  Returns ``{node: (coeff, pairs)}`` in the printed form.
+    With ``targets`` (some of the nodes) only those are rewritten.
     """
     index = {t: i for i, t in enumerate(nodes)}
     prods = [t for t in nodes if t.head is MUL]
@@ -229,8 +230,10 @@ def _covers(nodes: list, dirty: set) -> dict:
             index.setdefault(p, len(index))
     sums = [t for t in nodes if t.head is ADD and t.args[0] == 0 and t not in dirty]
     rewrite: dict = {}
-    rewrite.update(_cover_all(prods, cands, index, full=True))
-    rewrite.update(_cover_all([t for t in nodes if t.head is ADD], sums, index, full=False))
+    if targets is None:
+        targets = nodes
+    rewrite.update(_cover_all([t for t in targets if t.head is MUL], cands, index, full=True))
+    rewrite.update(_cover_all([t for t in targets if t.head is ADD], sums, index, full=False))
     return rewrite
 
 
@@ -251,12 +254,20 @@ def _cover_all(targets: list, cands: list, index: dict, full: bool) -> dict:
         for pair in m.args[1]:
             holding.setdefault(pair, set()).add(k)
     fits: dict = {}
-    empty: frozenset = frozenset()
+    get = holding.get
     for n in cands:
         npairs = n.args[1]
         taken: set = set()
         for sign in (1, -1):
-            sets = sorted((holding.get((b, sign * e), empty) for b, e in npairs), key=len)
+            sets = []
+            for b, e in npairs:
+                h = get((b, sign * e))
+                if h is None:
+                    break
+                sets.append(h)
+            if len(sets) < len(npairs):
+                continue  # (no target holds one of its pairs)
+            sets.sort(key=len)
             found = set(sets[0]) - taken  # (exactly first, then all inverted)
             for other in sets[1:]:
                 if not found:
@@ -287,7 +298,7 @@ def _cover_all(targets: list, cands: list, index: dict, full: bool) -> dict:
     return out
 
 
-def _factored(roots: list, nodes: list, dirty: set) -> list:
+def _factored(roots: list, nodes: list, dirty: set) -> tuple:
     """The roots with the common factors of their sums taken out:
     ``A*X+A*Y+Z`` is ``A*(X+Y)+Z`` (see :func:`_factor`), the same values.
 
@@ -296,7 +307,8 @@ def _factored(roots: list, nodes: list, dirty: set) -> list:
     (``T10*ART`` for ``B*MR*ART``) has that node as one factor, and a sum
     printed with another sum keeps it whole, so factoring never undoes what
     those share; a term that is shared (referenced twice or more, as printed)
-    is one factor.  ``nodes`` is the postorder of the roots."""
+    is one factor.  ``nodes`` is the postorder of the roots.  Returns the
+    new roots and those covers."""
     cover = _covers(nodes, dirty)
     uses: dict = dict.fromkeys(roots, 1)
     for t in nodes:
@@ -314,7 +326,7 @@ def _factored(roots: list, nodes: list, dirty: set) -> list:
             continue
         if y is not t:
             new[t] = y
-    return [new.get(r, r) for r in roots]
+    return [new.get(r, r) for r in roots], cover
 
 
 def _factor_sum(t: Term, cover: dict, uses: dict, get) -> Term:
@@ -454,11 +466,16 @@ def schedule(assignments, cse: bool = False, taken=(), single: bool = False) -> 
     if not cse:
         steps = [Step(lhs, None, rhs) for lhs, rhs in pairs]
         return Schedule(steps, {}, outputs, leaves, {})
-    nodes_all = [t for nodes in walks for t in nodes]
-    roots = _factored([rhs for _, rhs in pairs], nodes_all, dirty)
+    before = [t for nodes in walks for t in nodes]
+    roots, cover = _factored([rhs for _, rhs in pairs], before, dirty)
     pairs = [(lhs, rhs) for (lhs, _), rhs in zip(pairs, roots, strict=True)]
     walks, dirty = _scan(pairs, assigned, single)
-    rewrite = _covers([t for nodes in walks for t in nodes], dirty)
+    # the nodes the factoring left as they were keep their covers; the new
+    # ones are covered by the nodes of the new DAG
+    nodes_all = [t for nodes in walks for t in nodes]
+    old = set(before)
+    rewrite = {t: cover[t] for t in nodes_all if t in cover}
+    rewrite.update(_covers(nodes_all, dirty, [t for t in nodes_all if t not in old]))
 
     def kids(t):
         r = rewrite.get(t)
@@ -521,14 +538,15 @@ class Plan:
     cse: bool
 
 
-def plan(assignments, namer, cse: bool = False) -> Plan:
+def plan(assignments, namer, cse: bool = False, single: bool = False) -> Plan:
     """Schedules with and without temporaries for ``assignments``, with every
-    leaf named by ``namer`` (a :class:`formac.printing.names.Namer`)."""
+    leaf named by ``namer`` (a :class:`formac.printing.names.Namer`);
+    ``single`` as :func:`schedule`."""
     from formac.printing.names import variables
 
     assignments = list(assignments)
-    plain = schedule(assignments, cse=False)
+    plain = schedule(assignments, cse=False, single=single)
     varis = variables(namer, plain.leaves, plain.outputs)
-    shared = schedule(assignments, cse=True, taken=namer.idents())
+    shared = schedule(assignments, cse=True, taken=namer.idents(), single=single)
     chosen, other = (shared, plain) if cse else (plain, shared)
     return Plan(chosen, other, varis, cse)

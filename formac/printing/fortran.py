@@ -389,14 +389,15 @@ def statements(assignments, double: bool = False, cse: bool = False, target: str
 
 def subroutine(assignments, name: str = "ROTOR", double: bool = False, cse: bool = False,
                target: str = "fortran", overrides=None, mark: str = "C",
-               sequence: str | None = None) -> str:
+               sequence: str | None = None, single: bool = False) -> str:
     """The deck of :func:`generate`."""
-    return generate(assignments, name, double, cse, target, overrides, mark, sequence)[0]
+    return generate(assignments, name, double, cse, target, overrides, mark, sequence,
+                    single)[0]
 
 
 def generate(assignments, name: str = "ROTOR", double: bool = False, cse: bool = False,
              target: str = "fortran", overrides=None, mark: str = "C",
-             sequence: str | None = None):
+             sequence: str | None = None, single: bool = False):
     """``(deck, (with CSE, without CSE))``: a complete ``SUBROUTINE`` computing
     ``assignments``, as deck text, and its operation counts.
 
@@ -420,6 +421,10 @@ def generate(assignments, name: str = "ROTOR", double: bool = False, cse: bool =
         The continuation character of column 6.
     sequence : str, optional
         A prefix of up to 4 characters: number the cards in columns 73-80.
+    single : bool
+        Every variable is assigned once, before it is read: shared
+        subexpressions may read assigned variables too
+        (:func:`formac.printing.cse.schedule`).
 
     Returns
     -------
@@ -432,7 +437,7 @@ def generate(assignments, name: str = "ROTOR", double: bool = False, cse: bool =
         assignment.
     """
     namer = Namer(target, overrides)
-    pl = cse_mod.plan(assignments, namer, cse)
+    pl = cse_mod.plan(assignments, namer, cse, single)
     d = dialect(namer, double)
     body, ops, partials = _body(pl.chosen, d, namer, mark)
     _, other_ops, _ = _body(pl.other, d, namer, mark)
