@@ -53,7 +53,7 @@ import re
 from dataclasses import dataclass, fields
 from heapq import heapify, heappop, heappush
 
-from formac.core import canon
+from formac.core import canon, numbers
 from formac.core.graph import children, leaves, rebuild_mapped
 from formac.core.labels import name_of
 from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term
@@ -379,24 +379,42 @@ def _factor(const, terms: list):
             if count[u] >= 2:
                 heappush(heap, (-count[u], i, u))
             continue
-        inner = []
-        for k in holding[u]:
-            if done[k]:
-                continue
+        group = [k for k in holding[u] if not done[k]]
+        inner = [(c, tuple(v for v in units if v != u), None)
+                 for c, units, _ in (terms[k] for k in group)]
+        rest = _factor(0, inner)
+        if rest is None:
+            rest = canon.linear_combination([(_monomial(1, units), c) for c, units, _ in inner])
+        if _content_costs(rest, inner) >= -n - 1:
+            count[u] = 0  # (the sum's content would cost what the factor saves)
+            continue
+        for k in group:
             done[k] = True
             c, units, _ = terms[k]
             if _weight(c, units) >= 2:
                 for v in units:
                     count[v] -= 1
-            inner.append((c, tuple(v for v in units if v != u), None))
-        rest = _factor(0, inner)
-        if rest is None:
-            rest = canon.linear_combination([(_monomial(1, units), c) for c, units, _ in inner])
         items.append((_monomial(1, (u, (rest, 1))), 1))
     for k, (c, units, whole) in enumerate(terms):
         if not done[k]:
             items.append((_monomial(1, units) if whole is None else whole, c))
     return canon.linear_combination(items, const)
+
+
+def _content_costs(rest: Term, inner: list) -> int:
+    """The multiplications by coefficients that ``u*rest`` needs more than the
+    terms ``inner`` (``(c, units, _)``) did: its content comes out of the sum
+    (``A/2+B`` is ``1/2*(A+2*B)``), one coefficient more and, for each term,
+    one more or fewer."""
+    if rest.head is not ADD:
+        return 0
+    k = canon.content(rest)[0]
+
+    def costs(c) -> int:
+        return type(c) is float or abs(c) != 1
+
+    after = costs(k) + sum(costs(numbers.div(c, k)) for _, c in rest.args[1])
+    return after - sum(costs(c) for c, _, _ in inner)
 
 
 def _monomial(c, units) -> Term:
