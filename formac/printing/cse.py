@@ -33,10 +33,17 @@ becomes a temporary; a power ``b**n`` (``n >= 2``) found in several products
 is such a node too.  Apart from those powers this only looks up nodes that
 already exist (each candidate is filed under the one of its factors (terms)
 that fewest products (sums) have, and a product or sum is tested against the
-candidates filed under its own factors only); it never invents a
-subexpression.
+candidates filed under its own factors only).
 
-There is no tree-matching pass over expression trees.
+Before that, the common factors of sums are taken out (:func:`_factored`):
+``A*X+A*Y+Z`` is printed ``A*(X+Y)+Z``, greedily, the factor most terms hold
+first, then again inside and on the terms left.  A sum is read as the covers
+print it, so a sub-product or sub-sum already shared stays whole, and a term
+shared as a whole is one factor; the new sums and products are nodes like any
+other, shared and covered in their turn.  The printed values are the same
+(up to the order of the floating-point operations).  A long sum (more than
+:data:`LONG_SUM` terms) inside another node is a temporary, a statement that
+a printer can split.
 
 :class:`OpCount` counts what a routine computes, as SD/FAST's comment does:
 additions and subtractions (a unary minus that cannot fold into a constant or
