@@ -33,10 +33,17 @@ becomes a temporary; a power ``b**n`` (``n >= 2``) found in several products
 is such a node too.  Apart from those powers this only looks up nodes that
 already exist (each candidate is filed under the one of its factors (terms)
 that fewest products (sums) have, and a product or sum is tested against the
-candidates filed under its own factors only); it never invents a
-subexpression.
+candidates filed under its own factors only).
 
-There is no tree-matching pass over expression trees.
+Before that, the common factors of sums are taken out (:func:`_factored`):
+``A*X+A*Y+Z`` is printed ``A*(X+Y)+Z``, greedily, the factor most terms hold
+first, then again inside and on the terms left.  A sum is read as the covers
+print it, so a sub-product or sub-sum already shared stays whole, and a term
+shared as a whole is one factor; the new sums and products are nodes like any
+other, shared and covered in their turn.  The printed values are the same
+(up to the order of the floating-point operations).  A long sum (more than
+:data:`LONG_SUM` terms) inside another node is a temporary, a statement that
+a printer can split.
 
 :class:`OpCount` counts what a routine computes, as SD/FAST's comment does:
 additions and subtractions (a unary minus that cannot fold into a constant or
@@ -51,17 +58,19 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, fields
+from heapq import heapify, heappop, heappush
 
-from formac.core import canon
-from formac.core.graph import children, leaves
+from formac.core import canon, numbers
+from formac.core.graph import children, leaves, rebuild_mapped
 from formac.core.labels import name_of
-from formac.core.term import ADD, IMPL, MUL, NUM, SYM, Term
+from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term
 from formac.errors import NoRuleError
 
 __all__ = ["OpCount", "Plan", "Schedule", "Step", "leaves_of", "lhs_term", "plan", "power_mults",
            "prefix", "schedule"]
 
 LEAF_HEADS = (NUM, SYM, IMPL)
+LONG_SUM = 100  # a sum of more terms, inside another node, is a temporary (with CSE)
 
 
 def power_mults(n: int) -> int:
@@ -197,7 +206,7 @@ def _is_power(b: Term, e) -> bool:
     return type(e) is int and abs(e) >= 2
 
 
-def _covers(nodes: list, dirty: set) -> dict:
+def _covers(nodes: list, dirty: set, targets=None) -> dict:
     """Rewrites of products and sums that contain a whole other node.
 
     Candidates are the DAG's pure products (coefficient 1) with two or more
@@ -207,6 +216,7 @@ def _covers(nodes: list, dirty: set) -> dict:
     candidate, exactly or all inverted (negated), is rewritten to use it; the
     largest candidate is taken first (ties: first in postorder), then again on
     what remains.  Returns ``{node: (coeff, pairs)}`` in the printed form.
+    With ``targets`` (some of the nodes) only those are rewritten.
     """
     index = {t: i for i, t in enumerate(nodes)}
     prods = [t for t in nodes if t.head is MUL]
@@ -227,8 +237,10 @@ def _covers(nodes: list, dirty: set) -> dict:
             index.setdefault(p, len(index))
     sums = [t for t in nodes if t.head is ADD and t.args[0] == 0 and t not in dirty]
     rewrite: dict = {}
-    rewrite.update(_cover_all(prods, cands, index, full=True))
-    rewrite.update(_cover_all([t for t in nodes if t.head is ADD], sums, index, full=False))
+    if targets is None:
+        targets = nodes
+    rewrite.update(_cover_all([t for t in targets if t.head is MUL], cands, index, full=True))
+    rewrite.update(_cover_all([t for t in targets if t.head is ADD], sums, index, full=False))
     return rewrite
 
 
@@ -249,12 +261,20 @@ def _cover_all(targets: list, cands: list, index: dict, full: bool) -> dict:
         for pair in m.args[1]:
             holding.setdefault(pair, set()).add(k)
     fits: dict = {}
-    empty: frozenset = frozenset()
+    get = holding.get
     for n in cands:
         npairs = n.args[1]
         taken: set = set()
         for sign in (1, -1):
-            sets = sorted((holding.get((b, sign * e), empty) for b, e in npairs), key=len)
+            sets = []
+            for b, e in npairs:
+                h = get((b, sign * e))
+                if h is None:
+                    break
+                sets.append(h)
+            if len(sets) < len(npairs):
+                continue  # (no target holds one of its pairs)
+            sets.sort(key=len)
             found = set(sets[0]) - taken  # (exactly first, then all inverted)
             for other in sets[1:]:
                 if not found:
@@ -265,10 +285,9 @@ def _cover_all(targets: list, cands: list, index: dict, full: bool) -> dict:
                 m = targets[k]
                 if n is m:
                     continue
-                if len(npairs) == len(m.args[1]) and (index[n] > index.get(m, -1)
-                                                      or (not full and m.args[0] == 0)):
-                    continue  # equal sizes (A**2 and A**-2) cover only one way: no cycle;
-                    # and a sum is not rewritten as one other sum
+                if sign == -1 and len(npairs) == len(m.args[1]) and index[n] > index[m]:
+                    continue  # equal sizes inverted (A**2, A**-2) or negated (A-B, B-A)
+                    # cover only one way: no cycle
                 fits.setdefault(k, []).append(((-len(npairs), index[n]), n, sign))
     out: dict = {}
     for k in sorted(fits):
@@ -284,6 +303,149 @@ def _cover_all(targets: list, cands: list, index: dict, full: bool) -> dict:
         if used:
             out[m] = (coeff, tuple(used) + tuple(rest.items()))
     return out
+
+
+def _factored(roots: list, nodes: list, dirty: set) -> tuple:
+    """The roots with the common factors of their sums taken out:
+    ``A*X+A*Y+Z`` is ``A*(X+Y)+Z`` (see :func:`_factor`), the same values.
+
+    A sum's terms are read as they are printed with the covers of
+    :func:`_covers`: a product already printed with a whole node of the DAG
+    (``T10*ART`` for ``B*MR*ART``) has that node as one factor, and a sum
+    printed with another sum keeps it whole, so factoring never undoes what
+    those share; a term that is shared (referenced twice or more, as printed)
+    is one factor.  ``nodes`` is the postorder of the roots.  Returns the
+    new roots and those covers."""
+    cover = _covers(nodes, dirty)
+    uses: dict = dict.fromkeys(roots, 1)
+    for t in nodes:
+        for c in [x for x, _ in cover[t][1]] if t in cover else _kids(t):
+            uses[c] = uses.get(c, 0) + 1
+    new: dict = {}
+    get = new.get
+    for t in nodes:
+        h = t.head
+        if h is ADD:
+            y = _factor_sum(t, cover, uses, get)
+        elif h is MUL or h is FN or h is POW:
+            y = rebuild_mapped(t, get)
+        else:
+            continue
+        if y is not t:
+            new[t] = y
+    return [new.get(r, r) for r in roots], cover
+
+
+def _factor_sum(t: Term, cover: dict, uses: dict, get) -> Term:
+    """The sum ``t`` with its common factors taken out; its children become
+    ``get(c, c)``."""
+    const, pairs = cover.get(t, t.args)
+    terms = []
+    for x, c in pairs:
+        if x.head is MUL and uses.get(x, 0) <= 1:
+            units = tuple((get(b, b), e) for b, e in cover.get(x, x.args)[1])
+            same = all(get(b) is None for b, _ in x.args[1])
+            terms.append((c, units, x if same else None))
+        else:
+            y = get(x, x)
+            terms.append((c, ((y, 1),), y))
+    y = _factor(const, terms)
+    return rebuild_mapped(t, get) if y is None else y
+
+
+def _weight(c, units) -> int:
+    """The factors of a term as printed, its coefficient one of them."""
+    return len(units) + (type(c) is float or abs(c) != 1)
+
+
+def _factor(const, terms: list):
+    """``const + sum(c * prod(b**e))`` over ``terms`` (``(c, ((b, e), ...),
+    whole)``, ``whole`` the product itself if it is a node already, else None)
+    with common factors taken out, greedily: the factor ``b**e`` that most
+    terms of two or more factors hold is taken out of all the terms that
+    hold it, ``b**e*(...)``, the same again inside, and then on the terms
+    left.  Each step saves a multiplication or more.  None when no factor is
+    common."""
+    count: dict = {}
+    holding: dict = {}
+    for k, (c, units, _) in enumerate(terms):
+        heavy = _weight(c, units) >= 2
+        for u in units:
+            holding.setdefault(u, []).append(k)
+            if heavy:
+                count[u] = count.get(u, 0) + 1
+    heap = [(-n, i, u) for i, (u, n) in enumerate(count.items()) if n >= 2]
+    if not heap:
+        return None
+    heapify(heap)
+    done = [False] * len(terms)
+    items = []
+    while heap:
+        n, i, u = heappop(heap)
+        if -n != count[u]:  # (fewer terms hold it now)
+            if count[u] >= 2:
+                heappush(heap, (-count[u], i, u))
+            continue
+        group = [k for k in holding[u] if not done[k]]
+        inner = [(c, tuple(v for v in units if v != u), None)
+                 for c, units, _ in (terms[k] for k in group)]
+        rest = _factor(0, inner)
+        if rest is None:
+            rest = canon.linear_combination([(_monomial(1, units), c) for c, units, _ in inner])
+        if _content_costs(rest, inner) >= -n - 1:
+            count[u] = 0  # (the sum's content would cost what the factor saves)
+            continue
+        for k in group:
+            done[k] = True
+            c, units, _ = terms[k]
+            if _weight(c, units) >= 2:
+                for v in units:
+                    count[v] -= 1
+        items.append((_monomial(1, (u, (rest, 1))), 1))
+    for k, (c, units, whole) in enumerate(terms):
+        if not done[k]:
+            items.append((_monomial(1, units) if whole is None else whole, c))
+    return canon.linear_combination(items, const)
+
+
+def _content_costs(rest: Term, inner: list) -> int:
+    """The multiplications by coefficients that ``u*rest`` needs more than the
+    terms ``inner`` (``(c, units, _)``) did: its content comes out of the sum
+    (``A/2+B`` is ``1/2*(A+2*B)``), one coefficient more and, for each term,
+    one more or fewer."""
+    if rest.head is not ADD:
+        return 0
+    k = canon.content(rest)[0]
+
+    def costs(c) -> int:
+        return type(c) is float or abs(c) != 1
+
+    after = costs(k) + sum(costs(numbers.div(c, k)) for _, c in rest.args[1])
+    return after - sum(costs(c) for c, _, _ in inner)
+
+
+def _monomial(c, units) -> Term:
+    """``c * prod(b**e)`` for ``units`` ``((b, e), ...)``, canonical."""
+    d: dict = {}
+    for b, e in units:
+        c = canon.mul_into(c, d, b if e == 1 and type(e) is int else canon.power(b, e))
+    return canon.build_mul(c, d)
+
+
+def _scan(pairs: list, assigned: set, single: bool) -> tuple:
+    """The new nodes of each right-hand side in postorder, and the nodes that
+    read an assigned variable (none when ``single``)."""
+    seen: set = set()
+    walks = []
+    dirty: set = set()
+    for _, rhs in pairs:
+        nodes = _walk([rhs], seen)
+        walks.append(nodes)
+        if not single:
+            for t in nodes:
+                if t in assigned or any(c in dirty for c in _kids(t)):
+                    dirty.add(t)
+    return walks, dirty
 
 
 def schedule(assignments, cse: bool = False, taken=(), single: bool = False) -> Schedule:
@@ -316,19 +478,12 @@ def schedule(assignments, cse: bool = False, taken=(), single: bool = False) -> 
     leaves: list = []
     seen_leaf: set = set()
     done: set = set()
-    seen_nodes: set = set()
-    nodes_all: list = []
-    dirty: set = set()
-    for lhs, rhs in pairs:
-        nodes = _walk([rhs], seen_nodes)
-        nodes_all += nodes
+    walks, dirty = _scan(pairs, assigned, single)
+    for (lhs, rhs), nodes in zip(pairs, walks, strict=True):
         for t in nodes:
-            if t.head is SYM or t.head is IMPL:
-                if t not in seen_leaf:
-                    seen_leaf.add(t)
-                    leaves.append(t)
-            if not single and (t in assigned or any(c in dirty for c in _kids(t))):
-                dirty.add(t)
+            if (t.head is SYM or t.head is IMPL) and t not in seen_leaf:
+                seen_leaf.add(t)
+                leaves.append(t)
         for t in leaves_of(rhs):
             if t in assigned and t not in done:
                 raise NoRuleError(f"{t} is read before the routine assigns it")
@@ -336,7 +491,16 @@ def schedule(assignments, cse: bool = False, taken=(), single: bool = False) -> 
     if not cse:
         steps = [Step(lhs, None, rhs) for lhs, rhs in pairs]
         return Schedule(steps, {}, outputs, leaves, {})
-    rewrite = _covers(nodes_all, dirty)
+    before = [t for nodes in walks for t in nodes]
+    roots, cover = _factored([rhs for _, rhs in pairs], before, dirty)
+    pairs = [(lhs, rhs) for (lhs, _), rhs in zip(pairs, roots, strict=True)]
+    walks, dirty = _scan(pairs, assigned, single)
+    # the nodes the factoring left as they were keep their covers; the new
+    # ones are covered by the nodes of the new DAG
+    nodes_all = [t for nodes in walks for t in nodes]
+    old = set(before)
+    rewrite = {t: cover[t] for t in nodes_all if t in cover}
+    rewrite.update(_covers(nodes_all, dirty, [t for t in nodes_all if t not in old]))
 
     def kids(t):
         r = rewrite.get(t)
@@ -348,7 +512,10 @@ def schedule(assignments, cse: bool = False, taken=(), single: bool = False) -> 
     for nodes in order:
         for t in nodes:
             for c in kids(t):
-                uses[c] = uses.get(c, 0) + 1
+                # a long sum inside another node counts as shared: a statement
+                # of its own, which a printer can split
+                long = c.head is ADD and len(rewrite.get(c, c.args)[1]) > LONG_SUM
+                uses[c] = uses.get(c, 0) + (2 if long else 1)
     for _, rhs in pairs:
         uses[rhs] = uses.get(rhs, 0) + 1
     shared = [t for nodes in order for t in nodes
