@@ -44,7 +44,7 @@ from formac.lang.model import ModelSpec, label
 __all__ = ["CODEGEN_VERSION", "c_code", "cache_dir", "deck", "deck_code", "derive_model",
            "model_code", "model_key", "rhs_c", "routine_assignments", "write_model"]
 
-CODEGEN_VERSION = "2"  # change it when the files of a model folder change
+CODEGEN_VERSION = "3"  # change it when the files of a model folder change
 FILES = ("model.py", "outputs.txt", "deck.f", "program.formac", "summary.json", "model.json")
 
 
