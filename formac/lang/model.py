@@ -35,6 +35,7 @@ from formac.core.term import NUM, SYM, Term
 from formac.errors import FormacError, FormacEvalError
 from formac.lang.lexer import line_at, line_col
 from formac.ops.expand import expand
+from formac.ops.replace import replace_all
 from formac.printing.linear import linear
 
 __all__ = ["DEFAULT_T_END", "ModelBuilder", "ModelSpec", "label"]
@@ -290,20 +291,26 @@ class ModelBuilder:
         roots += [(f"the rate of {label(q)}", r, w) for q, r, w in self.coordinates]
         roots += [(f"the integrand of {label(q)}", v, w) for q, v, w in self.integrals]
         roots += [(label(o), v, w) for o, v, w in outputs]
-        intermediates = self._resolve(roots, final, atomized)
-        computed = _order([*((d, v, w) for d, v, w in self.defines), *intermediates,
-                           *outputs])
+        intermediates, fold = _numbers_put_in(self._resolve(roots, final, atomized),
+                                               self.fixed)
+        x = {k: fold(v) for k, v in x.items()}
+        y = {k: fold(v) for k, v in y.items()}
+        outputs = [(o, fold(v), w) for o, v, w in outputs]
+        defines = [(d, fold(v), w) for d, v, w in self.defines]
+        rates = [(q, fold(r)) for q, r, _ in self.coordinates]
+        integrals = [(q, fold(v)) for q, v, _ in self.integrals]
+        computed = _order([*defines, *intermediates, *outputs])
         self._check_quaternions()
         return ModelSpec(
             name=_model_name(source),
-            coordinates=tuple((q, r) for q, r, _ in self.coordinates),
+            coordinates=tuple(rates),
             speeds=tuple(u for u, _ in self.speeds),
             locked=tuple(u for u, _ in self.locked),
-            defines=tuple((d, v) for d, v, _ in self.defines),
+            defines=tuple((d, v) for d, v, _ in defines),
             intermediates=tuple((m, v) for m, v, _ in intermediates),
             x=x, y=y, spd=spd,
             outputs=tuple((o, v) for o, v, _ in outputs),
-            integrals=tuple((w, v) for w, v, _ in self.integrals),
+            integrals=tuple(integrals),
             parameters=tuple((p, v) for p, v, _ in self.parameters),
             initial={k: v for k, (v, _) in self.initial.items()},
             quaternions=tuple(q for q, _ in self.quaternions),
@@ -415,6 +422,29 @@ def _a_number(value: Term, what: str):
         raise FormacEvalError(f"{what}: the value must be a number, got {value}")
     v = value.args[0]
     return v.numerator if type(v) is Fraction and v.denominator == 1 else v
+
+
+def _numbers_put_in(intermediates: list, fixed) -> tuple[list, object]:
+    """The intermediates (in dependency order) less those whose value is an
+    exact number (but for the constants ``fixed`` from outside, which keep
+    their names), and ``fold(value)``, the value with those numbers put in
+    for their names: a name for 0 (a rate free of every speed, say) computes
+    nothing, and what uses it simplifies (``T2+WT`` is ``T2`` when ``WT`` is
+    0).  A value that becomes a number that way is put in too; a float is
+    kept as a name, since putting it in could change how a float sum rounds."""
+    numbers: dict = {}
+    kept = []
+
+    def fold(v: Term) -> Term:
+        return replace_all(v, *(x for pair in numbers.items() for x in pair)) if numbers else v
+
+    for name, value, where in intermediates:
+        value = fold(value)
+        if value.head is NUM and type(value.args[0]) is not float and name not in fixed:
+            numbers[name] = value
+        else:
+            kept.append((name, value, where))
+    return kept, fold
 
 
 def _order(entries: list) -> list:

@@ -183,6 +183,27 @@ DYNAMICS(X, Y);
                                (sym("C"), P("A*B")))
 
 
+def test_an_intermediate_that_is_an_exact_number_is_put_in_where_it_is_used():
+    # W is 0 at the end (its two terms cancel), so it names nothing: A = W*Q + 2 is the
+    # number 2 and goes too, and what used them simplifies; a float stays a name
+    text = """\
+COORDINATE(Q = U + W); SPEED(U);
+LET(W = U - U); ATOMIZE(W);
+LET(A = W*Q + 2); ATOMIZE(A);
+LET(B = Q**2 + A*W); ATOMIZE(B);
+LET(F = 0.5); ATOMIZE(F);
+LET(X(1,1) = -A; Y(1) = B + W*U + F);
+DYNAMICS(X, Y);
+OUTPUT(KE = A*U**2/2);
+"""
+    s = spec_of(text)
+    assert s.intermediates == ((sym("B"), P("Q**2")), (sym("F"), P("0.5")))
+    assert s.x[(1, 1)] is P("-2") and s.y[1] is P("B + F")
+    assert s.coordinates == ((sym("Q"), sym("U")),)
+    assert s.outputs == ((sym("KE"), P("U**2")),)
+    assert [str(name) for name, _ in s.computed] == ["B", "F", "KE"]
+
+
 def test_a_declared_name_is_never_resolved():
     # E(1) is a coordinate although E(1) also held (and had ATOMIZEd) a force
     text = """\
