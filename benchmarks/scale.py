@@ -230,8 +230,11 @@ def c_backend(spec, y, p) -> dict:
                 "ops_cse": summary["operations"]["model.c"]["cse"]["operations"],
                 "rhs_seconds": per_call(f_c, 0.0, y),
                 "numpy_rhs_seconds": per_call(f_numpy, 0.0, y),
-                "agrees": bool(np.allclose(got, ref, rtol=1e-12,
-                                           atol=1e-12 * np.abs(ref).max()))}
+                # (the rates come out of a solve of X*UDOT = Y, by Cholesky in C and
+                # by LAPACK in numpy: at 40 speeds they differ by about 1e-12 of the
+                # largest, rounding that the condition of X magnifies)
+                "agrees": bool(np.allclose(got, ref, rtol=1e-10,
+                                           atol=1e-10 * np.abs(ref).max()))}
 
 
 def c_rhs(spec, values: dict):
