@@ -114,9 +114,7 @@ class Model:
     def __init__(self, meta: dict, source: str, folder: Path | None = None,
                  filename: str = "model.py", backend: str = "numpy") -> None:
         where = str(folder / "model.json") if folder is not None else "model.json"
-        if backend not in BACKENDS:
-            raise ValueError(f"`backend` must be one of {', '.join(BACKENDS)}, got {backend!r}")
-        self.backend = backend
+        self.backend = validate.choice("backend", backend, BACKENDS)
         self.folder = folder
         self.metadata = meta
         try:
@@ -405,8 +403,7 @@ def load_model(path_or_text, *, effects=(), constants=None, use_cache: bool = Tr
         is_file = p is not None and not is_folder and p.is_file()
     except (OSError, ValueError):  # script text too long or odd for a path
         is_folder = is_file = False
-    if backend not in BACKENDS:
-        raise ValueError(f"`backend` must be one of {', '.join(BACKENDS)}, got {backend!r}")
+    validate.choice("backend", backend, BACKENDS)
     if is_folder:
         return Model.load(p, backend)
     from formac.derivation import derive_model

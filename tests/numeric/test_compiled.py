@@ -236,3 +236,14 @@ def test_a_library_that_fails_to_compile_is_one_line(gcc, tmp_path):
         CompiledRhs(source, 1, 1, 0, True)
     assert "\n" not in str(e.value)
     assert not list(tmp_path.glob("*.so"))
+
+
+def test_an_unknown_backend_is_named_before_anything_is_derived(tmp_path):
+    script = SINGULAR.format(spd="")
+    message = r"^`backend` must be one of numpy, c; got 'fortran'$"
+    with pytest.raises(ValueError, match=message):
+        load_model(script, backend="fortran")
+    assert not (tmp_path / "cache").exists()  # (the check comes before the derivation)
+    folder = load_model(script).folder
+    with pytest.raises(ValueError, match=message):
+        Model.load(folder, backend="fortran")
