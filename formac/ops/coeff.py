@@ -200,11 +200,8 @@ def coeff_list(t: Term, kernels) -> tuple[list, Term]:
         for pos, e in ps:
             if e == 1:
                 consts[pos] += c
-    out = [build_add(k, d) for k, d in zip(consts, found, strict=True)]
-    out.append(build_add(const, rest))
-    for r in out:
-        mark_expanded(r)  # the parts of an expanded form are expanded
-    return out[:-1], out[-1]
+    return _expanded_parts([build_add(k, d) for k, d in zip(consts, found, strict=True)],
+                           build_add(const, rest))
 
 
 def _coeff_list_poly(t: Term, wanted: dict, n: int) -> tuple[list, Term]:
@@ -231,11 +228,15 @@ def _coeff_list_poly(t: Term, wanted: dict, n: int) -> tuple[list, Term]:
                     found[pos][m[:j] + m[j + 1:]] = c  # (distinct monomials stay distinct)
         if free:
             rest[m] = c
-    out = [ctx.to_term(d) for d in found]
-    out.append(ctx.to_term(rest))
-    for r in out:
-        mark_expanded(r)  # the parts of an expanded form are expanded
-    return out[:-1], out[-1]
+    return _expanded_parts([ctx.to_term(d) for d in found], ctx.to_term(rest))
+
+
+def _expanded_parts(coefficients: list, rest: Term) -> tuple[list, Term]:
+    """The result of :func:`coeff_list`, each part marked expanded (the parts
+    of an expanded form are expanded)."""
+    for r in (*coefficients, rest):
+        mark_expanded(r)
+    return coefficients, rest
 
 
 # (t, kernels) -> coeff_list(t, kernels), for COEFF_LIST(E, I, K1, ..., KN): a
