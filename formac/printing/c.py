@@ -220,13 +220,15 @@ def block(assignments, params: str, args: str, name: str = "formac", cse: bool =
             pointers.append(f"    double {star} = w->{v.ident};")
     if shared:
         pointers.append(f"    double *restrict {store} = w->{store};")
+    statements: list[list] = [[] for _ in range(part + 1 if parts else 0)]  # per function
+    for step, toks, k in zip(sched.steps, rendered, parts, strict=True):
+        statements[k].append((step, toks))
     functions, calls = [], []
-    for k in range(part + 1 if parts else 0):
+    for k, steps in enumerate(statements):
         fname = f"{name}_{k + 1}"
         lines = [f"__attribute__((noinline)) static void {fname}({params}, struct {name} "
                  "*restrict w)", "{", *pointers]
-        for step, toks in [(s, t) for s, t, j in zip(sched.steps, rendered, parts, strict=True)
-                           if j == k]:
+        for step, toks in steps:
             if step.target is None:
                 lhs = spelled.get(step.temp) or f"const double {step.temp}"
             else:
