@@ -353,9 +353,14 @@ def _factor_sum(t: Term, cover: dict, uses: dict, get) -> Term:
     return rebuild_mapped(t, get) if y is None else y
 
 
+def _costs(c) -> int:
+    """1 when the coefficient ``c`` is a factor as printed (not 1 or -1)."""
+    return type(c) is float or abs(c) != 1
+
+
 def _weight(c, units) -> int:
     """The factors of a term as printed, its coefficient one of them."""
-    return len(units) + (type(c) is float or abs(c) != 1)
+    return len(units) + _costs(c)
 
 
 def _factor(const, terms: list):
@@ -416,12 +421,8 @@ def _content_costs(rest: Term, inner: list) -> int:
     if rest.head is not ADD:
         return 0
     k = canon.content(rest)[0]
-
-    def costs(c) -> int:
-        return type(c) is float or abs(c) != 1
-
-    after = costs(k) + sum(costs(numbers.div(c, k)) for _, c in rest.args[1])
-    return after - sum(costs(c) for c, _, _ in inner)
+    after = _costs(k) + sum(_costs(numbers.div(c, k)) for _, c in rest.args[1])
+    return after - sum(_costs(c) for c, _, _ in inner)
 
 
 def _monomial(c, units) -> Term:
