@@ -142,6 +142,10 @@ def test_products_reuse_temporaries():
     ([("Z", "A*B*X+A*B*Y+A*C")], ["      Z = A*(B*(X+Y)+C)"], (2, 2, 0)),
     # the minus comes out with the factor: one subtraction is a unary minus
     ([("Z", "-A*X-A*Y")], ["      Z = -A*(X+Y)"], (2, 1, 0)),
+    # a coefficient is a factor of its term: 2*A+A*B is A*(2+B), one
+    # multiplication instead of two; a float 1.0 is printed, so it counts too
+    ([("Z", "2*A+A*B")], ["      Z = A*(2+B)"], (1, 1, 0)),
+    ([("Z", "1.0*A+A*B")], ["      Z = A*(1.0+B)"], (1, 1, 0)),
     # a common divisor: one division
     ([("Z", "X/A+Y/A+B")], ["      Z = (X+Y)/A+B"], (2, 0, 1)),
     # a term computed for P stays whole: A is not taken out of P's A*X
