@@ -186,8 +186,10 @@ def test_the_deck_compiles_and_agrees_with_the_numpy_code(library, tmp_path, nam
 def test_every_model_keeps_k_and_h_through_formac_simulate(library, tmp_path, name, capsys,
                                                             monkeypatch):
     """``formac simulate NAME.formac`` at rtol 1e-10, torque-free (the
-    library's standard parameters): K and HABS change by at most 100 rtol
-    relative, while the motion is not trivial (H(1), H(2), H(3) turn).
+    library's standard parameters), to the model's own end time (its TIME
+    statement: 100 s for the gyrostats, 10 s for the booms): K and HABS
+    change by at most 100 rtol relative, while the motion is not trivial
+    (H(1), H(2), H(3) turn).
 
     Why 100 rtol: DOP853 keeps each step's local error below rtol relative to
     the state (atol 1e-12 is far below these states); K and HABS are smooth
@@ -198,11 +200,12 @@ def test_every_model_keeps_k_and_h_through_formac_simulate(library, tmp_path, na
     out = tmp_path / "run.json"
     monkeypatch.setenv("FORMAC_CACHE", str(tmp_path / "cache"))
     status = formac_cli.main(["simulate", str(library / f"{name}.formac"), "--rtol",
-                              str(RTOL), "--t-end", "20", "--json", str(out)])
+                              str(RTOL), "--json", str(out)])
     capsys.readouterr()
     assert status == 0
     run = json.loads(out.read_text())
     assert run["status"] == 0, run["message"]
+    assert run["t"][-1] == kane.LIBRARY[name].t_end
     for quantity in ("KE", "HABS"):
         assert relative_drift(np.array(run[quantity])) <= 100 * RTOL, quantity
     h = np.array([run["H(1)"], run["H(2)"], run["H(3)"]])
