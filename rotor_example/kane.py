@@ -933,6 +933,7 @@ def _chain(c: Chain, form: str, cosines: str) -> str:
     links, base_w, base_v, off = _chain_structure(c)
     m, nu = c.joints, c.speeds
     abbreviated = form == "abbreviated"
+    rate = f"U(K+{off})" if off else "U(K)"  # Q(K)' (in a loop over K)
 
     def cos(q):
         return f"CQ({q})" if cosines == "atoms" else f"COS(Q({q}))"
@@ -955,17 +956,18 @@ def _chain(c: Chain, form: str, cosines: str) -> str:
         "that axis, then about an axis of the link.  Joints (J: kind about axes): "
         + joints + ".",
         "Speeds: " + ("U(1..3) the angular velocity of B in b, " if body else "")
-        + f"U({off + 1}..{off + m}) the joint rates (Q(K)' = U(K+{off})), "
-        + (f"U({m + 4}..{m + 6}) the velocity of B* in b.  Loads: a force F(1..3) at B* and "
-           "a torque T(1..3) on B." if body else "the joint rates only.")
-        + ("  Measure numbers of link J are in its own basis, of B in b." if abbreviated else
+        + f"U({off + 1}..{off + m}) the joint rates (Q(K)' = {rate})"
+        + (f", U({m + 4}..{m + 6}) the velocity of B* in b.  Loads: a force F(1..3) at B* "
+           "and a torque T(1..3) on B." if body else ", and no others; no loads.")
+        + ("  Measure numbers of link J are in its own basis" + (", of B in b." if body else ".")
+           if abbreviated else
            "  Measure numbers are in the base's basis, " + ("b" if body else "N's") + "."),
     ], form)
     w.comment("what the program is a model of: the state, the kinematical differential "
               "equations, X*UDOT = Y, the parameters and the standard case")
     w(f"TIME(T, {_text(_exact(c.t_end, 't_end'))});")
     with w.do("K", 1, m):
-        w(f"COORDINATE(Q(K) = U(K+{off}));")
+        w(f"COORDINATE(Q(K) = {rate});")
     if body:
         _free_base(w, 1, m + 4)
     if cosines == "atoms":
@@ -993,10 +995,9 @@ def _chain(c: Chain, form: str, cosines: str) -> str:
     if abbreviated:  # (the explicit form differentiates the C0's, not the joint angles)
         with w.do("K", 1, m):
             if cosines == "atoms":
-                w(f"LET(DIFF(SQ(K)) = CHAIN(CQ(K)*U(K+{off})); "
-                  f"DIFF(CQ(K)) = CHAIN(-SQ(K)*U(K+{off})));")
+                w(f"LET(DIFF(SQ(K)) = CHAIN(CQ(K)*{rate}); DIFF(CQ(K)) = CHAIN(-SQ(K)*{rate}));")
             else:
-                w(f"LET(DIFF(Q(K)) = CHAIN(U(K+{off})));")
+                w(f"LET(DIFF(Q(K)) = CHAIN({rate}));")
     if abbreviated or body:
         w.comment("****** THE BASE ******  its angular velocity " + "W(0,J) " * abbreviated
                   + "and the velocity " + "VO(0,J) " * abbreviated + "of its reference point "
