@@ -1020,10 +1020,12 @@ def _chain(c: Chain, form: str, cosines: str) -> str:
     if abbreviated:
         for lk in links:
             _link_kinematics(w, lk, cos, sin, off, abbreviated)
+        _chain_invariants(w, links, body)
+        _chain_equations(w, links, base_w, base_v, nu)
     else:
-        _explicit_links(w, links, cos, sin, off, body)
-    _chain_invariants(w, links, body, base_measure=not abbreviated)
-    _chain_equations(w, links, base_w, base_v, nu, abbreviated)
+        turning = _explicit_links(w, links, cos, sin, off, body)
+        _chain_invariants(w, links, body, base_measure=True)
+        _explicit_equations(w, links, turning, base_w, base_v, nu)
     w.depth = 0
     w(f"END {c.name};")
     return w.text()
@@ -1125,51 +1127,137 @@ def _link_kinematics(w: _Writer, lk: _Link, cos, sin, off: int, abbreviated: boo
             _name_ud_free(w, f"TS({j},J)", f"TST({j},J)", _ranges(lk.w))
 
 
-def _explicit_links(w: _Writer, links: list[_Link], cos, sin, off: int, body: bool) -> None:
-    """The explicit form's links: measure numbers in the base's basis, the
-    direction cosines C0(J,A,B) = (axis A of the base).(axis B of link J)
-    DEFINEd from the coordinates (those the joints make a number, or another
-    link's, are LET so), with DIFF rules that give their rates."""
-    w.comment("****** DIRECTION COSINES ******  C0(J,A,B) = (axis A of the base).(axis B of "
-              "link J), C0(0) the identity, C0(J) = C0(J-1) times the direction cosines of "
-              "joint J: DEFINEd from the coordinates, but the entries the joints make 0, 1 or "
-              "an entry of C0(J-1); their rates: d/dt C0(J,A,B) = (WN(J) x column B of "
-              "C0(J))(A), WN(J,A) the angular velocity of link J relative to the base")
+def _mutual(k: int, j, a, b) -> str:
+    """The name of (axis a of link k).(axis b of link j), link 0 the base:
+    ``C0(j,a,b)`` for k = 0, else ``R(k,j,a,b)``."""
+    return f"C0({j},{a},{b})" if k == 0 else f"R({k},{j},{a},{b})"
+
+
+def _axes_of_speeds(links: list[_Link], base_w: list) -> dict:
+    """Each speed that turns a body: ``{speed: (joint, link, axis)}``, the
+    speed turning every link from ``joint`` on (0: B's own) about ``axis`` of
+    ``link`` (0: the base)."""
+    out = {s: (0, 0, s) for s in base_w}
+    for lk in links:
+        out[lk.own[0]] = (lk.j, lk.j - 1, lk.link.axes[0])
+        if lk.link.dof == 2:
+            out[lk.own[1]] = (lk.j, lk.j, lk.link.axes[1])
+    return out
+
+
+def _explicit_links(w: _Writer, links: list[_Link], cos, sin, off: int, body: bool) -> dict:
+    """The explicit form's kinematics (see :func:`_chain`): the mutual
+    direction cosines of every pair of links, DEFINEd from the coordinates
+    with DIFF rules for their rates; each link's angular velocity W, angular
+    acceleration AL, inertia torque TS and the acceleration EA of its axis 3
+    in its own basis; the parameter groups G(K,J) (and on a body S(K), MT);
+    the positions PO, PB and velocities VC of the outputs in the base's
+    basis.  Returns :func:`_axes_of_speeds`."""
+    n = len(links)
+    turning = _axes_of_speeds(links, [1, 2, 3] if body else [])
+    w.comment("****** DIRECTION COSINES ******  R(K,J,A,B) = (axis A of link K).(axis B of "
+              "link J) for K < J, link 0 the base, R(0,J,A,B) written C0(J,A,B); R(J,J) the "
+              "identity.  R(K,J) = R(K,J-1) times the direction cosines of joint J: DEFINEd "
+              "from the coordinates, but the entries the joints make 0, 1 or an entry of "
+              "R(K,J-1).  Their rates: d/dt R(K,J,A,B) = (axis A of K).(WKJ x axis B of J), "
+              "WKJ = W(J) - W(K) the angular velocity of J relative to K, the sum of the rates "
+              "of the joints K+1 .. J times their axes, all in J's basis")
     with w.do("A", 1, 3):
         with w.do("B", 1, 3):
             w("LET(C0(0,A,B) = 0);")
-        w("LET(C0(0,A,A) = 1; WN(0,A) = 0; PO(1,A) = " + ("PA(A)" if body else "0") + ");")
-    # what the program knows of each C0(J-1,A,B): (sign, None) a number, (sign, name) the
-    # atom ``name`` times sign
-    known = [[(int(a == b), None) for b in range(3)] for a in range(3)]
+            with w.do("J", 1, n):
+                w("LET(R(J,J,A,B) = 0);")
+        w("LET(C0(0,A,A) = 1);")
+        with w.do("J", 1, n):
+            w("LET(R(J,J,A,A) = 1);")
+    atoms: dict = {}
+    known: dict = {}  # (k, j) -> [[(sign, None) a number, or (sign, name) an atom times sign]]
     for lk in links:
-        known = _explicit_link(w, lk, known, cos, sin, off, body)
+        j = lk.j
+        mat, how = _joint(lk, cos, sin, off)
+        w.comment(f"****** LINK {j} ******  its joint turns {how}; the direction cosines "
+                  f"of link {j} with the base and the links above it")
+        for k in range(j - 1, -1, -1):
+            prev = known.get((k, j - 1)) or [[(int(a == b), None) for b in range(3)]
+                                             for a in range(3)]
+            known[k, j], atoms[k, j] = _mutual_entries(w, k, j, prev, mat)
+    w.comment("the rates of the direction cosines, each WKJ written out: the rate U(S) of "
+              "a joint times its axis in J's basis")
+    for (k, j), entries in atoms.items():
+        speeds = [s for s, (joint, _, _) in turning.items() if k < joint <= j]
+        for a, b in entries:
+            p1, p2 = b % 3 + 1, (b + 1) % 3 + 1
+            rate = "+".join(f"U({s})*({_mutual(k, j, a, p1)}*{_axis_in(turning[s], j, p2)}"
+                            f"-{_mutual(k, j, a, p2)}*{_axis_in(turning[s], j, p1)})"
+                            for s in speeds)
+            w(f"LET(DIFF({_mutual(k, j, a, b)}) = CHAIN(EXPAND({rate})));")
+    w.comment("R(J,K,A,B) = R(K,J,B,A) for K < J, so that R(K,J) turns measure numbers of J "
+              "into those of K whichever comes first")
+    for j in range(2, n + 1):
+        with w.do("K", 1, j - 1), w.do("A", 1, 3), w.do("B", 1, 3):
+            w(f"LET(R({j},K,A,B) = R(K,{j},B,A));")
+    for lk in links:
+        j = lk.j
+        w.comment(f"link {j}'s angular velocity W({j},C), angular acceleration AL({j},C) and "
+                  f"inertia torque TS({j},C) (Appendix A's TB) in its own basis, and the "
+                  f"acceleration EA({j},C) of its axis 3 in N: AL x c3 + W x (W x c3)")
+        speeds = [s for s, (joint, _, _) in turning.items() if joint <= j]
+        with w.do("C", 1, 3):
+            w(f"LET(W({j},C) = EXPAND("
+              + "+".join(f"U({s})*{_axis_in(turning[s], j, 'C')}" for s in speeds) + "));")
+        with w.do("C", 1, 3):
+            w(f"LET(AL({j},C) = EXPAND(DERIV(W({j},C),T));\n"
+              f"    TS({j},C) = W({j},P1(C))*W({j},P2(C))*(IL({j},P1(C))-IL({j},P2(C)))"
+              f"-AL({j},C)*IL({j},C));")
+        w(f"LET(EA({j},1) = AL({j},2)+W({j},1)*W({j},3); EA({j},2) = -AL({j},1)"
+          f"+W({j},2)*W({j},3);\n    EA({j},3) = -W({j},1)**2-W({j},2)**2);")
+    if body:
+        w.comment("the velocity VA(A) and the acceleration AP(A) of B's point PA, where link 1 "
+                  "hangs, in b")
+        with w.do("A", 1, 3):
+            w(f"LET(VA(A) = VB(A)+{_cross(_ref('OB'), _ref('PA'), 'A')});")
+        with w.do("A", 1, 3):
+            w(f"LET(AP(A) = EXPAND(DERIV(VA(A),T)+{_cross(_ref('OB'), _ref('VA'), 'A')}));")
+    _groups_of_masses(w, links, body)
+    w.comment("for the outputs: the positions PO(J,A) of the joints and PB(J,A) of the mass "
+              "centres from " + ("B*" if body else "O") + ", and the velocities VC(J,A) of "
+              "the mass centres, in the base's basis")
+    with w.do("A", 1, 3):
+        w("LET(PO(1,A) = " + ("PA(A)" if body else "0") + ");")
+    for lk in links:
+        j = lk.j
+        with w.do("A", 1, 3):
+            if j > 1:
+                w(f"LET(PO({j},A) = PO({j - 1},A)+L({j - 1})*C0({j - 1},A,3));")
+            w(f"LET(PB({j},A) = PO({j},A)+LC({j})*C0({j},A,3));")
+        with w.do("A", 1, 3):
+            w(f"LET(VC({j},A) = EXPAND({'VB(A)+' * body}DERIV(PB({j},A),T)"
+              + (f"+{_cross(_ref('OB'), _ref('PB', j), 'A')}" if body else "") + "));")
+    return turning
 
 
-def _explicit_link(w: _Writer, lk: _Link, known, cos, sin, off: int, body: bool):
-    """Link j in the explicit form (see :func:`_explicit_links`); returns
-    what the program knows of C0(j)."""
-    j, link = lk.j, lk.link
-    mat, how = _joint(lk, cos, sin, off)
-    w.comment(f"****** LINK {j} ******  its joint turns {how}; its direction cosines C0({j})")
+def _mutual_entries(w: _Writer, k: int, j: int, prev, mat) -> tuple[list, list]:
+    """The LETs and DEFINEs of R(k,j) = R(k,j-1) times the joint's direction
+    cosines ``mat`` (``prev``: what the program knows of R(k,j-1)); returns
+    what it knows of R(k,j) and the entries that are atoms."""
     out, lets, defines, atoms = [], [], [], []
     for a in range(3):
         row = []
         for b in range(3):
-            x = f"C0({j},{a + 1},{b + 1})"
-            terms = []  # C0(j,a,b) = sum of C0(j-1,a,k)*CJ(k,b): (sign, factors)
-            for k in range(3):
-                (c, name), (sign, factors) = known[a][k], mat[k][b]
-                if c and sign:
-                    terms.append((c * sign, (() if name is None else (name,)) + factors))
-            kept = not any(mat[k][b][1] for k in range(3))  # the joint keeps axis b
+            x = _mutual(k, j, a + 1, b + 1)
+            terms = []  # R(k,j,a,b) = sum of R(k,j-1,a,c)*CJ(c,b): (sign, factors)
+            kept = None  # the entry of R(k,j-1) it is, when it is one
+            for c in range(3):
+                (value, name), (sign, factors) = prev[a][c], mat[c][b]
+                if value and sign:
+                    terms.append((value * sign, (() if name is None else (name,)) + factors))
+                    kept = name if name is not None and not factors else None
             if not terms or (len(terms) == 1 and not terms[0][1]):
                 row.append((terms[0][0] if terms else 0, None))
                 lets.append(f"{x} = {row[-1][0]}")
-            elif len(terms) == 1 and kept:  # an entry of C0(j-1)
-                sign, (name,) = terms[0]
-                row.append((sign, name))
-                lets.append(f"{x} = {'-' * (sign < 0)}{name}")
+            elif len(terms) == 1 and kept is not None:
+                row.append((terms[0][0], kept))
+                lets.append(f"{x} = {'-' * (terms[0][0] < 0)}{kept}")
             else:
                 row.append((1, x))
                 atoms.append((a + 1, b + 1))
@@ -1180,72 +1268,44 @@ def _explicit_link(w: _Writer, lk: _Link, known, cos, sin, off: int, body: bool)
         w("LET(" + _items(lets, 3) + ");")
     if defines:
         w("DEFINE(" + _items(defines, 1) + ");")
-    # the joint's last axis is column o of C0(j) (a revolute joint keeps it: column o of
-    # C0(j-1) too), turned by U(so); WX is what turns with the other speeds, so that the
-    # products of axis o with the columns of C0(j) are written as what they are
-    o, so = link.axes[-1], lk.own[-1]
-    inner = f"WN({j - 1},A)" + (f"+U({lk.own[0]})*C0({j - 1},A,{link.axes[0]})"
-                                 if link.dof == 2 else "")
-    w.comment(f"the angular velocity WN({j},A) of link {j} relative to the base, WX({j},A) "
-              f"the part that turns with the speeds but U({so}): the joint's axes are "
-              + (f"column {link.axes[0]} of C0({j - 1}) and column {o} of C0({j})"
-                 if link.dof == 2 else f"column {o} of C0({j - 1}) and of C0({j})")
-              + f"; the rates of the direction cosines: d/dt C0({j},A,B) = (WN({j}) x "
-              f"column B of C0({j}))(A), where column {o} x column B of C0({j}) is "
-              "+-its third column, or 0")
-    with w.do("A", 1, 3):
-        w(f"LET(WX({j},A) = {inner}; WN({j},A) = WX({j},A)+U({so})*C0({j},A,{o}));")
-    columns: dict = {}
-    for a, b in atoms:
-        columns.setdefault(b, []).append(a)
-    for b, rows in sorted(columns.items()):
-        def rule(a, b=b):
-            return f"DIFF(C0({j},{a},{b})) = CHAIN(EXPAND({_turned(j, a, b, o, so)}))"
-        if len(rows) == 3:
-            with w.do("A", 1, 3):
-                w(f"LET({rule('A')});")
-        else:
-            w("LET(" + _items([rule(a) for a in rows], 1) + ");")
-    w.comment(f"the position PB({j},A) of its mass centre from "
-              + ("B*" if body else "O") + f" (PO({j},A) that of its joint), its velocity "
-              f"VC({j},A), acceleration AC({j},A) and angular velocity WA({j},A) in the "
-              f"base's basis, its angular velocity W({j},K) and acceleration AL({j},K) in its "
-              f"own basis (c_K.WA, whose rate is c_K.(d/dt WA), as WA.(WA x c_K) = 0), and "
-              f"DC({j},A,K) = (WA({j}) x column K of C0({j}))(A), the rate of its axis K in N")
-    with w.do("A", 1, 3):
-        if j > 1:
-            w(f"LET(PO({j},A) = PO({j - 1},A)+L({j - 1})*C0({j - 1},A,3));")
-        w(f"LET(PB({j},A) = PO({j},A)+LC({j})*C0({j},A,3));")
-    turning = {"PB": "", "VC": ""}
+    return out, atoms
+
+
+def _axis_in(turning: tuple, j: int, c) -> str:
+    """Component ``c`` in link j's basis of the axis of a speed ``turning``
+    (``(joint, link, axis)``, the link j or one above it)."""
+    _, k, a = turning
+    return _mutual(k, j, a, c)
+
+
+def _groups_of_masses(w: _Writer, links: list[_Link], body: bool) -> None:
+    """G(K,J) = sum over the links Q >= max(K, J) of M(Q)*D(Q,K)*D(Q,J),
+    D(Q,K) the distance along link K's axis 3 that link Q's mass centre is
+    carried: L(K) for K < Q, LC(Q) for K = Q (so the mass centre of Q is at
+    sum D(Q,K) c3(K) from the base's point); on a body also S(K) = sum over Q
+    >= K of M(Q)*D(Q,K) and MT = sum M(Q).  DEFINEd from the parameters."""
+    n = len(links)
+
+    def d(q, k):
+        return f"L({k})" if k < q else f"LC({q})"
+
+    w.comment("the links' masses grouped: G(K,J) = sum over the links Q >= K, J of "
+              "M(Q)*D(Q,K)*D(Q,J), D(Q,K) how far link Q's mass centre is carried along axis "
+              "3 of link K (L(K) for K < Q, LC(Q) for K = Q)"
+              + ("; S(K) = sum over Q >= K of M(Q)*D(Q,K), MT the links' mass" if body else "")
+              + ": the acceleration of Q's mass centre is the sum of D(Q,K) EA(K)"
+              + (" and that of B's point PA" if body else ""))
+    w("DEFINE(" + _items([f"G({k},{j}) = " + "+".join(f"M({q})*{d(q, k)}*{d(q, j)}"
+                                                      for q in range(j, n + 1))
+                          for k in range(1, n + 1) for j in range(k, n + 1)], 1) + ");")
     if body:
-        turning = {x: "+" + _cross(_ref("OB"), _ref(x, j), "A") for x in turning}
-    with w.do("A", 1, 3):
-        w(f"LET(VC({j},A) = EXPAND({'VB(A)+' * body}DERIV(PB({j},A),T){turning['PB']});\n"
-          f"    WA({j},A) = {'OB(A)+' * body}WN({j},A); WXA(A) = {'OB(A)+' * body}WX({j},A));")
-    with w.do("A", 1, 3):
-        w(f"LET(AC({j},A) = EXPAND(DERIV(VC({j},A),T){turning['VC']}));")
-    with w.do("K", 1, 3):
-        w(f"LET(W({j},K) = EXPAND(C0({j},1,K)*WXA(1)+C0({j},2,K)*WXA(2)+C0({j},3,K)*WXA(3)));")
-    w(f"LET(W({j},{o}) = W({j},{o})+U({so}));")
-    with w.do("K", 1, 3):
-        w(f"LET(AL({j},K) = EXPAND(DERIV(W({j},K),T)));")
-        with w.do("A", 1, 3):
-            w(f"LET(DC({j},A,K) = EXPAND(DERIV(C0({j},A,K),T)"
-              + (f"+OB(P1(A))*C0({j},P2(A),K)-OB(P2(A))*C0({j},P1(A),K)" if body else "")
-              + "));")
-    return out
-
-
-def _turned(j: int, a, b: int, o: int, so: int) -> str:
-    """(WN(j) x column b of C0(j))(a), WN(j) = WX(j) + U(so) c_o: the cross
-    product with WX written out, and U(so) c_o x c_b as what it is: +-U(so)
-    times the third column's entry (c_1 x c_2 = c_3 in a right-handed
-    basis), or nothing for b = o.  ``a``: a row number or the loop's A."""
-    p1, p2 = (("P1(A)", "P2(A)") if a == "A" else (a % 3 + 1, (a + 1) % 3 + 1))
-    text = f"WX({j},{p1})*C0({j},{p2},{b})-WX({j},{p2})*C0({j},{p1},{b})"
-    if b != o:
-        text += f"{'+' if (b - o) % 3 == 1 else '-'}U({so})*C0({j},{a},{6 - o - b})"
-    return text
+        w("DEFINE(" + _items([f"S({k}) = " + "+".join(f"M({q})*{d(q, k)}"
+                                                      for q in range(k, n + 1))
+                              for k in range(1, n + 1)], 1)
+          + ";\n    MT = " + "+".join(f"M({q})" for q in range(1, n + 1)) + ");")
+    for j in range(2, n + 1):
+        with w.do("K", 1, j - 1):
+            w(f"LET(G({j},K) = G(K,{j}));")
 
 
 def _name_rate(w: _Writer, x: str, free: str, partial: str, speeds, own) -> None:
@@ -1354,7 +1414,9 @@ def _link_frame(w: _Writer, j: int) -> None:
         _name(w, [f"PB({j},A)", f"VB0({j},A)", f"HL({j},A)"])
 
 
-def _chain_equations(w: _Writer, links, base_w, base_v, nu: int, abbreviated: bool) -> None:
+def _chain_equations(w: _Writer, links, base_w, base_v, nu: int) -> None:
+    """E(r) of the abbreviated form, with Y(r) summed from the accelerations
+    and inertia torques without their UD terms."""
     _equations_comment(w)
     base = base_w + base_v
     n = len(links)
@@ -1363,38 +1425,80 @@ def _chain_equations(w: _Writer, links, base_w, base_v, nu: int, abbreviated: bo
         first = movers[0].j
         w.comment(f"U({r}) moves " + ("B, " if r in base else "")
                   + (f"links {first} to {n}" if first < n else f"link {n}"))
-        w(f"LET(E({r}) = 0" + f"; Y({r}) = 0" * abbreviated + ");")
+        w(f"LET(E({r}) = 0; Y({r}) = 0);")
         if r in base:
             with w.do("K", 1, 3):
-                w(_add(f"E({r})", f"Y({r})" if abbreviated else None, lambda free, r=r: (
+                w(_add(f"E({r})", f"Y({r})", lambda free, r=r: (
                     f"+(F(K)-MB*{'ABT' if free else 'AB'}(K))*DERIV(VB(K),U({r}))"
                     f"+(T(K)+{'TBT' if free else 'TB'}(K))*DERIV(OB(K),U({r}))")))
         angular = r not in base_v
-        if abbreviated:
-            def term(free, r=r, angular=angular):
-                return (f"-M(JL)*{'ACT' if free else 'AC'}(JL,K)*VCP(JL,K,{r})"
-                        + f"+{'TST' if free else 'TS'}(JL,K)*WP(JL,K,{r})" * angular)
-        else:
-            def term(free, r=r, angular=angular):
-                # the inertia torque -(I.AL + W x I.W) dotted with the partial angular
-                # velocity P, with I = sum IL(K) c_K c_K (c_K the link's axes): -sum IL(K)
-                # (AL(K) c_K.P + W(K) (W x c_K).P), W x c_K = DC(JL,.,K)
-                dc = "+".join(f"DC(JL,{a},K)*DERIV(WA(JL,{a}),U({r}))" for a in (1, 2, 3))
-                return (f"-M(JL)*AC(JL,K)*DERIV(VC(JL,K),U({r}))"
-                        + f"-IL(JL,K)*(AL(JL,K)*DERIV(W(JL,K),U({r}))+W(JL,K)*({dc}))"
-                        * angular)
+
+        def term(free, r=r, angular=angular):
+            return (f"-M(JL)*{'ACT' if free else 'AC'}(JL,K)*VCP(JL,K,{r})"
+                    + f"+{'TST' if free else 'TS'}(JL,K)*WP(JL,K,{r})" * angular)
         with w.do("JL", first, n):
-            w("LET(EL(JL) = 0" + "; YL(JL) = 0" * abbreviated + ");")
+            w("LET(EL(JL) = 0; YL(JL) = 0);")
             with w.do("K", 1, 3):
-                w(_add("EL(JL)", "YL(JL)" if abbreviated else None, term))
+                w(_add("EL(JL)", "YL(JL)", term))
         w(f"LET(E({r}) = " + _sum([f"E({r})"] + [f"EL({lk.j})" for lk in movers], 8)
-          + (f";\n    Y({r}) = " + _sum([f"Y({r})"] + [f"YL({lk.j})" for lk in movers], 8))
-          * abbreviated + ");")
+          + f";\n    Y({r}) = " + _sum([f"Y({r})"] + [f"YL({lk.j})" for lk in movers], 8)
+          + ");")
         split = f"E({r})"  # (COEFF_LIST splits E(r) as it expands it: XE(r) is never built)
         columns = sorted({s for lk in movers for s in lk.vc})
         _coefficients(w, split, _ranges(columns),
                       lambda s, c, r=r: _entry(w, r, s, c))
-        _y(w, r, _ranges(columns), "built" if abbreviated else "coeff", split)
+        _y(w, r, _ranges(columns), "built", split)
+
+
+def _explicit_equations(w: _Writer, links, turning: dict, base_w, base_v, nu: int) -> None:
+    """E(r) of the explicit form (see :func:`_chain`), split into X and Y."""
+    _equations_comment(w)
+    w.comment("the generalized inertia force of link J for a speed U(S) that turns it: "
+              "TS(J).(the axis of U(S)), and minus M(J) times its mass centre's acceleration "
+              "dotted with its partial velocity; the latter summed over the links with the "
+              "masses grouped: sum over K and J of G(K,J) EA(K).PV(J), PV(J) = (the axis of "
+              "U(S)) x c3(J) the partial velocity of axis 3 of link J, in J's basis"
+              + (", and with S(K), MT the terms of the acceleration AP and partial velocity "
+                 "of B's point PA" if base_w else ""))
+    base = base_w + base_v
+    n = len(links)
+    for r in range(1, nu + 1):
+        movers = [lk for lk in links if r in lk.vc]
+        first = movers[0].j
+        w.comment(f"U({r}) moves " + ("B, " if r in base else "")
+                  + (f"links {first} to {n}" if first < n else f"link {n}"))
+        w(f"LET(E({r}) = 0);")
+        if r in base:
+            with w.do("K", 1, 3):
+                w(f"LET(E({r}) = E({r})+(F(K)-MB*AB(K))*DERIV(VB(K),U({r}))"
+                  f"+(T(K)+TB(K))*DERIV(OB(K),U({r})));")
+            with w.do("A", 1, 3):
+                w(f"LET(VP(A) = DERIV(VA(A),U({r})));")
+            w(f"LET(E({r}) = E({r})-MT*(AP(1)*VP(1)+AP(2)*VP(2)+AP(3)*VP(3)));")
+            with w.do("K", 1, n):
+                w(f"LET(E({r}) = E({r})-S(K)*("
+                  + "+".join(f"EA(K,{a})*C0(K,{b},{a})*VP({b})" for a in (1, 2, 3)
+                             for b in (1, 2, 3)) + "));")
+        if r in turning:
+            joint, k, a = turning[r]
+            lo = max(joint, 1)
+            with w.do("J", lo, n):
+                w(f"LET(E({r}) = E({r})+"
+                  + "+".join(f"TS(J,{c})*{_mutual(k, 'J', a, c)}" for c in (1, 2, 3)) + ";\n"
+                  f"    PV(J,1) = {_mutual(k, 'J', a, 2)}; PV(J,2) = -{_mutual(k, 'J', a, 1)});")
+            with w.do("K", 1, n), w.do("J", lo, n):
+                w(f"LET(E({r}) = E({r})-G(K,J)*("
+                  + "+".join(f"EA(K,{a})*R(K,J,{a},{b})*PV(J,{b})" for a in (1, 2, 3)
+                             for b in (1, 2)) + "));")
+            if base_w:
+                with w.do("J", lo, n):
+                    w(f"LET(E({r}) = E({r})-S(J)*("
+                      + "+".join(f"AP({a})*C0(J,{a},{b})*PV(J,{b})" for a in (1, 2, 3)
+                                 for b in (1, 2)) + "));")
+        split = f"E({r})"  # (COEFF_LIST splits E(r) as it expands it: XE(r) is never built)
+        columns = sorted({s for lk in movers for s in lk.vc})
+        _coefficients(w, split, _ranges(columns), lambda s, c, r=r: _entry(w, r, s, c))
+        _y(w, r, _ranges(columns), "coeff", split)
 
 
 # -- configurations ------------------------------------------------------------------------------
