@@ -33,21 +33,28 @@ Two forms of every script (``form=``):
   ``-E`` free of the ``UD``'s: what the paper's ``REPLACE(Y, UD(K), 0)``
   gives, expanded), the sines and cosines of the angles named as atoms
   (``SQ(1)``, ``CQ(1)``, defined from the coordinates) as the paper's ``SQ``
-  and ``CQ`` are.  A chain's explicit program measures everything in one
-  basis, the base's (N's for a fixed base, b for a body), and names the
-  direction cosines ``C0(J,A,B)`` = (axis A of the base).(axis B of link J)
-  of every link as atoms, ``DEFINE``d from the coordinates (``C0(J)`` is
-  ``C0(J-1)`` times the joint's direction cosines, in ``SQ`` and ``CQ``)
-  with ``DIFF`` rules for their rates: ``d/dt C0(J,A,B)`` is ``(WN(J) x
-  column B of C0(J))(A)``, ``WN(J)`` the angular velocity of link J relative
-  to the base, whose joint axes are columns of ``C0(J-1)`` and ``C0(J)``.
-  Its ``X`` and ``Y`` are polynomials in the ``C0``'s, the speeds and the
-  parameters, of a degree that stays the same from link to link (measure
-  numbers in each link's own basis would nest the products of the joints'
-  sines and cosines over all the links inboard).  The program uses of the
-  orthonormality of a link's basis only what it writes out: a joint's last
-  axis is column o of its link's ``C0``, so ``c_o . c_K`` is 0 or 1 and
-  ``c_o x c_K`` is +-the third column or 0;
+  and ``CQ`` are.  A chain's explicit program measures each link's
+  quantities in the link's own basis and names the mutual direction cosines
+  of every pair of links as atoms: ``C0(J,A,B)`` = (axis A of the base).(axis
+  B of link J) and ``R(K,J,A,B)`` = (axis A of link K).(axis B of link J) for
+  K < J, ``DEFINE``d from the coordinates (``R(K,J)`` is ``R(K,J-1)`` times
+  the joint's direction cosines, in ``SQ`` and ``CQ``), with ``DIFF`` rules
+  for their rates: ``d/dt R(K,J,A,B)`` = (axis A of K).(``WKJ`` x axis B of
+  J), ``WKJ`` the angular velocity of J relative to K, the joints' rates
+  times their axes, which are rows of these same cosines.  The dot product of
+  vectors of two links is then one cosine per pair of components, and the
+  accelerations of the mass centres are sums of lengths times the
+  accelerations ``EA(K)`` of the links' axes 3, so the masses enter grouped
+  with the lengths that carry them, ``G(K,J)`` (``DEFINE``d from ``M``,
+  ``L`` and ``LC``).  Its ``X`` and ``Y`` are polynomials in the cosines, the
+  speeds, the groups and the moments ``IL``, of a degree that stays the same
+  from link to link (measure numbers in each link's own basis with only the
+  joints' cosines as atoms would nest their products over all the links
+  inboard).  On a body B, ``S(K)`` and the links' mass ``MT`` group the
+  masses with the acceleration ``AP`` of B's point where link 1 hangs.  The
+  program uses of the orthonormality of a basis only what it
+  writes out: ``R(J,J)`` is the identity, and the entries a joint makes 0 or
+  1 are numbers;
 * ``"abbreviated"``: named intermediate quantities, each ``ATOMIZE``d once its
   value is computed (so the model computes it once, before ``X`` and ``Y``):
   direction cosines, positions, angular velocities and velocities with
@@ -63,8 +70,9 @@ every joint angle, ``SQ(J)`` and ``CQ(J)``, with ``LET(DIFF(SQ(J)) =
 CHAIN(CQ(J)*U(J)))``; ``"sincos"`` writes ``SIN(Q(J))`` and ``COS(Q(J))``
 out, ``Q(J)`` an atom with ``DIFF(Q(J)) = CHAIN(U(J))``.  In the explicit
 form the sines and cosines appear only in the definitions of the ``C0``'s
-(``DEFINE(C0(1,2,1) = SQ(1)*SQ(2))`` or ``= SIN(Q(1))*SIN(Q(2))``), so both
-give the same ``X`` and ``Y``, in the ``C0``'s.
+and ``R``'s (``DEFINE(C0(1,2,1) = SQ(1)*SQ(2))`` or ``=
+SIN(Q(1))*SIN(Q(2))``), so both give the same ``X`` and ``Y``, in the
+``C0``'s and ``R``'s.
 
 Why a Python module and not ``.formac`` procedures: what the generator
 decides is structure, known before anything is derived -- which bodies move
@@ -961,7 +969,8 @@ def _chain(c: Chain, form: str, cosines: str) -> str:
            "and a torque T(1..3) on B." if body else ", and no others; no loads.")
         + ("  Measure numbers of link J are in its own basis" + (", of B in b." if body else ".")
            if abbreviated else
-           "  Measure numbers are in the base's basis, " + ("b" if body else "N's") + "."),
+           "  Measure numbers of link J are in its own basis, those of the outputs in the "
+           "base's, " + ("b" if body else "N's") + "."),
     ], form)
     w.comment("what the program is a model of: the state, the kinematical differential "
               "equations, X*UDOT = Y, the parameters and the standard case")
@@ -1181,16 +1190,19 @@ def _explicit_links(w: _Writer, links: list[_Link], cos, sin, off: int, body: bo
             prev = known.get((k, j - 1)) or [[(int(a == b), None) for b in range(3)]
                                              for a in range(3)]
             known[k, j], atoms[k, j] = _mutual_entries(w, k, j, prev, mat)
-    w.comment("the rates of the direction cosines, each WKJ written out: the rate U(S) of "
-              "a joint times its axis in J's basis")
+    w.comment("the rates of the direction cosines: WR(C) is WKJ in J's basis, the rate U(S) "
+              "of each joint from K+1 to J times its axis (a row of R(.,J))")
     for (k, j), entries in atoms.items():
+        if not entries:
+            continue
         speeds = [s for s, (joint, _, _) in turning.items() if k < joint <= j]
-        for a, b in entries:
-            p1, p2 = b % 3 + 1, (b + 1) % 3 + 1
-            rate = "+".join(f"U({s})*({_mutual(k, j, a, p1)}*{_axis_in(turning[s], j, p2)}"
-                            f"-{_mutual(k, j, a, p2)}*{_axis_in(turning[s], j, p1)})"
-                            for s in speeds)
-            w(f"LET(DIFF({_mutual(k, j, a, b)}) = CHAIN(EXPAND({rate})));")
+        with w.do("C", 1, 3):
+            w("LET(WR(C) = "
+              + "+".join(f"U({s})*{_axis_in(turning[s], j, 'C')}" for s in speeds) + ");")
+        w("LET(" + _items([f"DIFF({_mutual(k, j, a, b)}) = CHAIN(EXPAND("
+                           f"{_mutual(k, j, a, b % 3 + 1)}*WR({(b + 1) % 3 + 1})"
+                           f"-{_mutual(k, j, a, (b + 1) % 3 + 1)}*WR({b % 3 + 1})))"
+                           for a, b in entries], 1) + ");")
     w.comment("R(J,K,A,B) = R(K,J,B,A) for K < J, so that R(K,J) turns measure numbers of J "
               "into those of K whichever comes first")
     for j in range(2, n + 1):

@@ -71,7 +71,9 @@ def test_x_and_y_of_the_explicit_form_use_no_intermediates_the_abbreviated_ones_
 def test_the_explicit_chain_is_a_polynomial_in_the_direction_cosines_of_its_links():
     spec = _spec(kane.universal_chain(3), form="explicit")
     leaves_xy = {str(a) for v in (*spec.x.values(), *spec.y.values()) for a in leaves(v)}
-    assert {name.split("(")[0] for name in leaves_xy} == {"C0", "U", "M", "L", "LC", "IL"}
+    # the mutual direction cosines C0(J) (with the base) and R(K,J) (between links),
+    # the speeds, the moments and the masses grouped with the lengths
+    assert {name.split("(")[0] for name in leaves_xy} == {"C0", "R", "G", "U", "IL"}
     defined = {str(d): v for d, v in spec.defines}
     # link 1 turns about n1 by Q(1), then about its own axis 2 by Q(2): C0(1) is
     # Rx(Q(1)) Ry(Q(2)) = [[c2, 0, s2], [s1 s2, c1, -s1 c2], [-c1 s2, s1, c1 c2]]
@@ -81,9 +83,25 @@ def test_the_explicit_chain_is_a_polynomial_in_the_direction_cosines_of_its_link
                         ("C0(1,2,3)", "-SQ(1)*CQ(2)"), ("C0(1,3,1)", "-CQ(1)*SQ(2)"),
                         ("C0(1,3,3)", "CQ(1)*CQ(2)")):
         assert defined[name] == parse(value), name
-    # link 2's are link 1's times its joint's: in C0(1) and the angles 3 and 4 only
+    # link 2 turns about axis 1 of link 1 by Q(3), then about its own axis 2 by Q(4):
+    # R(1,2) is Rx(Q(3)) Ry(Q(4)), the same matrix in the angles 3 and 4
+    assert "R(1,2,1,2)" not in defined and "R(1,2,1,2)" not in leaves_xy
+    for name, value in (("R(1,2,1,1)", "CQ(4)"), ("R(1,2,2,1)", "SQ(3)*SQ(4)"),
+                        ("R(1,2,3,3)", "CQ(3)*CQ(4)")):
+        assert defined[name] == parse(value), name
+    # link 2's cosines with the base are link 1's times its joint's: in C0(1) and the
+    # angles 3 and 4 only; R(1,3) is R(1,2) times joint 3's
     assert {str(a) for a in leaves(defined["C0(2,2,1)"])} == {
         "C0(1,2,1)", "C0(1,2,2)", "C0(1,2,3)", "CQ(4)", "SQ(3)", "SQ(4)", "CQ(3)"}
+    assert {str(a) for a in leaves(defined["R(1,3,2,1)"])} == {
+        "R(1,2,2,1)", "R(1,2,2,2)", "R(1,2,2,3)", "CQ(6)", "SQ(5)", "SQ(6)", "CQ(5)"}
+    # the masses grouped (worked by hand from the positions of the mass centres,
+    # LC(1) c3(1), L(1) c3(1) + LC(2) c3(2), L(1) c3(1) + L(2) c3(2) + LC(3) c3(3)):
+    # G(K,J) is the sum over the links Q of M(Q) times the coefficients of c3(K) and c3(J)
+    for name, value in (("G(1,1)", "M(1)*LC(1)**2+M(2)*L(1)**2+M(3)*L(1)**2"),
+                        ("G(1,2)", "M(2)*L(1)*LC(2)+M(3)*L(1)*L(2)"),
+                        ("G(2,3)", "M(3)*L(2)*LC(3)"), ("G(3,3)", "M(3)*LC(3)**2")):
+        assert defined[name] == parse(value), name
     # the sines written out give the very same X and Y
     sincos = _spec(kane.universal_chain(3), form="explicit", cosines="sincos")
     assert sincos.x == spec.x and sincos.y == spec.y
