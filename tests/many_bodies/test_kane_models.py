@@ -58,7 +58,7 @@ SYSTEMS = {
     "chain2_body": kane.universal_chain(2, base="body"),
 }
 #: the systems whose explicit form is derived too: the explicit chains grow
-#: fast (as n**5), and writing the code of a large expanded Y takes seconds
+#: fast (as n**4.4), and writing the code of a large expanded Y takes seconds
 #: (chain3: entries of thousands of terms, which model.py accumulates in
 #: several statements, as Python cannot compile one such sum); the 6-link
 #: chain's explicit X and Y are checked without their code, below
@@ -125,8 +125,9 @@ def test_x_and_y_are_the_newton_euler_ones_at_random_states(models, name, form, 
 @pytest.mark.slow
 def test_the_explicit_six_link_chain_is_the_newton_euler_one():
     """The explicit form of the scale benchmark's 6-link chain (12 speeds,
-    X and Y of some 270,000 terms in the direction cosines C0): its terms
-    evaluated at random states against the Newton-Euler reference."""
+    X and Y of some 57,000 terms in the mutual direction cosines C0 and R, the
+    masses grouped in G): its terms evaluated at random states and parameters
+    (so also the groups' definitions) against the Newton-Euler reference."""
     system = kane.universal_chain(6)
     spec = spec_of(system)
     assert len(spec.speeds) == 12
