@@ -1466,10 +1466,11 @@ def _explicit_equations(w: _Writer, links, turning: dict, base_w, base_v, nu: in
     """E(r) of the explicit form (see :func:`_chain`), split into X and Y."""
     _equations_comment(w)
     w.comment("the generalized inertia force of link J for a speed U(S) that turns it: "
-              "TS(J).(the axis of U(S)), and minus M(J) times its mass centre's acceleration "
-              "dotted with its partial velocity; the latter summed over the links with the "
-              "masses grouped: sum over K and J of G(K,J) EA(K).PV(J), PV(J) = (the axis of "
-              "U(S)) x c3(J) the partial velocity of axis 3 of link J, in J's basis"
+              "TS(J).WP(J), WP(J,C) = DERIV(W(J,C),U(S)) its partial angular velocity, and "
+              "minus M(J) times its mass centre's acceleration dotted with its partial "
+              "velocity; the latter summed over the links with the masses grouped: sum over K "
+              "and J of G(K,J) EA(K).PV(J), PV(J) = WP(J) x c3 the partial velocity of axis 3 "
+              "of link J (the coefficient of U(S) in its velocity W(J) x c3), in J's basis"
               + (", and with S(K), MT the terms of the acceleration AP and partial velocity "
                  "of B's point PA" if base_w else ""))
     base = base_w + base_v
@@ -1492,12 +1493,12 @@ def _explicit_equations(w: _Writer, links, turning: dict, base_w, base_v, nu: in
                   + "+".join(f"EA(K,{a})*C0(K,{b},{a})*VP({b})" for a in (1, 2, 3)
                              for b in (1, 2, 3)) + "));")
         if r in turning:
-            joint, k, a = turning[r]
-            lo = max(joint, 1)
+            lo = max(turning[r][0], 1)
             with w.do("J", lo, n):
-                w(f"LET(E({r}) = E({r})+"
-                  + "+".join(f"TS(J,{c})*{_mutual(k, 'J', a, c)}" for c in (1, 2, 3)) + ";\n"
-                  f"    PV(J,1) = {_mutual(k, 'J', a, 2)}; PV(J,2) = -{_mutual(k, 'J', a, 1)});")
+                with w.do("C", 1, 3):
+                    w(f"LET(WP(J,C) = DERIV(W(J,C),U({r})));")
+                w(f"LET(E({r}) = E({r})+TS(J,1)*WP(J,1)+TS(J,2)*WP(J,2)+TS(J,3)*WP(J,3);\n"
+                  "    PV(J,1) = WP(J,2); PV(J,2) = -WP(J,1));")
             with w.do("K", 1, n), w.do("J", lo, n):
                 w(f"LET(E({r}) = E({r})-G(K,J)*("
                   + "+".join(f"EA(K,{a})*R(K,J,{a},{b})*PV(J,{b})" for a in (1, 2, 3)
