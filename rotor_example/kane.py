@@ -1488,10 +1488,8 @@ def _explicit_equations(w: _Writer, links, turning: dict, base_w, base_v, nu: in
             with w.do("A", 1, 3):
                 w(f"LET(VP(A) = DERIV(VA(A),U({r})));")
             w(f"LET(E({r}) = E({r})-MT*(AP(1)*VP(1)+AP(2)*VP(2)+AP(3)*VP(3)));")
-            with w.do("K", 1, n):
-                w(f"LET(E({r}) = E({r})-S(K)*("
-                  + "+".join(f"EA(K,{a})*C0(K,{b},{a})*VP({b})" for a in (1, 2, 3)
-                             for b in (1, 2, 3)) + "));")
+            with w.do("K", 1, n), w.do("A", 1, 3), w.do("B", 1, 3):
+                w(f"LET(E({r}) = E({r})-S(K)*EA(K,A)*C0(K,B,A)*VP(B));")
         if r in turning:
             lo = max(turning[r][0], 1)
             with w.do("J", lo, n):
@@ -1499,15 +1497,11 @@ def _explicit_equations(w: _Writer, links, turning: dict, base_w, base_v, nu: in
                     w(f"LET(WP(J,C) = DERIV(W(J,C),U({r})));")
                 w(f"LET(E({r}) = E({r})+TS(J,1)*WP(J,1)+TS(J,2)*WP(J,2)+TS(J,3)*WP(J,3);\n"
                   "    PV(J,1) = WP(J,2); PV(J,2) = -WP(J,1));")
-            with w.do("K", 1, n), w.do("J", lo, n):
-                w(f"LET(E({r}) = E({r})-G(K,J)*("
-                  + "+".join(f"EA(K,{a})*R(K,J,{a},{b})*PV(J,{b})" for a in (1, 2, 3)
-                             for b in (1, 2)) + "));")
+            with w.do("K", 1, n), w.do("J", lo, n), w.do("A", 1, 3), w.do("B", 1, 2):
+                w(f"LET(E({r}) = E({r})-G(K,J)*EA(K,A)*R(K,J,A,B)*PV(J,B));")
             if base_w:
-                with w.do("J", lo, n):
-                    w(f"LET(E({r}) = E({r})-S(J)*("
-                      + "+".join(f"AP({a})*C0(J,{a},{b})*PV(J,{b})" for a in (1, 2, 3)
-                                 for b in (1, 2)) + "));")
+                with w.do("J", lo, n), w.do("A", 1, 3), w.do("B", 1, 2):
+                    w(f"LET(E({r}) = E({r})-S(J)*AP(A)*C0(J,A,B)*PV(J,B));")
         split = f"E({r})"  # (COEFF_LIST splits E(r) as it expands it: XE(r) is never built)
         columns = sorted({s for lk in movers for s in lk.vc})
         _coefficients(w, split, _ranges(columns), lambda s, c, r=r: _entry(w, r, s, c))
