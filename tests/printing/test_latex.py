@@ -23,7 +23,7 @@ from hypothesis import strategies as st
 import formac
 from formac import NoRuleError, fn, impl, num, parse, power, sym
 from formac.core.functions import FUNCTIONS as KERNEL_FUNCTIONS
-from formac.core.term import FN, make
+from formac.core.functions import FunctionSpec
 from formac.lang.interp import Interpreter
 from formac.lang.parser import parse_program
 from formac.printing.emit import emit
@@ -88,9 +88,13 @@ def test_every_kernel_function_has_a_row():
             assert read(latex(t)) is t, name
 
 
-def test_a_function_without_a_row_is_a_named_error():
+def test_a_function_without_a_row_is_a_named_error(monkeypatch):
+    # FOO is put in the kernel's function registry for this test only (so that
+    # FOO(A) is a canonical term), without a row of the LaTeX printer
+    monkeypatch.setitem(KERNEL_FUNCTIONS, "FOO",
+                        FunctionSpec("FOO", 1, None, lambda v: None, abs))
     with pytest.raises(NoRuleError, match="no LaTeX form for the function FOO"):
-        latex(make(FN, ("FOO", sym("A"))))
+        latex(fn("FOO", sym("A")))
 
 
 def test_a_term_too_deep_for_tex_is_a_named_error():

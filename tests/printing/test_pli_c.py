@@ -7,8 +7,8 @@ import re
 
 import pytest
 
-from formac import NoRuleError, parse, sym
-from formac.core.term import FN, make
+from formac import NoRuleError, fn, parse, sym
+from formac.core.functions import FUNCTIONS, FunctionSpec
 from formac.printing import c as c_printer
 from formac.printing import pli
 from tests.printing.helpers import long_sum, rotor_assignments
@@ -78,9 +78,12 @@ def test_c_function_signature_and_outputs():
     assert "    X[1][2] = (*W)*(*Z);" in src
 
 
-def test_c_errors():
+def test_c_errors(monkeypatch):
+    # FOO is put in the kernel's function registry for this test only (so that
+    # FOO(A) is a canonical term), without a row of the C printer
+    monkeypatch.setitem(FUNCTIONS, "FOO", FunctionSpec("FOO", 1, None, lambda v: None, abs))
     with pytest.raises(NoRuleError, match="FOO"):
-        c_printer.function([("Z", make(FN, ("FOO", sym("A"))))])
+        c_printer.function([("Z", fn("FOO", sym("A")))])
     with pytest.raises(NoRuleError, match="reserved"):
         c_printer.function([("Z", sym("double") + 1)])
 
