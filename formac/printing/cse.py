@@ -63,7 +63,7 @@ from heapq import heapify, heappop, heappush
 from formac.core import canon, numbers
 from formac.core.graph import children, leaves, rebuild_mapped
 from formac.core.labels import name_of
-from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term
+from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, acyclic
 from formac.errors import NoRuleError
 
 __all__ = ["OpCount", "Plan", "Schedule", "Step", "leaves_of", "lhs_term", "plan", "power_mults",
@@ -449,6 +449,7 @@ def _scan(pairs: list, assigned: set, single: bool) -> tuple:
     return walks, dirty
 
 
+@acyclic  # the planning makes many objects, terms and tables, that form no cycles
 def schedule(assignments, cse: bool = False, taken=(), single: bool = False) -> Schedule:
     """The steps of a routine for ``assignments`` (``(lhs, rhs)`` pairs).
 
