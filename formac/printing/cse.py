@@ -478,17 +478,16 @@ def schedule(assignments, cse: bool = False, taken=(), single: bool = False) -> 
             outputs.append(lhs)
     # leaves read, the read-before-assignment check, nodes that read assigned names
     leaves: list = []
-    seen_leaf: set = set()
     done: set = set()
     walks, dirty = _scan(pairs, assigned, single)
-    for (lhs, rhs), nodes in zip(pairs, walks, strict=True):
+    for (lhs, _), nodes in zip(pairs, walks, strict=True):
+        # Only the leaves new to this right-hand side are checked: one read
+        # before an earlier statement was read before its assignment there.
         for t in nodes:
-            if (t.head is SYM or t.head is IMPL) and t not in seen_leaf:
-                seen_leaf.add(t)
+            if t.head is SYM or t.head is IMPL:
+                if t in assigned and t not in done:
+                    raise NoRuleError(f"{t} is read before the routine assigns it")
                 leaves.append(t)
-        for t in leaves_of(rhs):
-            if t in assigned and t not in done:
-                raise NoRuleError(f"{t} is read before the routine assigns it")
         done.add(lhs)
     if not cse:
         steps = [Step(lhs, None, rhs) for lhs, rhs in pairs]
