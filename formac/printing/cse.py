@@ -89,7 +89,9 @@ class OpCount:
     assigns: int = 0
 
     def __add__(self, other: OpCount) -> OpCount:
-        return OpCount(*(getattr(self, f.name) + getattr(other, f.name) for f in fields(self)))
+        # (field by field: the printers add the counts of every term they print)
+        return OpCount(self.adds + other.adds, self.mults + other.mults, self.divs + other.divs,
+                       self.calls + other.calls, self.assigns + other.assigns)
 
     @property
     def operations(self) -> int:
