@@ -374,17 +374,18 @@ def _factor(const, terms: list):
     left.  Each step saves a multiplication or more.  None when no factor is
     common."""
     count: dict = {}
-    holding: dict = {}
-    for k, (c, units, _) in enumerate(terms):
-        heavy = _weight(c, units) >= 2
-        for u in units:
-            holding.setdefault(u, []).append(k)
-            if heavy:
+    for c, units, _ in terms:
+        if _weight(c, units) >= 2:
+            for u in units:
                 count[u] = count.get(u, 0) + 1
     heap = [(-n, i, u) for i, (u, n) in enumerate(count.items()) if n >= 2]
     if not heap:
         return None
     heapify(heap)
+    holding: dict = {}
+    for k, (_, units, _) in enumerate(terms):
+        for u in units:
+            holding.setdefault(u, []).append(k)
     done = [False] * len(terms)
     items = []
     while heap:
