@@ -57,6 +57,7 @@ folded by every compiler and cost nothing.
 from __future__ import annotations
 
 import re
+from collections import defaultdict
 from dataclasses import dataclass, fields
 from heapq import heapify, heappop, heappush
 
@@ -258,14 +259,15 @@ def _cover_all(targets: list, cands: list, index: dict, full: bool) -> dict:
     searching again after every choice, since covering a factor never makes
     another candidate fit.
     """
-    holding: dict = {}
+    holding: dict = defaultdict(set)
     for k, m in enumerate(targets):
         for pair in m.args[1]:
-            holding.setdefault(pair, set()).add(k)
+            holding[pair].add(k)
     fits: dict = {}
     get = holding.get
     for n in cands:
         npairs = n.args[1]
+        rank = (-len(npairs), index[n])  # (unique: the order of the fits does not matter)
         taken: set = set()
         for sign in (1, -1):
             sets = []
@@ -277,20 +279,17 @@ def _cover_all(targets: list, cands: list, index: dict, full: bool) -> dict:
             if len(sets) < len(npairs):
                 continue  # (no target holds one of its pairs)
             sets.sort(key=len)
-            found = set(sets[0]) - taken  # (exactly first, then all inverted)
-            for other in sets[1:]:
-                if not found:
-                    break
-                found &= other
+            found = sets[0].intersection(*sets[1:])
+            found -= taken  # (exactly first, then all inverted)
             taken |= found
-            for k in sorted(found):
+            for k in found:
                 m = targets[k]
                 if n is m:
                     continue
-                if sign == -1 and len(npairs) == len(m.args[1]) and index[n] > index[m]:
+                if sign == -1 and len(npairs) == len(m.args[1]) and rank[1] > index[m]:
                     continue  # equal sizes inverted (A**2, A**-2) or negated (A-B, B-A)
                     # cover only one way: no cycle
-                fits.setdefault(k, []).append(((-len(npairs), index[n]), n, sign))
+                fits.setdefault(k, []).append((rank, n, sign))
     out: dict = {}
     for k in sorted(fits):
         m = targets[k]
