@@ -89,12 +89,13 @@ def needed(roots, values) -> set:
     """The names of ``values`` (a mapping name -> its term: the quantities a
     routine computes) that ``roots`` read, directly or through each other."""
     out: set = set()
-    stack = [t for root in roots for t in leaves(root) if t in values]
+    seen: set = set()  # (one walk for all: what it met before, it has looked below)
+    stack = [t for root in roots for t in leaves(root, seen) if t in values]
     while stack:
         t = stack.pop()
         if t not in out:
             out.add(t)
-            stack += [x for x in leaves(values[t]) if x in values]
+            stack += [x for x in leaves(values[t], seen) if x in values]
     return out
 
 
