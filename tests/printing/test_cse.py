@@ -180,10 +180,27 @@ def test_nodes_reading_assigned_names_are_not_temporaries():
     assert "T1" not in text  # Z+A reads Z: computed where it is used
 
 
-def test_read_before_assignment():
-    with pytest.raises(NoRuleError, match="before"):
-        cse.schedule([("Z", parse("W+1")), ("W", parse("A"))])
-    cse.schedule([("Z", parse("A")), ("Z", parse("Z+1"))])  # reading after is fine
+@pytest.mark.parametrize("single", [False, True])
+@pytest.mark.parametrize(("deck", "name"), [
+    ([("Z", "W+1"), ("W", "A")], "W"),
+    ([("Z", "Z+1")], "Z"),  # the statement that assigns it reads it
+    # read inside W*B, which the third statement shares: named where first read
+    ([("Z", "W*B+1"), ("W", "A"), ("V", "W*B+2")], "W"),
+    # the second statement shares A*B with the first, and reads W besides
+    ([("Z", "A*B"), ("V", "SIN(A*B)+W"), ("W", "A")], "W"),
+])
+def test_read_before_assignment(deck, name, single):
+    with pytest.raises(NoRuleError, match=f"^{name} is read before the routine assigns it$"):
+        cse.schedule([(lhs, parse(rhs)) for lhs, rhs in deck], cse=True, single=single)
+
+
+@pytest.mark.parametrize("deck", [
+    [("Z", "A"), ("Z", "Z+1")],  # reading after is fine
+    [("W", "A"), ("Z", "W*B+1"), ("V", "W*B+2")],  # W*B shared, after W's assignment
+])
+def test_read_after_assignment(deck):
+    steps = cse.schedule([(lhs, parse(rhs)) for lhs, rhs in deck], cse=True).steps
+    assert [str(s.target) for s in steps if s.target is not None] == [lhs for lhs, _ in deck]
 
 
 def test_temporaries_avoid_names_in_use():
