@@ -57,13 +57,14 @@ folded by every compiler and cost nothing.
 from __future__ import annotations
 
 import re
+from collections import defaultdict
 from dataclasses import dataclass, fields
 from heapq import heapify, heappop, heappush
 
 from formac.core import canon, numbers
 from formac.core.graph import children, leaves, rebuild_mapped
 from formac.core.labels import name_of
-from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term
+from formac.core.term import ADD, FN, IMPL, MUL, NUM, POW, SYM, Term, acyclic
 from formac.errors import NoRuleError
 
 __all__ = ["OpCount", "Plan", "Schedule", "Step", "leaves_of", "lhs_term", "plan", "power_mults",
@@ -89,7 +90,9 @@ class OpCount:
     assigns: int = 0
 
     def __add__(self, other: OpCount) -> OpCount:
-        return OpCount(*(getattr(self, f.name) + getattr(other, f.name) for f in fields(self)))
+        # (field by field: the printers add the counts of every term they print)
+        return OpCount(self.adds + other.adds, self.mults + other.mults, self.divs + other.divs,
+                       self.calls + other.calls, self.assigns + other.assigns)
 
     @property
     def operations(self) -> int:
@@ -256,14 +259,15 @@ def _cover_all(targets: list, cands: list, index: dict, full: bool) -> dict:
     searching again after every choice, since covering a factor never makes
     another candidate fit.
     """
-    holding: dict = {}
+    holding: dict = defaultdict(set)
     for k, m in enumerate(targets):
         for pair in m.args[1]:
-            holding.setdefault(pair, set()).add(k)
+            holding[pair].add(k)
     fits: dict = {}
     get = holding.get
     for n in cands:
         npairs = n.args[1]
+        rank = (-len(npairs), index[n])  # (unique: the order of the fits does not matter)
         taken: set = set()
         for sign in (1, -1):
             sets = []
@@ -275,20 +279,17 @@ def _cover_all(targets: list, cands: list, index: dict, full: bool) -> dict:
             if len(sets) < len(npairs):
                 continue  # (no target holds one of its pairs)
             sets.sort(key=len)
-            found = set(sets[0]) - taken  # (exactly first, then all inverted)
-            for other in sets[1:]:
-                if not found:
-                    break
-                found &= other
+            found = sets[0].intersection(*sets[1:])
+            found -= taken  # (exactly first, then all inverted)
             taken |= found
-            for k in sorted(found):
+            for k in found:
                 m = targets[k]
                 if n is m:
                     continue
-                if sign == -1 and len(npairs) == len(m.args[1]) and index[n] > index[m]:
+                if sign == -1 and len(npairs) == len(m.args[1]) and rank[1] > index[m]:
                     continue  # equal sizes inverted (A**2, A**-2) or negated (A-B, B-A)
                     # cover only one way: no cycle
-                fits.setdefault(k, []).append(((-len(npairs), index[n]), n, sign))
+                fits.setdefault(k, []).append((rank, n, sign))
     out: dict = {}
     for k in sorted(fits):
         m = targets[k]
@@ -372,17 +373,18 @@ def _factor(const, terms: list):
     left.  Each step saves a multiplication or more.  None when no factor is
     common."""
     count: dict = {}
-    holding: dict = {}
-    for k, (c, units, _) in enumerate(terms):
-        heavy = _weight(c, units) >= 2
-        for u in units:
-            holding.setdefault(u, []).append(k)
-            if heavy:
+    for c, units, _ in terms:
+        if _weight(c, units) >= 2:
+            for u in units:
                 count[u] = count.get(u, 0) + 1
     heap = [(-n, i, u) for i, (u, n) in enumerate(count.items()) if n >= 2]
     if not heap:
         return None
     heapify(heap)
+    holding: dict = {}
+    for k, (_, units, _) in enumerate(terms):
+        for u in units:
+            holding.setdefault(u, []).append(k)
     done = [False] * len(terms)
     items = []
     while heap:
@@ -449,6 +451,7 @@ def _scan(pairs: list, assigned: set, single: bool) -> tuple:
     return walks, dirty
 
 
+@acyclic  # the planning makes many objects, terms and tables, that form no cycles
 def schedule(assignments, cse: bool = False, taken=(), single: bool = False) -> Schedule:
     """The steps of a routine for ``assignments`` (``(lhs, rhs)`` pairs).
 
@@ -477,17 +480,16 @@ def schedule(assignments, cse: bool = False, taken=(), single: bool = False) -> 
             outputs.append(lhs)
     # leaves read, the read-before-assignment check, nodes that read assigned names
     leaves: list = []
-    seen_leaf: set = set()
     done: set = set()
     walks, dirty = _scan(pairs, assigned, single)
-    for (lhs, rhs), nodes in zip(pairs, walks, strict=True):
+    for (lhs, _), nodes in zip(pairs, walks, strict=True):
+        # Only the leaves new to this right-hand side are checked: one read
+        # before an earlier statement was read before its assignment there.
         for t in nodes:
-            if (t.head is SYM or t.head is IMPL) and t not in seen_leaf:
-                seen_leaf.add(t)
+            if t.head is SYM or t.head is IMPL:
+                if t in assigned and t not in done:
+                    raise NoRuleError(f"{t} is read before the routine assigns it")
                 leaves.append(t)
-        for t in leaves_of(rhs):
-            if t in assigned and t not in done:
-                raise NoRuleError(f"{t} is read before the routine assigns it")
         done.add(lhs)
     if not cse:
         steps = [Step(lhs, None, rhs) for lhs, rhs in pairs]
