@@ -31,9 +31,9 @@ product whose factors include all the factors of another product of the DAG
 of another sum, is printed with that node as one factor or term, which then
 becomes a temporary; a power ``b**n`` (``n >= 2``) found in several products
 is such a node too.  Apart from those powers this only looks up nodes that
-already exist (each candidate is filed under the one of its factors (terms)
-that fewest products (sums) have, and a product or sum is tested against the
-candidates filed under its own factors only).
+already exist (the products (sums) a candidate fits are the intersection of
+the sets of those holding each of its factors (terms), so no product or sum is
+tested against every candidate).
 
 Before that, the common factors of sums are taken out (:func:`_factored`):
 ``A*X+A*Y+Z`` is printed ``A*(X+Y)+Z``, greedily, the factor most terms hold
