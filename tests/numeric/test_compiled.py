@@ -91,6 +91,31 @@ def test_the_c_rhs_agrees_with_numpy_at_random_states(gcc, name, tmp_path):
         mc.function(p)(0.0, np.zeros(1))
 
 
+# Y(1) = -SIN(T) reads the time itself, and the two integrands differ
+TIMED = """\
+COORDINATE(Q = U); SPEED(U);
+LET(X(1,1) = -1; Y(1) = -SIN(T));
+DYNAMICS(X, Y, SPD);
+TIME(T, 3);
+INTEGRAL(W1 = U; W2 = 2*U*Q);
+"""
+
+
+def test_the_time_and_the_integrands_asked_for_reach_the_c_rhs(gcc, tmp_path):
+    # by hand, at t = 0.7, Q = 0.25, U = 1.5: -UDOT = -SIN(0.7), so UDOT = SIN(0.7);
+    # the rate of Q is U = 1.5; W1' = U = 1.5 and W2' = 2*U*Q = 0.75
+    mc = load_model(TIMED, backend="c")
+    y = np.array([0.25, 1.5, 0.0, 0.0])
+    p = mc.params()
+    got = mc.function(p, rows=(0, 1))(0.7, y)
+    np.testing.assert_allclose(got, [1.5, math.sin(0.7), 1.5, 0.75], rtol=1e-15)
+    got = mc.function(p, rows=(1,))(0.7, y[:3])  # W2 only: its integrand, 0.75
+    np.testing.assert_allclose(got, [1.5, math.sin(0.7), 0.75], rtol=1e-15)
+    with pytest.raises(ValueError, match=r"^the state has 4 numbers, the right-hand side "
+                                         r"reads 2$"):
+        mc.function(p)(0.0, y)
+
+
 def test_locked_speeds_schedules_and_integrals_follow_the_numpy_path(gcc, tmp_path):
     effect = REPO / "rotor_example" / "effects" / "rotor_locked.formac"
     mn, mc = both(ROTOR, effects=[effect])
@@ -125,8 +150,9 @@ def test_failures_raise_as_the_numpy_path_does(gcc, tmp_path):
     masses[:2] = -1.0  # M(1), M(2): -X is not positive definite
     for f in (mn.function(masses), mc.function(masses)):
         with pytest.raises(Singular, match=r"not positive definite at t = 0\.5 \(Cholesky "
-                                            r"pivot 1\)"):
+                                            r"pivot 1\)") as e:
             f(0.5, y)
+        assert e.value.t == 0.5  # (where the driver's stop is)
     nan = p.copy()
     nan[4] = math.nan  # G: Y is not finite
     for f in (mn.function(nan), mc.function(nan)):
