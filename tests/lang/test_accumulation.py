@@ -165,7 +165,11 @@ def test_a_sum_is_kept_growing_across_statements_and_bound_when_read():
     assert V in it._sums
     assert it.lookup(V) is P("A + B + C")
     assert it.bindings[V] is P("A + B + C")
-    it.exec(parse_program("LET(V = V + D);").body[0])  # a statement run from outside ...
+    builder = it._sums[V][0]
+    it.exec_block(parse_program("LET(V = V + D); LET(V = V - A);").body)
+    assert it._sums[V][0] is builder  # the same sum grew: it was not made again from V's value
+    assert it.lookup(V) is P("B + C + D")
+    it.exec(parse_program("LET(V = V + A);").body[0])  # a statement run from outside ...
     assert not it._sums and it.bindings[V] is P("A + B + C + D")  # ... leaves it bound
     it.close()
 

@@ -204,6 +204,24 @@ OUTPUT(KE = A*U**2/2);
     assert [str(name) for name, _ in s.computed] == ["B", "F", "KE"]
 
 
+def test_a_number_put_in_reaches_the_definitions_and_the_integrands():
+    # W = U - U is 0 by hand, so D = Q + W is Q and the integrand U*Q + W is U*Q; the
+    # rate of Q, U + W, is U
+    text = """\
+COORDINATE(Q = U + W); SPEED(U);
+LET(W = U - U); ATOMIZE(W);
+DEFINE(D = Q + W);
+LET(X(1,1) = -1; Y(1) = D);
+DYNAMICS(X, Y);
+INTEGRAL(P = U*Q + W);
+"""
+    s = spec_of(text)
+    assert s.intermediates == ()
+    assert s.defines == ((sym("D"), sym("Q")),)
+    assert s.integrals == ((sym("P"), P("U*Q")),)
+    assert s.coordinates == ((sym("Q"), sym("U")),)
+
+
 def test_a_declared_name_is_never_resolved():
     # E(1) is a coordinate although E(1) also held (and had ATOMIZEd) a force
     text = """\
