@@ -154,10 +154,19 @@ def test_failures_raise_as_the_numpy_path_does(gcc, tmp_path):
             f(0.5, y)
         assert e.value.t == 0.5  # (where the driver's stop is)
     nan = p.copy()
-    nan[4] = math.nan  # G: Y is not finite
+    nan[4] = math.nan  # G: Y is not finite; X is, and its Cholesky gives UDOT = NaN
     for f in (mn.function(nan), mc.function(nan)):
-        with pytest.raises(NonFinite):
+        with pytest.raises(NonFinite, match=r"^The state or its derivative became non-finite "
+                                            r"at t = 0\.$"):
             f(0.0, y)
+    nan = p.copy()
+    nan[0] = math.nan  # M(1): X(1,1) is NaN, so the C Cholesky fails at its first pivot
+    with pytest.raises(NonFinite, match=r"^X or Y became non-finite at t = 0\.$"):
+        mc.function(nan)(0.0, y)
+    # (the numpy path's words depend on the LAPACK: OpenBLAS's Cholesky does not stop
+    # at a NaN pivot, and the NaN derivative is then what is found)
+    with pytest.raises(NonFinite):
+        mn.function(nan)(0.0, y)
 
 
 @pytest.mark.parametrize("spd, message", [(", SPD", "not positive definite"),
