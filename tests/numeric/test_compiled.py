@@ -22,7 +22,7 @@ import pytest
 
 from formac.cli import main
 from formac.derivation import derive_model
-from formac.numeric.compiled import BackendError, CompiledRhs
+from formac.numeric.compiled import BackendError, CompiledRhs, library
 from formac.numeric.model import Model, ModelFolderError, load_model
 from formac.numeric.status import NonFinite, Singular
 from rotor_example import kane
@@ -185,6 +185,17 @@ def test_a_singular_x_stops_the_c_run_at_pi_over_2(gcc, spd, message, tmp_path, 
     assert abs(t_stop - math.pi / 2) <= 1e-5
 
 
+def test_a_sign_change_of_det_x_is_singular_at_its_time(gcc, tmp_path):
+    # LU: X = -COS(Q) is -1 at Q = 0 and -COS(2) = 0.416... > 0 at Q = 2: det X changed sign
+    mc = load_model(SINGULAR.format(spd=""), backend="c")
+    f = mc.function(mc.params())
+    np.testing.assert_allclose(f(0.0, np.array([0.0, 1.0])), [1.0, 0.0], atol=0)  # UDOT = 0
+    with pytest.raises(Singular, match=r"^X passed through a singular matrix by t = 2 \(the "
+                                       r"sign of its determinant changed\)$") as e:
+        f(2.0, np.array([2.0, 1.0]))
+    assert e.value.t == 2.0
+
+
 def _drifts(out: str) -> dict:
     """``{"KE": (value, drift), "HABS": ...}`` of simulate's report."""
     found = {}
@@ -270,6 +281,62 @@ def test_a_library_that_fails_to_compile_is_one_line(gcc, tmp_path):
                                            r"error") as e:
         CompiledRhs(source, 1, 1, 0, True)
     assert "\n" not in str(e.value)
+    assert not list(tmp_path.glob("*.so"))
+
+
+# the least a model library holds: its dimensions (1 speed, 2 coordinates, 3 integrals,
+# no workspace) and a right-hand side that does nothing
+TINY = "const int formac_dims[4] = {1, 2, 3, 0};\nint formac_rhs(void) { return 0; }\n"
+
+
+def test_a_changed_source_is_compiled_again_beside_the_first(gcc, tmp_path):
+    source = tmp_path / "model.c"
+    source.write_text(TINY)
+    first = library(source)
+    assert library(source) == first  # (the same source: the library that is there)
+    source.write_text(TINY + "/* another model */\n")
+    second = library(source)
+    assert second != first and first.is_file() and second.is_file()
+    # a library is executable, as gcc itself leaves it
+    assert second.stat().st_mode & 0o777 == 0o755
+
+
+def test_a_library_of_other_dimensions_is_refused(gcc, tmp_path):
+    source = tmp_path / "model.c"
+    source.write_text(TINY)
+    CompiledRhs(source, 1, 2, 3, True)
+    with pytest.raises(BackendError, match=r"^the C backend: .*model\.c has 1 speeds, 2 "
+                                           r"coordinates and 3 integrals; the model has 4, 5 "
+                                           r"and 6$"):
+        CompiledRhs(source, 4, 5, 6, True)
+    other = tmp_path / "other" / "model.c"
+    other.parent.mkdir()
+    other.write_text("int formac_rhs(void) { return 0; }\n")  # no formac_dims
+    with pytest.raises(BackendError, match=r"^the C backend: .*\.so is no model library: "):
+        CompiledRhs(other, 1, 2, 3, True)
+
+
+@pytest.mark.parametrize("script, said", [
+    ("echo 'one' >&2; echo 'two' >&2; echo 'three' >&2; exit 1", "three"),  # the last line
+    ("exit 1", "no message"),
+    ("echo 'x.c:1: warning: w' >&2; echo 'x.c:2: error: e' >&2; echo 'more' >&2; exit 1",
+     "x.c:2: error: e"),  # the first line that names an error
+])
+def test_what_a_failing_compiler_said_is_one_line(tmp_path, monkeypatch, script, said):
+    gcc = tmp_path / "bin" / "gcc"  # a gcc of our own, on PATH alone
+    gcc.parent.mkdir()
+    gcc.write_text(f"#!/bin/sh\n{script}\n")
+    gcc.chmod(0o755)
+    monkeypatch.setenv("PATH", str(gcc.parent))
+    source = tmp_path / "model.c"
+    source.write_text(TINY)
+    with pytest.raises(BackendError) as e:
+        library(source)
+    assert str(e.value) == f"the C backend: gcc failed on {source}: {said}"
+    gcc.write_bytes(b"\x7fELF not a program")  # executable, but no program: exec fails
+    with pytest.raises(BackendError, match=r"^the C backend: gcc could not run: Exec format "
+                                           r"error$"):
+        library(source)
     assert not list(tmp_path.glob("*.so"))
 
 
