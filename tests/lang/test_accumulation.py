@@ -174,6 +174,24 @@ def test_a_sum_is_kept_growing_across_statements_and_bound_when_read():
     it.close()
 
 
+def test_the_sum_is_built_once_when_read_not_at_each_addition(monkeypatch):
+    # five additions, then two reads with nothing added between them: one sum built
+    import formac.lang.interp as interp
+
+    built = []
+
+    class Counted(interp.SumBuilder):
+        def term(self):
+            built.append(1)
+            return super().term()
+
+    monkeypatch.setattr(interp, "SumBuilder", Counted)
+    it, _ = run('LET(V = 0); DO I = 1 TO 5; LET(I = "I"); LET(V = V + X(I)); END;'
+                "LET(R = V*2); LET(S = V*3);")
+    assert len(built) == 1
+    assert it.bindings[formac.sym("S")] is P("3*X(1) + 3*X(2) + 3*X(3) + 3*X(4) + 3*X(5)")
+
+
 # ---- a property: any sequence of additions and reads ------------------------------------------
 
 TERMS = ("A", "2*B", "-A", "X(J)", "3/4*A*B", "(A+B)**2", "C*(A-B)", "1", "-2", "J*X(J)",
