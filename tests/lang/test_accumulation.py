@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import io
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -149,6 +150,19 @@ def test_an_exact_sum_meets_a_float_on_the_way():
            "LET(V = V + 0.5*B); LET(V = V + C);")
     it, _ = run(src)
     assert it.bindings[V] is formac.add(P("A + C"), formac.mul(formac.num(6.5), P("B")))
+
+
+def test_an_error_in_making_a_term_is_located_at_the_operator_that_adds_it():
+    # 1.0E300*1.0E300 overflows as the product of its term is made; a term is located at
+    # the + or - that adds it (the first term at the start of the expression), as when the
+    # sum is rebuilt.  Columns counted by hand: "LET(V = A); LET(V = " is 20 characters
+    cases = {"V + 1.0E300*1.0E300*B": 23, "V - C + 1.0E300*1.0E300*B": 27,
+             "1.0E300*1.0E300*B + V": 21, "V*1 + 1.0E300*1.0E300*B": 25}
+    for text, col in cases.items():
+        with pytest.raises(formac.FormacError) as e:
+            run(f"LET(V = A); LET(V = {text});")
+        assert str(e.value) == f"acc.formac:1:{col}: a float coefficient is not finite " \
+                               "(overflow?)", text
 
 
 def test_the_trace_shows_every_sum_as_it_grows():
