@@ -121,6 +121,22 @@ def test_a_procedure_that_assigns_the_target_while_its_terms_are_made():
     assert it.bindings[V] is P("A + 1 + B")
 
 
+def test_a_procedure_that_assigns_the_target_while_a_sum_grows():
+    # V + F(k) reads V first: A + 1, then (A + 1) + 2, whatever F does to V on the way
+    src = ("F: F_PROCEDURE(X); LET(V = 100); LET(V = V + X); F_RETURN(X); F_END;"
+           "LET(V = A); LET(V = V + F(1)); LET(V = V + F(2)); LET(R = V);")
+    it, _ = run(src)
+    assert it.bindings[formac.sym("R")] is P("A + 3") is it.bindings[V]
+
+
+def test_a_subscripted_target_is_not_its_plain_name():
+    # X and X(2) are two variables: X(2) = X(2) + 1 adds to X(2) only
+    it, _ = run("LET(X = 1); LET(X(2) = 5); LET(X(2) = X(2) + 1); LET(X(3) = X(3) + X);")
+    assert it.bindings[formac.sym("X")] is formac.num(1)
+    assert it.bindings[formac.sym("X", (2,))] is formac.num(6)
+    assert it.bindings[formac.sym("X", (3,))] is P("X(3) + 1")  # (X(3) unbound: an atom)
+
+
 def test_a_parameter_of_the_same_name_is_not_the_global_sum():
     src = ("F: F_PROCEDURE(V); LET(V = V + 1); F_RETURN(V); F_END;"
            "LET(V = A); LET(V = V + B); LET(R = F(C)); LET(V = V + D);")
