@@ -67,3 +67,12 @@ def printed():
 @pytest.mark.parametrize("name", list(EXPECTED))
 def test_procedure_names_are_scoped_as_worked_by_hand(printed, name):
     assert printed[name] is parse(EXPECTED[name])
+
+
+def test_a_parameter_assigned_before_an_inner_call_keeps_its_new_value():
+    # F(1): X = 1, then X = X + 1 = 2; G(0) returns 0 and leaves F's X alone: F returns 2
+    src = ("F: F_PROCEDURE(X); LET(X = X + 1); LET(Y = G(0)); F_RETURN(X); F_END;"
+           "G: F_PROCEDURE(Z); F_RETURN(Z); F_END; LET(R = F(1)); PRINT_OUT(R);")
+    out = io.StringIO()
+    run_script(src, "p.formac", printer="linear", out=out)
+    assert out.getvalue() == "R = 2\n"

@@ -82,6 +82,12 @@ def _run_text(src: str, printer: str = "linear", **kw) -> str:
     return out.getvalue()
 
 
+def test_a_let_after_atomize_gives_the_name_a_value_again():
+    # ATOMIZE(V): V prints as "V =" (no value); LET(V = V) gives it the value V
+    assert _run_text("LET(V = A); ATOMIZE(V); PRINT_OUT(V); LET(V = V); PRINT_OUT(V);") == \
+        "V =\nV = V\n"
+
+
 def test_let_items_run_in_order():
     assert _run_text("LET(A = 1; B = A + 1; A = B*X); PRINT_OUT(A; B);") == "A = 2*X\nB = 2\n"
 
