@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import io
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -120,6 +121,22 @@ def test_a_procedure_that_assigns_the_target_while_its_terms_are_made():
     assert it.bindings[V] is P("A + 1 + B")
 
 
+def test_a_procedure_that_assigns_the_target_while_a_sum_grows():
+    # V + F(k) reads V first: A + 1, then (A + 1) + 2, whatever F does to V on the way
+    src = ("F: F_PROCEDURE(X); LET(V = 100); LET(V = V + X); F_RETURN(X); F_END;"
+           "LET(V = A); LET(V = V + F(1)); LET(V = V + F(2)); LET(R = V);")
+    it, _ = run(src)
+    assert it.bindings[formac.sym("R")] is P("A + 3") is it.bindings[V]
+
+
+def test_a_subscripted_target_is_not_its_plain_name():
+    # X and X(2) are two variables: X(2) = X(2) + 1 adds to X(2) only
+    it, _ = run("LET(X = 1); LET(X(2) = 5); LET(X(2) = X(2) + 1); LET(X(3) = X(3) + X);")
+    assert it.bindings[formac.sym("X")] is formac.num(1)
+    assert it.bindings[formac.sym("X", (2,))] is formac.num(6)
+    assert it.bindings[formac.sym("X", (3,))] is P("X(3) + 1")  # (X(3) unbound: an atom)
+
+
 def test_a_parameter_of_the_same_name_is_not_the_global_sum():
     src = ("F: F_PROCEDURE(V); LET(V = V + 1); F_RETURN(V); F_END;"
            "LET(V = A); LET(V = V + B); LET(R = F(C)); LET(V = V + D);")
@@ -151,6 +168,19 @@ def test_an_exact_sum_meets_a_float_on_the_way():
     assert it.bindings[V] is formac.add(P("A + C"), formac.mul(formac.num(6.5), P("B")))
 
 
+def test_an_error_in_making_a_term_is_located_at_the_operator_that_adds_it():
+    # 1.0E300*1.0E300 overflows as the product of its term is made; a term is located at
+    # the + or - that adds it (the first term at the start of the expression), as when the
+    # sum is rebuilt.  Columns counted by hand: "LET(V = A); LET(V = " is 20 characters
+    cases = {"V + 1.0E300*1.0E300*B": 23, "V - C + 1.0E300*1.0E300*B": 27,
+             "1.0E300*1.0E300*B + V": 21, "V*1 + 1.0E300*1.0E300*B": 25}
+    for text, col in cases.items():
+        with pytest.raises(formac.FormacError) as e:
+            run(f"LET(V = A); LET(V = {text});")
+        assert str(e.value) == f"acc.formac:1:{col}: a float coefficient is not finite " \
+                               "(overflow?)", text
+
+
 def test_the_trace_shows_every_sum_as_it_grows():
     src = 'LET(V = 0); DO I = 1 TO 2; LET(I = "I"); LET(V = V + X(I)); END;'
     _, out = run(src, trace=True)
@@ -165,9 +195,31 @@ def test_a_sum_is_kept_growing_across_statements_and_bound_when_read():
     assert V in it._sums
     assert it.lookup(V) is P("A + B + C")
     assert it.bindings[V] is P("A + B + C")
-    it.exec(parse_program("LET(V = V + D);").body[0])  # a statement run from outside ...
+    builder = it._sums[V][0]
+    it.exec_block(parse_program("LET(V = V + D); LET(V = V - A);").body)
+    assert it._sums[V][0] is builder  # the same sum grew: it was not made again from V's value
+    assert it.lookup(V) is P("B + C + D")
+    it.exec(parse_program("LET(V = V + A);").body[0])  # a statement run from outside ...
     assert not it._sums and it.bindings[V] is P("A + B + C + D")  # ... leaves it bound
     it.close()
+
+
+def test_the_sum_is_built_once_when_read_not_at_each_addition(monkeypatch):
+    # five additions, then two reads with nothing added between them: one sum built
+    import formac.lang.interp as interp
+
+    built = []
+
+    class Counted(interp.SumBuilder):
+        def term(self):
+            built.append(1)
+            return super().term()
+
+    monkeypatch.setattr(interp, "SumBuilder", Counted)
+    it, _ = run('LET(V = 0); DO I = 1 TO 5; LET(I = "I"); LET(V = V + X(I)); END;'
+                "LET(R = V*2); LET(S = V*3);")
+    assert len(built) == 1
+    assert it.bindings[formac.sym("S")] is P("3*X(1) + 3*X(2) + 3*X(3) + 3*X(4) + 3*X(5)")
 
 
 # ---- a property: any sequence of additions and reads ------------------------------------------

@@ -22,7 +22,7 @@ import pytest
 
 from formac.cli import main
 from formac.derivation import derive_model
-from formac.numeric.compiled import BackendError, CompiledRhs
+from formac.numeric.compiled import BackendError, CompiledRhs, library
 from formac.numeric.model import Model, ModelFolderError, load_model
 from formac.numeric.status import NonFinite, Singular
 from rotor_example import kane
@@ -91,6 +91,31 @@ def test_the_c_rhs_agrees_with_numpy_at_random_states(gcc, name, tmp_path):
         mc.function(p)(0.0, np.zeros(1))
 
 
+# Y(1) = -SIN(T) reads the time itself, and the two integrands differ
+TIMED = """\
+COORDINATE(Q = U); SPEED(U);
+LET(X(1,1) = -1; Y(1) = -SIN(T));
+DYNAMICS(X, Y, SPD);
+TIME(T, 3);
+INTEGRAL(W1 = U; W2 = 2*U*Q);
+"""
+
+
+def test_the_time_and_the_integrands_asked_for_reach_the_c_rhs(gcc, tmp_path):
+    # by hand, at t = 0.7, Q = 0.25, U = 1.5: -UDOT = -SIN(0.7), so UDOT = SIN(0.7);
+    # the rate of Q is U = 1.5; W1' = U = 1.5 and W2' = 2*U*Q = 0.75
+    mc = load_model(TIMED, backend="c")
+    y = np.array([0.25, 1.5, 0.0, 0.0])
+    p = mc.params()
+    got = mc.function(p, rows=(0, 1))(0.7, y)
+    np.testing.assert_allclose(got, [1.5, math.sin(0.7), 1.5, 0.75], rtol=1e-15)
+    got = mc.function(p, rows=(1,))(0.7, y[:3])  # W2 only: its integrand, 0.75
+    np.testing.assert_allclose(got, [1.5, math.sin(0.7), 0.75], rtol=1e-15)
+    with pytest.raises(ValueError, match=r"^the state has 4 numbers, the right-hand side "
+                                         r"reads 2$"):
+        mc.function(p)(0.0, y)
+
+
 def test_locked_speeds_schedules_and_integrals_follow_the_numpy_path(gcc, tmp_path):
     effect = REPO / "rotor_example" / "effects" / "rotor_locked.formac"
     mn, mc = both(ROTOR, effects=[effect])
@@ -125,13 +150,23 @@ def test_failures_raise_as_the_numpy_path_does(gcc, tmp_path):
     masses[:2] = -1.0  # M(1), M(2): -X is not positive definite
     for f in (mn.function(masses), mc.function(masses)):
         with pytest.raises(Singular, match=r"not positive definite at t = 0\.5 \(Cholesky "
-                                            r"pivot 1\)"):
+                                            r"pivot 1\)") as e:
             f(0.5, y)
+        assert e.value.t == 0.5  # (where the driver's stop is)
     nan = p.copy()
-    nan[4] = math.nan  # G: Y is not finite
+    nan[4] = math.nan  # G: Y is not finite; X is, and its Cholesky gives UDOT = NaN
     for f in (mn.function(nan), mc.function(nan)):
-        with pytest.raises(NonFinite):
+        with pytest.raises(NonFinite, match=r"^The state or its derivative became non-finite "
+                                            r"at t = 0\.$"):
             f(0.0, y)
+    nan = p.copy()
+    nan[0] = math.nan  # M(1): X(1,1) is NaN, so the C Cholesky fails at its first pivot
+    with pytest.raises(NonFinite, match=r"^X or Y became non-finite at t = 0\.$"):
+        mc.function(nan)(0.0, y)
+    # (the numpy path's words depend on the LAPACK: OpenBLAS's Cholesky does not stop
+    # at a NaN pivot, and the NaN derivative is then what is found)
+    with pytest.raises(NonFinite):
+        mn.function(nan)(0.0, y)
 
 
 @pytest.mark.parametrize("spd, message", [(", SPD", "not positive definite"),
@@ -148,6 +183,17 @@ def test_a_singular_x_stops_the_c_run_at_pi_over_2(gcc, spd, message, tmp_path, 
     assert data["status"] == -3 and message in data["message"]
     t_stop = float(data["message"].split("t = ")[1].split()[0])
     assert abs(t_stop - math.pi / 2) <= 1e-5
+
+
+def test_a_sign_change_of_det_x_is_singular_at_its_time(gcc, tmp_path):
+    # LU: X = -COS(Q) is -1 at Q = 0 and -COS(2) = 0.416... > 0 at Q = 2: det X changed sign
+    mc = load_model(SINGULAR.format(spd=""), backend="c")
+    f = mc.function(mc.params())
+    np.testing.assert_allclose(f(0.0, np.array([0.0, 1.0])), [1.0, 0.0], atol=0)  # UDOT = 0
+    with pytest.raises(Singular, match=r"^X passed through a singular matrix by t = 2 \(the "
+                                       r"sign of its determinant changed\)$") as e:
+        f(2.0, np.array([2.0, 1.0]))
+    assert e.value.t == 2.0
 
 
 def _drifts(out: str) -> dict:
@@ -235,6 +281,62 @@ def test_a_library_that_fails_to_compile_is_one_line(gcc, tmp_path):
                                            r"error") as e:
         CompiledRhs(source, 1, 1, 0, True)
     assert "\n" not in str(e.value)
+    assert not list(tmp_path.glob("*.so"))
+
+
+# the least a model library holds: its dimensions (1 speed, 2 coordinates, 3 integrals,
+# no workspace) and a right-hand side that does nothing
+TINY = "const int formac_dims[4] = {1, 2, 3, 0};\nint formac_rhs(void) { return 0; }\n"
+
+
+def test_a_changed_source_is_compiled_again_beside_the_first(gcc, tmp_path):
+    source = tmp_path / "model.c"
+    source.write_text(TINY)
+    first = library(source)
+    assert library(source) == first  # (the same source: the library that is there)
+    source.write_text(TINY + "/* another model */\n")
+    second = library(source)
+    assert second != first and first.is_file() and second.is_file()
+    # a library is executable, as gcc itself leaves it
+    assert second.stat().st_mode & 0o777 == 0o755
+
+
+def test_a_library_of_other_dimensions_is_refused(gcc, tmp_path):
+    source = tmp_path / "model.c"
+    source.write_text(TINY)
+    CompiledRhs(source, 1, 2, 3, True)
+    with pytest.raises(BackendError, match=r"^the C backend: .*model\.c has 1 speeds, 2 "
+                                           r"coordinates and 3 integrals; the model has 4, 5 "
+                                           r"and 6$"):
+        CompiledRhs(source, 4, 5, 6, True)
+    other = tmp_path / "other" / "model.c"
+    other.parent.mkdir()
+    other.write_text("int formac_rhs(void) { return 0; }\n")  # no formac_dims
+    with pytest.raises(BackendError, match=r"^the C backend: .*\.so is no model library: "):
+        CompiledRhs(other, 1, 2, 3, True)
+
+
+@pytest.mark.parametrize("script, said", [
+    ("echo 'one' >&2; echo 'two' >&2; echo 'three' >&2; exit 1", "three"),  # the last line
+    ("exit 1", "no message"),
+    ("echo 'x.c:1: warning: w' >&2; echo 'x.c:2: error: e' >&2; echo 'more' >&2; exit 1",
+     "x.c:2: error: e"),  # the first line that names an error
+])
+def test_what_a_failing_compiler_said_is_one_line(tmp_path, monkeypatch, script, said):
+    gcc = tmp_path / "bin" / "gcc"  # a gcc of our own, on PATH alone
+    gcc.parent.mkdir()
+    gcc.write_text(f"#!/bin/sh\n{script}\n")
+    gcc.chmod(0o755)
+    monkeypatch.setenv("PATH", str(gcc.parent))
+    source = tmp_path / "model.c"
+    source.write_text(TINY)
+    with pytest.raises(BackendError) as e:
+        library(source)
+    assert str(e.value) == f"the C backend: gcc failed on {source}: {said}"
+    gcc.write_bytes(b"\x7fELF not a program")  # executable, but no program: exec fails
+    with pytest.raises(BackendError, match=r"^the C backend: gcc could not run: Exec format "
+                                           r"error$"):
+        library(source)
     assert not list(tmp_path.glob("*.so"))
 
 
