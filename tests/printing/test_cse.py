@@ -154,6 +154,19 @@ def test_products_reuse_temporaries():
     # is factored
     ([("P", "U*V-W*S"), ("Q", "U*V-W*S+A*U*B+A*W*C")],
      ["      P = -S*W+U*V", "      Q = P+A*(B*U+C*W)"], (3, 5, 0)),
+    # a power stays a power inside: A*(X**2+Y) is X*X and A*(...), 2
+    # multiplications instead of 3 (A*X**2 two, A*Y one)
+    ([("Z", "A*X**2+A*Y")], ["      Z = A*(X**2+Y)"], (1, 2, 0)),
+    # the content of the sum left comes out of it: A*(X+2/3*Y) would be
+    # 1/3*A*(3*X+2*Y), 4 multiplications (1/3*A, *(...), 3*X, 2*Y) where
+    # A*X+2/3*A*Y needs 3 (A*X; 2/3*A, *Y): A is not taken out
+    ([("Z", "A*X+2/3*A*Y")], ["      Z = A*X+2./3.*A*Y"], (1, 3, 0)),
+    # a content that is each term's coefficient: 1/2*A*(X+Y) is 2
+    # multiplications, 1/2*A*X+1/2*A*Y 4
+    ([("Z", "A*X/2+A*Y/2")], ["      Z = 1./2.*A*(X+Y)"], (1, 2, 0)),
+    # a tie: 1/2*A*(X+2*Y) is 3 multiplications (1/2*A, *(...), 2*Y), as
+    # many as 1/2*A*X+A*Y (2 and 1); a factor that saves nothing is left in
+    ([("Z", "A*X/2+A*Y")], ["      Z = 1./2.*A*X+A*Y"], (1, 3, 0)),
 ])
 def test_common_factors_of_sums_are_taken_out(deck, printed, counts):
     deck = [(lhs, parse(rhs)) for lhs, rhs in deck]
