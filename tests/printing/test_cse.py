@@ -167,6 +167,14 @@ def test_products_reuse_temporaries():
     # a tie: 1/2*A*(X+2*Y) is 3 multiplications (1/2*A, *(...), 2*Y), as
     # many as 1/2*A*X+A*Y (2 and 1); a factor that saves nothing is left in
     ([("Z", "A*X/2+A*Y")], ["      Z = 1./2.*A*X+A*Y"], (1, 3, 0)),
+    # the sum inside a function of a factored sum is factored too: adds X+Y,
+    # U+V and one more; multiplications A*(...) and B*(...) (4 without CSE)
+    ([("Z", "A*X+A*Y+SIN(B*U+B*V)")], ["      Z = A*(X+Y)+SIN(B*(U+V))"], (3, 2, 0)),
+    # and a product of sums, a term of a factored sum: A*(X+Y) one
+    # multiplication, B*C*(U+V)*(U+W) three (7 without CSE, 6 if the product
+    # were left as it was); adds X+Y, U+V, U+W and one more
+    ([("Z", "A*X+A*Y+(B*U+B*V)*(C*U+C*W)")], ["      Z = A*(X+Y)+B*C*(U+W)*(U+V)"],
+     (4, 4, 0)),
 ])
 def test_common_factors_of_sums_are_taken_out(deck, printed, counts):
     deck = [(lhs, parse(rhs)) for lhs, rhs in deck]
