@@ -167,6 +167,11 @@ def test_products_reuse_temporaries():
     # a tie: 1/2*A*(X+2*Y) is 3 multiplications (1/2*A, *(...), 2*Y), as
     # many as 1/2*A*X+A*Y (2 and 1); a factor that saves nothing is left in
     ([("Z", "A*X/2+A*Y")], ["      Z = 1./2.*A*X+A*Y"], (1, 3, 0)),
+    # A (in two terms, first) is left in: A*(B*X+2/3*Y) would be
+    # 1/3*A*(3*B*X+2*Y), 2 multiplications more where it saves 1; then B
+    # (in two terms, one of them holding A too) is taken out: 2/3*A*Y two
+    # multiplications, B*(A*X+W) two (A*B*X two, 2/3*A*Y two, B*W one without)
+    ([("Z", "A*B*X+2/3*A*Y+B*W")], ["      Z = 2./3.*A*Y+B*(A*X+W)"], (2, 4, 0)),
     # the sum inside a function of a factored sum is factored too: adds X+Y,
     # U+V and one more; multiplications A*(...) and B*(...) (4 without CSE)
     ([("Z", "A*X+A*Y+SIN(B*U+B*V)")], ["      Z = A*(X+Y)+SIN(B*(U+V))"], (3, 2, 0)),
