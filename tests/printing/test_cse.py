@@ -180,6 +180,8 @@ def test_products_reuse_temporaries():
     # were left as it was); adds X+Y, U+V, U+W and one more
     ([("Z", "A*X+A*Y+(B*U+B*V)*(C*U+C*W)")], ["      Z = A*(X+Y)+B*C*(U+W)*(U+V)"],
      (4, 4, 0)),
+    # and the base of a power: one multiplication, A*(...) (2 without CSE)
+    ([("Z", "(A*X+A*Y)**N")], ["      Z = (A*(X+Y))**N"], (1, 1, 0)),
 ])
 def test_common_factors_of_sums_are_taken_out(deck, printed, counts):
     deck = [(lhs, parse(rhs)) for lhs, rhs in deck]
