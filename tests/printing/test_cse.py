@@ -252,3 +252,38 @@ def test_a_sum_with_a_constant_reuses_an_equal_sum():
     assert "      T1 = A+B" in text and "      W = EXP(1+T1)" in text
     _, (with_cse, without) = fortran.generate(deck, cse=True)
     assert (with_cse.adds, without.adds) == (3, 5)
+
+
+def test_sum_parts():
+    # the parts of a sum, magnitudes with their signs and what each costs;
+    # the renderer's own count is left as it was
+    r = Renderer(dialect(Namer("fortran")))
+    assert r.sum_parts(parse("2-A*B")) == [
+        (False, ["2"], cse.OpCount()), (True, ["A", "*", "B"], cse.OpCount(mults=1))]
+    assert r.ops == cse.OpCount()
+    # a non-sum is one part: A*B, one multiplication
+    assert r.sum_parts(parse("A*B")) == [(False, ["A", "*", "B"], cse.OpCount(mults=1))]
+    assert r.ops == cse.OpCount()
+    # a sum that is a temporary is one part, its name, unless expanded
+    s = parse("A+B*C")
+    r = Renderer(dialect(Namer("fortran")), {s: "T1"})
+    assert r.sum_parts(s) == [(False, ["T1"], cse.OpCount())]
+    assert r.sum_parts(s, expand=True) == [
+        (False, ["A"], cse.OpCount()), (False, ["B", "*", "C"], cse.OpCount(mults=1))]
+    assert r.ops == cse.OpCount()
+    # likewise a product that is a temporary, one multiplication expanded
+    p = parse("B*C")
+    r = Renderer(dialect(Namer("fortran")), {p: "T2"})
+    assert r.sum_parts(p) == [(False, ["T2"], cse.OpCount())]
+    assert r.sum_parts(p, expand=True) == [(False, ["B", "*", "C"], cse.OpCount(mults=1))]
+
+
+def test_plan_defaults():
+    # without cse and single the chosen schedule has no temporaries, and the
+    # other one none either: Z+A reads Z, which the routine assigns
+    deck = [("Z", parse("A+B")), ("W", parse("SIN(Z+A)+COS(Z+A)"))]
+    pl = cse.plan(deck, Namer("fortran"))
+    assert pl.cse is False and pl.chosen.temp_names == [] and pl.other.temp_names == []
+    # in single-assignment form Z+A is one temporary of the CSE schedule
+    pl = cse.plan(deck, Namer("fortran"), single=True)
+    assert pl.chosen.temp_names == [] and len(pl.other.temp_names) == 1
