@@ -154,6 +154,34 @@ def test_products_reuse_temporaries():
     # is factored
     ([("P", "U*V-W*S"), ("Q", "U*V-W*S+A*U*B+A*W*C")],
      ["      P = -S*W+U*V", "      Q = P+A*(B*U+C*W)"], (3, 5, 0)),
+    # a power stays a power inside: A*(X**2+Y) is X*X and A*(...), 2
+    # multiplications instead of 3 (A*X**2 two, A*Y one)
+    ([("Z", "A*X**2+A*Y")], ["      Z = A*(X**2+Y)"], (1, 2, 0)),
+    # the content of the sum left comes out of it: A*(X+2/3*Y) would be
+    # 1/3*A*(3*X+2*Y), 4 multiplications (1/3*A, *(...), 3*X, 2*Y) where
+    # A*X+2/3*A*Y needs 3 (A*X; 2/3*A, *Y): A is not taken out
+    ([("Z", "A*X+2/3*A*Y")], ["      Z = A*X+2./3.*A*Y"], (1, 3, 0)),
+    # a content that is each term's coefficient: 1/2*A*(X+Y) is 2
+    # multiplications, 1/2*A*X+1/2*A*Y 4
+    ([("Z", "A*X/2+A*Y/2")], ["      Z = 1./2.*A*(X+Y)"], (1, 2, 0)),
+    # a tie: 1/2*A*(X+2*Y) is 3 multiplications (1/2*A, *(...), 2*Y), as
+    # many as 1/2*A*X+A*Y (2 and 1); a factor that saves nothing is left in
+    ([("Z", "A*X/2+A*Y")], ["      Z = 1./2.*A*X+A*Y"], (1, 3, 0)),
+    # A (in two terms, first) is left in: A*(B*X+2/3*Y) would be
+    # 1/3*A*(3*B*X+2*Y), 2 multiplications more where it saves 1; then B
+    # (in two terms, one of them holding A too) is taken out: 2/3*A*Y two
+    # multiplications, B*(A*X+W) two (A*B*X two, 2/3*A*Y two, B*W one without)
+    ([("Z", "A*B*X+2/3*A*Y+B*W")], ["      Z = 2./3.*A*Y+B*(A*X+W)"], (2, 4, 0)),
+    # the sum inside a function of a factored sum is factored too: adds X+Y,
+    # U+V and one more; multiplications A*(...) and B*(...) (4 without CSE)
+    ([("Z", "A*X+A*Y+SIN(B*U+B*V)")], ["      Z = A*(X+Y)+SIN(B*(U+V))"], (3, 2, 0)),
+    # and a product of sums, a term of a factored sum: A*(X+Y) one
+    # multiplication, B*C*(U+V)*(U+W) three (7 without CSE, 6 if the product
+    # were left as it was); adds X+Y, U+V, U+W and one more
+    ([("Z", "A*X+A*Y+(B*U+B*V)*(C*U+C*W)")], ["      Z = A*(X+Y)+B*C*(U+W)*(U+V)"],
+     (4, 4, 0)),
+    # and the base of a power: one multiplication, A*(...) (2 without CSE)
+    ([("Z", "(A*X+A*Y)**N")], ["      Z = (A*(X+Y))**N"], (1, 1, 0)),
 ])
 def test_common_factors_of_sums_are_taken_out(deck, printed, counts):
     deck = [(lhs, parse(rhs)) for lhs, rhs in deck]
@@ -241,3 +269,38 @@ def test_a_sum_with_a_constant_reuses_an_equal_sum():
     assert "      T1 = A+B" in text and "      W = EXP(1+T1)" in text
     _, (with_cse, without) = fortran.generate(deck, cse=True)
     assert (with_cse.adds, without.adds) == (3, 5)
+
+
+def test_sum_parts():
+    # the parts of a sum, magnitudes with their signs and what each costs;
+    # the renderer's own count is left as it was
+    r = Renderer(dialect(Namer("fortran")))
+    assert r.sum_parts(parse("2-A*B")) == [
+        (False, ["2"], cse.OpCount()), (True, ["A", "*", "B"], cse.OpCount(mults=1))]
+    assert r.ops == cse.OpCount()
+    # a non-sum is one part: A*B, one multiplication
+    assert r.sum_parts(parse("A*B")) == [(False, ["A", "*", "B"], cse.OpCount(mults=1))]
+    assert r.ops == cse.OpCount()
+    # a sum that is a temporary is one part, its name, unless expanded
+    s = parse("A+B*C")
+    r = Renderer(dialect(Namer("fortran")), {s: "T1"})
+    assert r.sum_parts(s) == [(False, ["T1"], cse.OpCount())]
+    assert r.sum_parts(s, expand=True) == [
+        (False, ["A"], cse.OpCount()), (False, ["B", "*", "C"], cse.OpCount(mults=1))]
+    assert r.ops == cse.OpCount()
+    # likewise a product that is a temporary, one multiplication expanded
+    p = parse("B*C")
+    r = Renderer(dialect(Namer("fortran")), {p: "T2"})
+    assert r.sum_parts(p) == [(False, ["T2"], cse.OpCount())]
+    assert r.sum_parts(p, expand=True) == [(False, ["B", "*", "C"], cse.OpCount(mults=1))]
+
+
+def test_plan_defaults():
+    # without cse and single the chosen schedule has no temporaries, and the
+    # other one none either: Z+A reads Z, which the routine assigns
+    deck = [("Z", parse("A+B")), ("W", parse("SIN(Z+A)+COS(Z+A)"))]
+    pl = cse.plan(deck, Namer("fortran"))
+    assert pl.cse is False and pl.chosen.temp_names == [] and pl.other.temp_names == []
+    # in single-assignment form Z+A is one temporary of the CSE schedule
+    pl = cse.plan(deck, Namer("fortran"), single=True)
+    assert pl.chosen.temp_names == [] and len(pl.other.temp_names) == 1
