@@ -1431,12 +1431,8 @@ def _chain_equations(w: _Writer, links, base_w, base_v, nu: int) -> None:
     and inertia torques without their UD terms."""
     _equations_comment(w)
     base = base_w + base_v
-    n = len(links)
     for r in range(1, nu + 1):
-        movers = [lk for lk in links if r in lk.vc]
-        first = movers[0].j
-        w.comment(f"U({r}) moves " + ("B, " if r in base else "")
-                  + (f"links {first} to {n}" if first < n else f"link {n}"))
+        movers = _movers(w, links, r, base)
         w(f"LET(E({r}) = 0; Y({r}) = 0);")
         if r in base:
             with w.do("K", 1, 3):
@@ -1448,18 +1444,32 @@ def _chain_equations(w: _Writer, links, base_w, base_v, nu: int) -> None:
         def term(free, r=r, angular=angular):
             return (f"-M(JL)*{'ACT' if free else 'AC'}(JL,K)*VCP(JL,K,{r})"
                     + f"+{'TST' if free else 'TS'}(JL,K)*WP(JL,K,{r})" * angular)
-        with w.do("JL", first, n):
+        with w.do("JL", movers[0].j, len(links)):
             w("LET(EL(JL) = 0; YL(JL) = 0);")
             with w.do("K", 1, 3):
                 w(_add("EL(JL)", "YL(JL)", term))
         w(f"LET(E({r}) = " + _sum([f"E({r})"] + [f"EL({lk.j})" for lk in movers], 8)
           + f";\n    Y({r}) = " + _sum([f"Y({r})"] + [f"YL({lk.j})" for lk in movers], 8)
           + ");")
-        split = f"E({r})"  # (COEFF_LIST splits E(r) as it expands it: XE(r) is never built)
-        columns = sorted({s for lk in movers for s in lk.vc})
-        _coefficients(w, split, _ranges(columns),
-                      lambda s, c, r=r: _entry(w, r, s, c))
-        _y(w, r, _ranges(columns), "built", split)
+        _split_e(w, r, movers, "built")
+
+
+def _movers(w: _Writer, links, r: int, base) -> list:
+    """The links that U(r) moves (``base``: the base's speeds), said in a
+    comment above E(r)."""
+    movers = [lk for lk in links if r in lk.vc]
+    first, n = movers[0].j, len(links)
+    w.comment(f"U({r}) moves " + ("B, " if r in base else "")
+              + (f"links {first} to {n}" if first < n else f"link {n}"))
+    return movers
+
+
+def _split_e(w: _Writer, r: int, movers, how: str) -> None:
+    """X(r,S) and Y(r) read off one split of E(r) (see :func:`_y` for ``how``):
+    COEFF_LIST splits E(r) as it expands it, so XE(r) is never built."""
+    columns = _ranges(sorted({s for lk in movers for s in lk.vc}))
+    _coefficients(w, f"E({r})", columns, lambda s, c: _entry(w, r, s, c))
+    _y(w, r, columns, how, f"E({r})")
 
 
 def _explicit_equations(w: _Writer, links, turning: dict, base_w, base_v, nu: int) -> None:
@@ -1476,10 +1486,7 @@ def _explicit_equations(w: _Writer, links, turning: dict, base_w, base_v, nu: in
     base = base_w + base_v
     n = len(links)
     for r in range(1, nu + 1):
-        movers = [lk for lk in links if r in lk.vc]
-        first = movers[0].j
-        w.comment(f"U({r}) moves " + ("B, " if r in base else "")
-                  + (f"links {first} to {n}" if first < n else f"link {n}"))
+        movers = _movers(w, links, r, base)
         w(f"LET(E({r}) = 0);")
         if r in base:
             with w.do("K", 1, 3):
@@ -1502,10 +1509,7 @@ def _explicit_equations(w: _Writer, links, turning: dict, base_w, base_v, nu: in
             if base_w:
                 with w.do("J", lo, n), w.do("A", 1, 3), w.do("B", 1, 2):
                     w(f"LET(E({r}) = E({r})-S(J)*AP(A)*C0(J,A,B)*PV(J,B));")
-        split = f"E({r})"  # (COEFF_LIST splits E(r) as it expands it: XE(r) is never built)
-        columns = sorted({s for lk in movers for s in lk.vc})
-        _coefficients(w, split, _ranges(columns), lambda s, c, r=r: _entry(w, r, s, c))
-        _y(w, r, _ranges(columns), "coeff", split)
+        _split_e(w, r, movers, "coeff")
 
 
 # -- configurations ------------------------------------------------------------------------------
