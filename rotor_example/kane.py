@@ -1032,7 +1032,7 @@ def _chain(c: Chain, form: str, cosines: str) -> str:
         _chain_invariants(w, links, body)
         _chain_equations(w, links, base_w, base_v, nu)
     else:
-        turning = _explicit_links(w, links, cos, sin, off, body)
+        turning = _explicit_links(w, links, base_w, cos, sin, off, body)
         _chain_invariants(w, links, body, base_measure=True)
         _explicit_equations(w, links, turning, base_w, base_v, nu)
     w.depth = 0
@@ -1154,7 +1154,8 @@ def _axes_of_speeds(links: list[_Link], base_w: list) -> dict:
     return out
 
 
-def _explicit_links(w: _Writer, links: list[_Link], cos, sin, off: int, body: bool) -> dict:
+def _explicit_links(w: _Writer, links: list[_Link], base_w: list, cos, sin, off: int,
+                    body: bool) -> dict:
     """The explicit form's kinematics (see :func:`_chain`): the mutual
     direction cosines of every pair of links, DEFINEd from the coordinates
     with DIFF rules for their rates; each link's angular velocity W, angular
@@ -1163,7 +1164,7 @@ def _explicit_links(w: _Writer, links: list[_Link], cos, sin, off: int, body: bo
     the positions PO, PB and velocities VC of the outputs in the base's
     basis.  Returns :func:`_axes_of_speeds`."""
     n = len(links)
-    turning = _axes_of_speeds(links, [1, 2, 3] if body else [])
+    turning = _axes_of_speeds(links, base_w)
     w.comment("****** DIRECTION COSINES ******  R(K,J,A,B) = (axis A of link K).(axis B of "
               "link J) for K < J, link 0 the base, R(0,J,A,B) written C0(J,A,B); R(J,J) the "
               "identity.  R(K,J) = R(K,J-1) times the direction cosines of joint J: DEFINEd "
